@@ -1,0 +1,5 @@
+"""``python -m dcarc_gen`` runs the CLI."""
+
+from .cli import run
+
+run()

@@ -1,0 +1,81 @@
+"""Regressor-error bound δ_φ of [10]/[23] and its transformed form [32].
+
+``auto``: by the mean-value theorem, for x and x_d in the (convex) domain box
+and θ in Ω_θ, |φ(x)ᵀθ − φ(x_d)ᵀθ| ≤ Σ_i sup|∂(φᵀθ)/∂x_i| · |e_i|, so
+δ_φ,i = sup over box × Ω_θ (× time window) of |∂(φᵀθ)/∂x_i|, enclosed from
+above by interval branch-and-bound (:mod:`dcarc_gen.intervals`). With
+desired compensation of the known term, ∂f_0/∂x_i is added.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .intervals import NotLipschitz, SupBound, Unsupported, sup_abs
+from .model import SymbolicModel
+
+
+@dataclass
+class AutoBound:
+    """δ_φ,i with the numbers behind it."""
+
+    state: str
+    upper: float      # the bound used (sound)
+    sampled: float    # best value found at sample points (≤ true sup)
+    boxes: int
+
+
+def auto_delta_phi(model: SymbolicModel, spec, include_f0: bool) -> list[AutoBound]:
+    """Sound constant bounds δ_φ,i for each state (see module docstring).
+
+    Raises
+    ------
+    ValueError
+        When the regressor is not Lipschitz in some state (e.g. ``sign``),
+        with the state named, or when a function cannot be bounded.
+    """
+    g_total = sum((th * ph for th, ph in zip(model.sym_theta, model.sym_phi)), sp.Integer(0))
+    if include_f0:
+        g_total = g_total + model.sym_f0
+    box = {sym: tuple(spec.domain[name]) for sym, name in zip(model.sym_x, model.state_names)}
+    box.update({th: (par.min, par.max) for th, par in
+                zip(model.sym_theta, spec.plant.parameters.values())})
+    box[model.sym_t] = spec.time_window()
+    out = []
+    for xs, name in zip(model.sym_x, model.state_names):
+        grad = sp.diff(g_total, xs)
+        if grad == 0:
+            out.append(AutoBound(name, 0.0, 0.0, 0))
+            continue
+        try:
+            res: SupBound = sup_abs(grad, box)
+        except NotLipschitz:
+            raise ValueError(f"the regressor is not Lipschitz in {name} (its derivative has an "
+                             f"impulse: ∂(φᵀθ)/∂{name} = {sp.sstr(grad)}); DCARC needs a "
+                             "bound δ_φ of [23]: use a smooth model (e.g. tanh(v/v_s) for "
+                             "sign(v)) or give delta_phi explicitly") from None
+        except Unsupported as exc:
+            raise ValueError(f"cannot bound ∂(φᵀθ)/∂{name} automatically ({exc}); give "
+                             "delta_phi explicitly") from None
+        if res.upper != res.upper or res.upper == float("inf"):
+            raise ValueError(f"∂(φᵀθ)/∂{name} is unbounded over the domain (division by "
+                             "zero or a log/sqrt of a non-positive value?); shrink the "
+                             "domain or give delta_phi explicitly")
+        out.append(AutoBound(name, res.upper, res.lower, res.boxes))
+    return out
+
+
+def transformed(delta_phi: list, K_norm: float):
+    """δ_ξ and δ_x of [32] from δ_φ (works on numbers or CasADi SX).
+
+    δ_ξ = δ_φ,n,  δ_x = ‖δ_φ,1:n−1‖ + δ_φ,n ‖[C_c, L_{ξ,n−1}ᵀ]‖.
+    """
+    import casadi as ca
+
+    head = delta_phi[:-1]
+    norm_head = ca.sqrt(sum((d * d for d in head), ca.SX(0))) if head else 0.0
+    delta_xi = delta_phi[-1]
+    delta_x = norm_head + delta_phi[-1] * K_norm
+    return delta_xi, delta_x

@@ -1,0 +1,274 @@
+"""Safe expressions: a whitelist parser from spec strings to CasADi SX and sympy.
+
+A spec is untrusted input. Expression strings are parsed with Python's ``ast``
+module in ``eval`` mode *only to obtain a syntax tree*; the tree is walked and
+every node checked against a whitelist (numbers, declared names, ``+ - * / **``,
+unary minus, parentheses and a fixed set of functions). Nothing is ever
+evaluated by Python: the checked tree is lowered to CasADi SX (for the design
+and code generation) and to sympy (for proofs such as linearity in θ, interval
+bounds and LaTeX).
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+MAX_EXPR_CHARS = 4000
+MAX_EXPR_NODES = 2000
+MAX_EXPR_DEPTH = 60
+MAX_CONST_EXPONENT = 64.0
+
+#: name -> number of arguments
+FUNCTIONS: dict[str, int] = {
+    "sin": 1, "cos": 1, "tan": 1, "exp": 1, "log": 1, "sqrt": 1,
+    "tanh": 1, "atan": 1, "abs": 1, "sign": 1, "min": 2, "max": 2,
+}
+#: functions that are not continuously differentiable everywhere
+NONSMOOTH = frozenset({"abs", "sign", "min", "max"})
+CONSTANTS = {"pi": math.pi}
+
+_BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
+
+
+class ExpressionError(ValueError):
+    """An expression string that is not allowed; the message says why."""
+
+
+@dataclass(frozen=True)
+class Expr:
+    """A checked expression tree.
+
+    Nodes are tuples: ``("num", value)``, ``("sym", name)``,
+    ``("bin", op, a, b)``, ``("neg", a)``, ``("call", fname, (args...))``.
+    """
+
+    text: str
+    tree: tuple
+
+    @property
+    def symbols(self) -> frozenset:
+        """Names of the symbols the expression uses."""
+        out: set = set()
+        _walk(self.tree, lambda n: out.add(n[1]) if n[0] == "sym" else None)
+        return frozenset(out)
+
+    @property
+    def functions(self) -> frozenset:
+        """Names of the functions the expression calls."""
+        out: set = set()
+        _walk(self.tree, lambda n: out.add(n[1]) if n[0] == "call" else None)
+        return frozenset(out)
+
+
+def _walk(node, visit: Callable) -> None:
+    visit(node)
+    kind = node[0]
+    if kind == "bin":
+        _walk(node[2], visit)
+        _walk(node[3], visit)
+    elif kind == "neg":
+        _walk(node[1], visit)
+    elif kind == "call":
+        for arg in node[2]:
+            _walk(arg, visit)
+
+
+def parse_expression(text, allowed: set | frozenset, what: str = "expression") -> Expr:
+    """Parse ``text`` into a checked :class:`Expr`.
+
+    Parameters
+    ----------
+    text : str or int or float
+        The expression; a bare number is accepted as a constant.
+    allowed : set of str
+        Symbol names the expression may use (besides ``pi``).
+    what : str
+        How to name the expression in error messages.
+
+    Returns
+    -------
+    Expr
+
+    Raises
+    ------
+    ExpressionError
+        On anything outside the whitelist, with the reason.
+    """
+    if isinstance(text, bool):
+        raise ExpressionError(f"{what}: expected an expression string or a number, got {text!r}")
+    if isinstance(text, (int, float)):
+        if not math.isfinite(float(text)):
+            raise ExpressionError(f"{what}: the number {text!r} is not finite")
+        return Expr(repr(text), ("num", float(text)))
+    if not isinstance(text, str):
+        raise ExpressionError(f"{what}: expected an expression string, got {type(text).__name__}")
+    src = text.strip()
+    if not src:
+        raise ExpressionError(f"{what}: the expression is empty")
+    if len(src) > MAX_EXPR_CHARS:
+        raise ExpressionError(f"{what}: expression is {len(src)} characters long, "
+                              f"the limit is {MAX_EXPR_CHARS}")
+    if "^" in src:
+        raise ExpressionError(f"{what}: '^' is not a power operator here; write x**2")
+    depth = 0
+    for ch in src:  # guard the Python parser itself against deep nesting
+        depth += ch == "("
+        depth -= ch == ")"
+        if depth > MAX_EXPR_DEPTH:
+            raise ExpressionError(f"{what}: parentheses nested deeper than {MAX_EXPR_DEPTH}")
+    try:
+        tree = ast.parse(src, mode="eval")
+    except SyntaxError as exc:
+        raise ExpressionError(f"{what}: syntax error in {src!r} at column "
+                              f"{exc.offset or '?'}") from None
+    except (RecursionError, MemoryError, ValueError):
+        raise ExpressionError(f"{what}: expression too complex to parse") from None
+    counter = [0]
+    try:
+        node = _convert(tree.body, frozenset(allowed), what, src, counter, 0)
+    except RecursionError:
+        raise ExpressionError(f"{what}: expression nested too deeply") from None
+    return Expr(src, node)
+
+
+def _convert(node, allowed, what, src, counter, depth):
+    counter[0] += 1
+    if counter[0] > MAX_EXPR_NODES:
+        raise ExpressionError(f"{what}: expression has more than {MAX_EXPR_NODES} terms")
+    if depth > MAX_EXPR_DEPTH:
+        raise ExpressionError(f"{what}: expression nested deeper than {MAX_EXPR_DEPTH}")
+    rec = lambda n: _convert(n, allowed, what, src, counter, depth + 1)  # noqa: E731
+    if isinstance(node, ast.Constant):
+        value = node.value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ExpressionError(f"{what}: only numbers are allowed as constants, "
+                                  f"got {value!r}")
+        if isinstance(value, int) and abs(value) > 10**300:
+            raise ExpressionError(f"{what}: the number {value} is too large")
+        if not math.isfinite(float(value)):
+            raise ExpressionError(f"{what}: the number in {src!r} is not finite")
+        return ("num", float(value))
+    if isinstance(node, ast.Name):
+        if node.id in CONSTANTS:
+            return ("num", CONSTANTS[node.id])
+        if node.id in allowed:
+            return ("sym", node.id)
+        if node.id in FUNCTIONS:
+            raise ExpressionError(f"{what}: '{node.id}' is a function; call it as {node.id}(...)")
+        names = ", ".join(sorted(allowed)) or "none"
+        raise ExpressionError(f"{what}: unknown symbol '{node.id}' in {src!r} "
+                              f"(allowed: {names}, pi)")
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+        op = _BINOPS[type(node.op)]
+        left, right = rec(node.left), rec(node.right)
+        if op == "**" and right[0] == "num" and abs(right[1]) > MAX_CONST_EXPONENT:
+            raise ExpressionError(f"{what}: exponent {right[1]:g} is too large "
+                                  f"(limit {MAX_CONST_EXPONENT:g})")
+        if left[0] == "num" and right[0] == "num":
+            return ("num", _fold(op, left[1], right[1], what, src))
+        return ("bin", op, left, right)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        inner = rec(node.operand)
+        if isinstance(node.op, ast.UAdd):
+            return inner
+        if inner[0] == "num":
+            return ("num", -inner[1])
+        return ("neg", inner)
+    if isinstance(node, ast.Call):
+        if not isinstance(node.func, ast.Name):
+            raise ExpressionError(f"{what}: only plain function calls like sin(x) are "
+                                  f"allowed in {src!r}")
+        fname = node.func.id
+        if fname not in FUNCTIONS:
+            raise ExpressionError(f"{what}: function '{fname}' is not supported "
+                                  f"(allowed: {', '.join(sorted(FUNCTIONS))})")
+        if node.keywords:
+            raise ExpressionError(f"{what}: keyword arguments are not allowed in {fname}()")
+        if any(isinstance(a, ast.Starred) for a in node.args):
+            raise ExpressionError(f"{what}: star arguments are not allowed in {fname}()")
+        if len(node.args) != FUNCTIONS[fname]:
+            raise ExpressionError(f"{what}: {fname}() takes {FUNCTIONS[fname]} argument(s), "
+                                  f"got {len(node.args)}")
+        return ("call", fname, tuple(rec(a) for a in node.args))
+    kind = {ast.Attribute: "attribute access", ast.Lambda: "lambda",
+            ast.Subscript: "indexing", ast.ListComp: "comprehension",
+            ast.GeneratorExp: "comprehension", ast.Compare: "comparison",
+            ast.BoolOp: "boolean operator", ast.IfExp: "conditional expression",
+            ast.JoinedStr: "string", ast.Tuple: "tuple", ast.List: "list",
+            ast.Dict: "dict", ast.NamedExpr: "assignment"}.get(type(node), type(node).__name__)
+    raise ExpressionError(f"{what}: {kind} is not allowed in {src!r}")
+
+
+def _fold(op: str, a: float, b: float, what: str, src: str) -> float:
+    """Fold a constant sub-expression with float arithmetic, refusing overflow."""
+    try:
+        value = {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
+                 "/": lambda: a / b, "**": lambda: math.pow(a, b)}[op]()
+    except ZeroDivisionError:
+        raise ExpressionError(f"{what}: division by zero in {src!r}") from None
+    except (OverflowError, ValueError):
+        raise ExpressionError(f"{what}: a constant in {src!r} overflows or is undefined") from None
+    if not math.isfinite(value):
+        raise ExpressionError(f"{what}: a constant in {src!r} is not finite")
+    return value
+
+
+# ---------------------------------------------------------------- lowering
+
+def to_casadi(expr: Expr, symbols: Mapping):
+    """Lower to a CasADi SX expression; ``symbols`` maps names to SX."""
+    import casadi as ca
+
+    funcs = {"sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "exp": ca.exp, "log": ca.log,
+             "sqrt": ca.sqrt, "tanh": ca.tanh, "atan": ca.atan, "abs": ca.fabs,
+             "sign": ca.sign, "min": ca.fmin, "max": ca.fmax}
+    return _lower(expr.tree, symbols, funcs, lambda v: ca.SX(v))
+
+
+def to_sympy(expr: Expr, symbols: Mapping):
+    """Lower to a sympy expression; ``symbols`` maps names to sympy Symbols."""
+    import sympy as sp
+
+    funcs = {"sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "exp": sp.exp, "log": sp.log,
+             "sqrt": sp.sqrt, "tanh": sp.tanh, "atan": sp.atan, "abs": sp.Abs,
+             "sign": sp.sign, "min": sp.Min, "max": sp.Max}
+    return _lower(expr.tree, symbols, funcs, _sympy_number)
+
+
+def _sympy_number(v: float):
+    import sympy as sp
+
+    if v == math.pi:
+        return sp.pi
+    if float(v).is_integer() and abs(v) < 2**53:
+        return sp.Integer(int(v))
+    return sp.Float(v)
+
+
+def _lower(node, symbols, funcs, number):
+    kind = node[0]
+    if kind == "num":
+        return number(node[1])
+    if kind == "sym":
+        return symbols[node[1]]
+    if kind == "neg":
+        return -_lower(node[1], symbols, funcs, number)
+    if kind == "bin":
+        a = _lower(node[2], symbols, funcs, number)
+        b = _lower(node[3], symbols, funcs, number)
+        op = node[1]
+        if op == "+":
+            return a + b
+        if op == "-":
+            return a - b
+        if op == "*":
+            return a * b
+        if op == "/":
+            return a / b
+        return a ** b
+    if kind == "call":
+        return funcs[node[1]](*[_lower(a, symbols, funcs, number) for a in node[2]])
+    raise AssertionError(node)

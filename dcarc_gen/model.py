@@ -1,0 +1,182 @@
+"""Symbolic model: the spec's expressions as CasADi SX (and sympy) objects.
+
+Builds the plant [22] ``ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ(x,t) + u``: from one
+dynamics expression f(x, θ, t) it extracts the regressor φ = ∂f/∂θ, proves
+linearity in θ (every ∂²f/∂θ_i∂θ_j simplifies to 0 in sympy) and keeps the
+θ-free remainder f_0 = f(x, 0, t). It also differentiates the reference y_d(t)
+symbolically as often as the design needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import sympy as sp
+
+from .expressions import NONSMOOTH, Expr, ExpressionError, parse_expression, to_casadi, to_sympy
+from .spec import Spec, source_map
+
+
+@dataclass
+class SymbolicModel:
+    """The plant and reference as symbolic expressions.
+
+    Attributes
+    ----------
+    n, p : int
+        Order and number of parameters.
+    t, x, theta : casadi.SX
+        Symbols: time, state (n×1), parameters (p×1).
+    phi, f0, delta : casadi.SX
+        Regressor φ(x,t) (p×1), known term f_0(x,t), bound δ(x,t).
+    yd : list of casadi.SX
+        y_d, y_d', …, y_d^(n_derivs) as expressions of t.
+    sym_* : sympy counterparts (real symbols), used for proofs and intervals.
+    """
+
+    n: int
+    p: int
+    state_names: list
+    param_names: list
+    t: ca.SX
+    x: ca.SX
+    theta: ca.SX
+    phi: ca.SX
+    f0: ca.SX
+    delta: ca.SX
+    yd: list
+    sym_t: sp.Symbol
+    sym_x: list
+    sym_theta: list
+    sym_phi: list
+    sym_f0: sp.Expr
+    sym_delta: sp.Expr
+    sym_yd: sp.Expr
+    exprs: dict = field(default_factory=dict)
+
+    def uses_time(self) -> bool:
+        """True when φ or f_0 depends on t explicitly."""
+        return any(sp.Symbol("t", real=True) in e.free_symbols
+                   for e in list(self.sym_phi) + [self.sym_f0])
+
+
+def _parse(spec: Spec, path, text, allowed, what) -> Expr:
+    try:
+        return parse_expression(text, allowed, what)
+    except ExpressionError as exc:
+        raise source_map(spec).error(path, str(exc)) from None
+
+
+def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
+    """Turn the spec's expressions into a :class:`SymbolicModel`.
+
+    Parameters
+    ----------
+    spec : Spec
+        A validated spec.
+    n_derivs : int, optional
+        Highest derivative of y_d needed (default n, for [33]).
+
+    Returns
+    -------
+    SymbolicModel
+
+    Raises
+    ------
+    SpecError
+        Unknown symbols, non-linearity in θ, a reference that is not smooth.
+    """
+    smap = source_map(spec)
+    plant = spec.plant
+    n = plant.order
+    states = list(plant.states)
+    pnames = list(plant.parameters)
+    n_derivs = n if n_derivs is None else n_derivs
+
+    t = ca.SX.sym("t")
+    x = ca.SX.sym("x", n)
+    theta = ca.SX.sym("theta", len(pnames))
+    cas = {"t": t, **{s: x[i] for i, s in enumerate(states)},
+           **{q: theta[j] for j, q in enumerate(pnames)}}
+    st = sp.Symbol("t", real=True)
+    sx = [sp.Symbol(s, real=True) for s in states]
+    sth = [sp.Symbol(q, real=True) for q in pnames]
+    sym = {"t": st, **dict(zip(states, sx)), **dict(zip(pnames, sth))}
+    xt_names = set(states) | {"t"}
+
+    if plant.dynamics is not None:
+        path = ("plant", "dynamics")
+        e = _parse(spec, path, plant.dynamics, xt_names | set(pnames), "dynamics")
+        if plant.input in e.symbols:
+            raise smap.error(path, f"the input '{plant.input}' must not appear: the plant "
+                             "is ẋ_n = f(x, θ, t) + Δ + u with u added by the form [22]")
+        f_sym = to_sympy(e, sym)
+        _prove_linear(smap, path, f_sym, sth)
+        if not any(th in f_sym.free_symbols for th in sth):
+            raise smap.error(path, "the dynamics do not contain any parameter: the regressor "
+                             "would be empty")
+        for q, th in zip(pnames, sth):
+            if sp.simplify(sp.diff(f_sym, th)) == 0:
+                raise smap.error(path, f"parameter '{q}' does not appear in the dynamics "
+                                 "(its regressor is zero)")
+        zero = {th: 0 for th in sth}
+        sym_phi = [sp.diff(f_sym, th).subs(zero) for th in sth]
+        sym_f0 = f_sym.subs(zero)
+        f_cas = to_casadi(e, cas)
+        jac = ca.jacobian(f_cas, theta)
+        zeros = ca.DM.zeros(len(pnames))
+        phi = ca.substitute(jac.T, theta, zeros)
+        f0 = ca.substitute(f_cas, theta, zeros)
+        exprs = {"dynamics": e}
+    else:
+        phis, sym_phi = [], []
+        exprs = {}
+        for q, par in plant.parameters.items():
+            path = ("plant", "parameters", q, "regressor")
+            e = _parse(spec, path, par.regressor, xt_names, f"regressor of {q}")
+            phis.append(to_casadi(e, cas))
+            sym_phi.append(to_sympy(e, sym))
+            exprs[f"regressor.{q}"] = e
+        phi = ca.vertcat(*phis)
+        if all(sp.simplify(v) == 0 for v in sym_phi):
+            raise smap.error(("plant", "parameters"), "every regressor is zero: nothing to adapt")
+        known = plant.known if plant.known is not None else 0.0
+        e0 = _parse(spec, ("plant", "known"), known, xt_names, "known term")
+        f0 = to_casadi(e0, cas)
+        sym_f0 = to_sympy(e0, sym)
+        exprs["known"] = e0
+
+    ed = _parse(spec, ("plant", "delta"), plant.delta, xt_names, "delta")
+    delta = to_casadi(ed, cas)
+    exprs["delta"] = ed
+
+    er = _parse(spec, ("reference",), spec.reference, {"t"}, "reference")
+    rough = er.functions & NONSMOOTH
+    if rough and n_derivs >= 1:
+        raise smap.error(("reference",), f"the reference uses {', '.join(sorted(rough))}, "
+                         f"which is not smooth, but the design needs y_d up to derivative "
+                         f"{n_derivs}; use smooth functions (e.g. tanh instead of sign)")
+    yd = [to_casadi(er, {"t": t})]
+    for _ in range(n_derivs):
+        yd.append(ca.jacobian(yd[-1], t))
+    exprs["reference"] = er
+
+    return SymbolicModel(
+        n=n, p=len(pnames), state_names=states, param_names=pnames, t=t, x=x, theta=theta,
+        phi=ca.reshape(phi, len(pnames), 1), f0=f0, delta=delta, yd=yd, sym_t=st, sym_x=sx,
+        sym_theta=sth, sym_phi=sym_phi, sym_f0=sym_f0, sym_delta=to_sympy(ed, sym),
+        sym_yd=to_sympy(er, {"t": st}), exprs=exprs)
+
+
+def _prove_linear(smap, path, f_sym, sth) -> None:
+    """Raise unless every second derivative of f in θ simplifies to zero."""
+    for i, a in enumerate(sth):
+        for b in sth[i:]:
+            d2 = sp.simplify(sp.diff(f_sym, a, b))
+            if d2 != 0:
+                which = f"∂²f/∂{a}²" if a == b else f"∂²f/∂{a}∂{b}"
+                who = f"parameter '{a}'" if a == b else f"parameters '{a}' and '{b}'"
+                raise smap.error(path, f"the dynamics are not linear in {who}: {which} = "
+                                 f"{sp.sstr(d2)} ≠ 0; write f as f_0(x,t) + Σ θ_i φ_i(x,t) "
+                                 "(reparametrise products of parameters)")

@@ -1,0 +1,193 @@
+"""The design report: a readable text for ``dcarc-gen check`` and its JSON form."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import __version__
+from .design import Design
+
+
+def _num(v):
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _mat(a) -> list:
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 1:
+        return [_num(v) for v in a]
+    return [[_num(v) for v in row] for row in a]
+
+
+def design_json(d: Design) -> dict:
+    """The design as JSON-ready data (matrices as nested lists, ∞ as null)."""
+    lin, g = d.lin, d.gains
+    poles = sorted(lin.poles, key=lambda z: (z.real, z.imag))
+    return {
+        "tool": f"dcarc-gen {__version__}",
+        "name": d.name,
+        "law": d.law,
+        "n": d.n,
+        "n_c": d.n_c,
+        "n_p": d.n_p,
+        "parameters": list(d.model.param_names),
+        "states": list(d.model.state_names),
+        "theta_min": _mat(d.theta_min),
+        "theta_max": _mat(d.theta_max),
+        "theta0": _mat(d.theta0),
+        "gamma": _mat(d.gamma),
+        "L_xi": _mat(lin.L_xi),
+        "A_c": _mat(lin.A_c),
+        "B_c": _mat(lin.B_c),
+        "C_c": _mat(lin.C_c),
+        "realisation": d.realisation,
+        "compensator_scaling": _mat(lin.scaling),
+        "A_xi": _mat(lin.A_xi),
+        "B_xi": _mat(lin.B_xi),
+        "C_xi": _mat(lin.C_xi),
+        "C_e": _mat(lin.C_e),
+        "Q_xi": _mat(lin.Q_xi),
+        "P_xi": _mat(lin.P_xi),
+        "P_xi_eigenvalues": _mat(np.linalg.eigvalsh(lin.P_xi)) if lin.m else [],
+        "lambda_min_Q": _num(lin.lambda_min_Q),
+        "lambda_max_P": _num(lin.lambda_max_P),
+        "k0": d.lin.k0,
+        "k_xi": d.k_xi,
+        "epsilon": d.epsilon,
+        "robust_term": d.spec.controller.robust_term,
+        "lambda_V": _num(d.lambda_V),
+        "final_bound": _num(d.final_bound),
+        "e1_final_bound": _num(d.e1_final_bound),
+        "poles": [[float(z.real), float(z.imag)] for z in poles],
+        "requested_poles": [[float(z.real), float(z.imag)] for z in
+                            sorted(d.requested_poles, key=lambda z: (z.real, z.imag))],
+        "sample_time": d.sample_time,
+        "delta_phi": None if d.delta_phi_const is None else _mat(d.delta_phi_const),
+        "delta_phi_auto": None if d.delta_phi_auto is None else [
+            {"state": b.state, "bound": b.upper, "sampled_sup": b.sampled, "boxes": b.boxes}
+            for b in d.delta_phi_auto],
+        "gains": {
+            "k_s1": list(g.k_s1), "k_s1_required": list(g.k_required), "h": list(g.h),
+            "total_gain_on_xi": list(g.gain_total), "cross_gain_BtP": g.cross_gain,
+            "total_gain_times_T": g.gain_T, "spectral_radius_at_max_gain": g.rho_at_max,
+            "spectral_radius_at_min_gain": g.rho_at_min,
+            "largest_bearable_total_gain": _num(g.gain_bearable),
+            "fastest_pole_times_T": g.fastest_pole_T, "grid_points": g.samples,
+        },
+        "certified": d.certified,
+        "certificate": list(d.certificate),
+        "warnings": list(d.warnings),
+    }
+
+
+def _fmt_mat(a, indent="    ") -> str:
+    a = np.atleast_2d(np.asarray(a, dtype=float))
+    if a.size == 0:
+        return indent + "[] (empty)"
+    rows = []
+    for row in a:
+        rows.append(indent + "[" + "  ".join(f"{v:12.6g}" for v in row) + " ]")
+    return "\n".join(rows)
+
+
+def _pole(z) -> str:
+    z = complex(z)
+    if abs(z.imag) <= 1e-12 * max(1.0, abs(z.real)):
+        return f"{z.real:.6g}"
+    return f"{z.real:.6g}{z.imag:+.6g}j"
+
+
+def _sym(e) -> str:
+    import sympy as sp
+
+    return sp.sstr(e.evalf(6)) if e.free_symbols or not e.is_Integer else sp.sstr(e)
+
+
+def _rng(r) -> str:
+    lo, hi = r
+    return f"{lo:.6g}" if abs(hi - lo) <= 1e-12 * max(1.0, abs(hi)) else f"{lo:.6g} .. {hi:.6g}"
+
+
+def design_text(d: Design) -> str:
+    """A readable report of the design (what ``dcarc-gen check`` prints)."""
+    lin, g, spec = d.lin, d.gains, d.spec
+    c = spec.controller
+    out = []
+    w = out.append
+    w(f"dcarc-gen {__version__} design report: {d.name}")
+    w("=" * len(out[0]))
+    law = {"dcarc": "DCARC, desired compensation [33]",
+           "arc": "ARC, regressor of the measured state (§1)",
+           "drc": "DRC, no adaptation (Γ = 0)"}[d.law]
+    w(f"law: {law}; n = {d.n}, n_c = {d.n_c}, {d.n_p} parameter(s); T = {d.sample_time:g} s")
+    w("")
+    w("Plant  ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ + u,  |Δ| ≤ δ")
+    for name, phi in zip(d.model.param_names, d.model.sym_phi):
+        p = spec.plant.parameters[name]
+        w(f"  φ_{name} = {_sym(phi)}    θ ∈ [{p.min:g}, {p.max:g}], θ̂(0) = {p.theta0:g}, "
+          f"Γ = {d.gamma[d.model.param_names.index(name)]:g}")
+    w(f"  f_0 = {_sym(d.model.sym_f0)}  ({c.known_term} compensation)")
+    w(f"  δ = {_sym(d.model.sym_delta)}")
+    w(f"  y_d(t) = {_sym(d.model.sym_yd)}")
+    w("")
+    w("Sliding dynamics G_ξ [26] and compensator [24]")
+    w(f"  L_ξ = {np.array2string(lin.L_xi, precision=6)}")
+    if d.n_c:
+        w(f"  realisation: {d.realisation} (state scaling {np.array2string(lin.scaling, precision=4)})")
+        w("  A_c =\n" + _fmt_mat(lin.A_c))
+        w("  B_c =\n" + _fmt_mat(lin.B_c))
+        w("  C_c =\n" + _fmt_mat(lin.C_c))
+    if lin.m:
+        w("  A_ξ [29] =\n" + _fmt_mat(lin.A_xi))
+        w("  achieved poles: " + ", ".join(_pole(z) for z in
+                                           sorted(lin.poles, key=lambda z: (z.real, z.imag))))
+        if d.requested_poles.size:
+            w("  requested:      " + ", ".join(_pole(z) for z in sorted(
+                d.requested_poles, key=lambda z: (z.real, z.imag))))
+        w("  Q_ξ =\n" + _fmt_mat(lin.Q_xi))
+        w("  P_ξ [30] =\n" + _fmt_mat(lin.P_xi))
+        w(f"  eig P_ξ: {np.array2string(np.linalg.eigvalsh(lin.P_xi), precision=6)}; "
+          f"λ_min(Q_ξ) = {lin.lambda_min_Q:.6g}, λ_max(P_ξ) = {lin.lambda_max_P:.6g}, "
+          f"k_0 = {lin.k0:.6g}")
+    else:
+        w("  n = 1 without compensator: ξ = e_1, no x_ξ (Theorem 2)")
+    w("")
+    w("Bounds and gains")
+    if d.delta_phi_auto is not None:
+        for b in d.delta_phi_auto:
+            w(f"  δ_φ,{b.state} = {b.upper:.6g}  (interval bound; sampled sup {b.sampled:.6g})")
+    elif d.law == "arc":
+        w("  δ_φ: not used by ARC")
+    else:
+        w("  δ_φ = " + ", ".join(map(str, c.delta_phi)) + "  (explicit)")
+    w(f"  k_ξ = {d.k_xi:g}, ε = {d.epsilon:g}, robust term: {c.robust_term}")
+    w(f"  k_s1 over the domain: {_rng(g.k_s1)}   (required by [34]: {_rng(g.k_required)})")
+    w(f"  h [14] over the domain: {_rng(g.h)}")
+    w(f"  total gain on ξ: {_rng(g.gain_total)};  cross gain ‖B_ξᵀP_ξ‖ = {g.cross_gain:.6g}")
+    w("")
+    w("Theorem 3 [38]" if d.n > 1 or d.n_c else "Theorem 2 [9]")
+    w(f"  λ_V = {d.lambda_V:.6g}   final bound on V: ε/λ_V = {d.final_bound:.6g}")
+    w(f"  guaranteed final accuracy |e_1(∞)| ≤ {d.e1_final_bound:.6g}")
+    w("")
+    w("Sampled loop")
+    bear = g.gain_bearable
+    w(f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; the sampled linear loop "
+      f"bears up to {bear:.6g}" if math.isfinite(bear) else
+      f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; sampled loop bound: n/a")
+    w(f"  (total gain)·T = {g.gain_T:.4g}  (warn > {c.limits.warn_gain_T:g}, refuse > "
+      f"{c.limits.max_gain_T:g});  fastest |pole|·T = {g.fastest_pole_T:.4g}")
+    w(f"  spectral radius of the sampled error loop: {g.rho_at_min:.6f} (min gain) .. "
+      f"{g.rho_at_max:.6f} (max gain)")
+    w("")
+    w("Guarantee: " + ("CERTIFIED" if d.certified else "NOT CERTIFIED"))
+    for line in d.certificate:
+        w("  - " + line)
+    if d.warnings:
+        w("")
+        w("Warnings")
+        for line in d.warnings:
+            w("  ! " + line)
+    return "\n".join(out) + "\n"

@@ -1,0 +1,157 @@
+"""Read a YAML spec into plain Python data plus a map from field path to line.
+
+ruamel.yaml (YAML 1.2, round-trip loader) keeps the line of every key and item
+and rejects duplicate keys; nothing in the document is ever executed.
+"""
+
+from __future__ import annotations
+
+import datetime
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ruamel.yaml import YAML
+from ruamel.yaml.error import MarkedYAMLError, YAMLError
+
+from .errors import SpecError
+
+MAX_SPEC_BYTES = 1_000_000  # a spec is a small hand-written file
+_STD_TAGS = {"tag:yaml.org,2002:map", "tag:yaml.org,2002:seq", "tag:yaml.org,2002:omap"}
+
+
+@dataclass
+class SourceMap:
+    """Where each field of a spec stands in its file (1-based lines)."""
+
+    source: str = "spec"
+    lines: dict = field(default_factory=dict)
+
+    def line_of(self, path) -> int | None:
+        """Line of ``path`` or of its nearest ancestor that has one."""
+        path = tuple(path)
+        while True:
+            if path in self.lines:
+                return self.lines[path]
+            if not path:
+                return None
+            path = path[:-1]
+
+    def error(self, path, message: str) -> SpecError:
+        """A :class:`SpecError` for ``path`` with the line filled in."""
+        return SpecError(path, message, self.line_of(path), self.source)
+
+
+def _plain(node, path, lines, src):
+    """Convert ruamel's round-trip objects to dict/list/str/int/float/bool/None."""
+    from ruamel.yaml.comments import CommentedMap, CommentedSeq
+
+    tag = getattr(getattr(node, "tag", None), "value", None)
+    if isinstance(node, (CommentedMap, CommentedSeq)) and tag and tag not in _STD_TAGS:
+        raise SpecError(path, f"YAML tag {tag} is not allowed (plain data only)",
+                        lines.get(path), src)
+    if isinstance(node, CommentedMap):
+        out = {}
+        for key in node:
+            if not isinstance(key, (str, int)) or isinstance(key, bool):
+                raise SpecError(path, f"mapping keys must be plain names, got {key!r}",
+                                node.lc.key(key)[0] + 1 if hasattr(node, "lc") else None, src)
+            skey = str(key)
+            try:
+                kline, _ = node.lc.key(key)
+                vline, _ = node.lc.value(key)
+                lines[path + (skey,)] = kline + 1
+                del vline
+            except (KeyError, TypeError, AttributeError):
+                pass
+            out[skey] = _plain(node[key], path + (skey,), lines, src)
+        return out
+    if isinstance(node, CommentedSeq):
+        out = []
+        for i, item in enumerate(node):
+            try:
+                lines[path + (i,)] = node.lc.item(i)[0] + 1
+            except (KeyError, TypeError, AttributeError, IndexError):
+                pass
+            out.append(_plain(item, path + (i,), lines, src))
+        return out
+    if node is None or isinstance(node, bool):
+        return node
+    if isinstance(node, int):
+        return int(node)
+    if isinstance(node, float):
+        return float(node)
+    if isinstance(node, str):
+        return str(node)
+    if isinstance(node, (datetime.date, datetime.datetime)):
+        raise SpecError(path, "a date/time value is not allowed here (quote it if it is text)",
+                        lines.get(path), src)
+    raise SpecError(path, f"unsupported YAML value of type {type(node).__name__} "
+                    "(tags and custom objects are not allowed)", lines.get(path), src)
+
+
+def load_yaml_text(text: str, source: str = "spec") -> tuple[dict, SourceMap]:
+    """Parse YAML text into plain data and a :class:`SourceMap`.
+
+    Parameters
+    ----------
+    text : str
+        The YAML document.
+    source : str
+        Name used in error messages (usually the file name).
+
+    Returns
+    -------
+    data : dict
+        The document as plain Python data.
+    smap : SourceMap
+        Lines of every key and sequence item.
+
+    Raises
+    ------
+    SpecError
+        Syntax errors, duplicate keys, a document that is not a mapping.
+    """
+    if len(text.encode("utf-8", "replace")) > MAX_SPEC_BYTES:
+        raise SpecError((), f"spec is larger than {MAX_SPEC_BYTES} bytes", None, source)
+    yaml = YAML(typ="rt", pure=True)
+    yaml.allow_duplicate_keys = False
+    try:
+        doc = yaml.load(io.StringIO(text))
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark is not None else None
+        problem = " ".join(str(exc.problem or exc).split())
+        if "duplicate key" in str(exc).lower():
+            problem = "duplicate key: " + problem
+        raise SpecError((), f"YAML error: {problem}", line, source) from None
+    except YAMLError as exc:
+        raise SpecError((), f"YAML error: {' '.join(str(exc).split())}", None, source) from None
+    except RecursionError:
+        raise SpecError((), "YAML document is nested too deeply", None, source) from None
+    smap = SourceMap(source=source)
+    if doc is None:
+        raise SpecError((), "the spec is empty; expected a mapping with name, plant, "
+                        "reference and controller", None, source)
+    try:
+        data = _plain(doc, (), smap.lines, source)
+    except RecursionError:
+        raise SpecError((), "YAML document is nested too deeply", None, source) from None
+    if not isinstance(data, dict):
+        raise SpecError((), "the spec must be a YAML mapping (key: value lines), "
+                        f"got {type(data).__name__}", 1, source)
+    return data, smap
+
+
+def load_yaml_file(path) -> tuple[dict, SourceMap]:
+    """Read and parse a YAML file; see :func:`load_yaml_text`."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise SpecError((), f"cannot read spec file: {exc.strerror}", None, str(path)) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SpecError((), "spec file is not valid UTF-8 text", None, str(path)) from None
+    return load_yaml_text(text, source=str(path))
