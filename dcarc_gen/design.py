@@ -308,7 +308,7 @@ def design(spec: Spec) -> Design:
         cas = {"t": model.t, **{s: model.x[i] for i, s in enumerate(model.state_names)}}
         for i, txt in enumerate(c.delta_phi):
             try:
-                e = parse_expression(txt, xt_names, f"delta_phi[{i}]")
+                e = parse_expression(txt, xt_names)
             except ExpressionError as exc:
                 raise smap.error(("controller", "delta_phi", i), str(exc)) from None
             delta_phi_sx.append(to_casadi(e, cas))
@@ -420,7 +420,7 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
     delta = at(model.delta, x)
     Cc = ca.DM(lin.C_c)
     xi = ca.dot(ca.DM(lin.L_xi), e) + (ca.mtimes(Cc, xc) if nc else 0)
-    x_xi = ca.vertcat(xc, e[: n - 1])
+    x_xi = ca.vertcat(xc, e[: n - 1]) if n > 1 else xc
     theta_M = np.array([q.max - q.min for q in spec.plant.parameters.values()])
 
     k_req = c.k_xi + delta_xi_sx + (delta_x_sx ** 2 / (2 * lin.k0) if lin.m else 0)

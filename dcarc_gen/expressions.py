@@ -76,7 +76,11 @@ def _walk(node, visit: Callable) -> None:
             _walk(arg, visit)
 
 
-def parse_expression(text, allowed: set | frozenset, what: str = "expression") -> Expr:
+def _pre(what: str) -> str:
+    return f"{what}: " if what else ""
+
+
+def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
     """Parse ``text`` into a checked :class:`Expr`.
 
     Parameters
@@ -86,7 +90,8 @@ def parse_expression(text, allowed: set | frozenset, what: str = "expression") -
     allowed : set of str
         Symbol names the expression may use (besides ``pi``).
     what : str
-        How to name the expression in error messages.
+        How to name the expression in error messages (empty: the caller's
+        error already names the field).
 
     Returns
     -------
@@ -98,58 +103,58 @@ def parse_expression(text, allowed: set | frozenset, what: str = "expression") -
         On anything outside the whitelist, with the reason.
     """
     if isinstance(text, bool):
-        raise ExpressionError(f"{what}: expected an expression string or a number, got {text!r}")
+        raise ExpressionError(_pre(what) + f"expected an expression string or a number, got {text!r}")
     if isinstance(text, (int, float)):
         if not math.isfinite(float(text)):
-            raise ExpressionError(f"{what}: the number {text!r} is not finite")
+            raise ExpressionError(_pre(what) + f"the number {text!r} is not finite")
         return Expr(repr(text), ("num", float(text)))
     if not isinstance(text, str):
-        raise ExpressionError(f"{what}: expected an expression string, got {type(text).__name__}")
+        raise ExpressionError(_pre(what) + f"expected an expression string, got {type(text).__name__}")
     src = text.strip()
     if not src:
-        raise ExpressionError(f"{what}: the expression is empty")
+        raise ExpressionError(_pre(what) + f"the expression is empty")
     if len(src) > MAX_EXPR_CHARS:
-        raise ExpressionError(f"{what}: expression is {len(src)} characters long, "
+        raise ExpressionError(_pre(what) + f"expression is {len(src)} characters long, "
                               f"the limit is {MAX_EXPR_CHARS}")
     if "^" in src:
-        raise ExpressionError(f"{what}: '^' is not a power operator here; write x**2")
+        raise ExpressionError(_pre(what) + f"'^' is not a power operator here; write x**2")
     depth = 0
     for ch in src:  # guard the Python parser itself against deep nesting
         depth += ch == "("
         depth -= ch == ")"
         if depth > MAX_EXPR_DEPTH:
-            raise ExpressionError(f"{what}: parentheses nested deeper than {MAX_EXPR_DEPTH}")
+            raise ExpressionError(_pre(what) + f"parentheses nested deeper than {MAX_EXPR_DEPTH}")
     try:
         tree = ast.parse(src, mode="eval")
     except SyntaxError as exc:
-        raise ExpressionError(f"{what}: syntax error in {src!r} at column "
+        raise ExpressionError(_pre(what) + f"syntax error in {src!r} at column "
                               f"{exc.offset or '?'}") from None
     except (RecursionError, MemoryError, ValueError):
-        raise ExpressionError(f"{what}: expression too complex to parse") from None
+        raise ExpressionError(_pre(what) + f"expression too complex to parse") from None
     counter = [0]
     try:
         node = _convert(tree.body, frozenset(allowed), what, src, counter, 0)
     except RecursionError:
-        raise ExpressionError(f"{what}: expression nested too deeply") from None
+        raise ExpressionError(_pre(what) + f"expression nested too deeply") from None
     return Expr(src, node)
 
 
 def _convert(node, allowed, what, src, counter, depth):
     counter[0] += 1
     if counter[0] > MAX_EXPR_NODES:
-        raise ExpressionError(f"{what}: expression has more than {MAX_EXPR_NODES} terms")
+        raise ExpressionError(_pre(what) + f"expression has more than {MAX_EXPR_NODES} terms")
     if depth > MAX_EXPR_DEPTH:
-        raise ExpressionError(f"{what}: expression nested deeper than {MAX_EXPR_DEPTH}")
+        raise ExpressionError(_pre(what) + f"expression nested deeper than {MAX_EXPR_DEPTH}")
     rec = lambda n: _convert(n, allowed, what, src, counter, depth + 1)  # noqa: E731
     if isinstance(node, ast.Constant):
         value = node.value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ExpressionError(f"{what}: only numbers are allowed as constants, "
+            raise ExpressionError(_pre(what) + f"only numbers are allowed as constants, "
                                   f"got {value!r}")
         if isinstance(value, int) and abs(value) > 10**300:
-            raise ExpressionError(f"{what}: the number {value} is too large")
+            raise ExpressionError(_pre(what) + f"the number {value} is too large")
         if not math.isfinite(float(value)):
-            raise ExpressionError(f"{what}: the number in {src!r} is not finite")
+            raise ExpressionError(_pre(what) + f"the number in {src!r} is not finite")
         return ("num", float(value))
     if isinstance(node, ast.Name):
         if node.id in CONSTANTS:
@@ -157,15 +162,15 @@ def _convert(node, allowed, what, src, counter, depth):
         if node.id in allowed:
             return ("sym", node.id)
         if node.id in FUNCTIONS:
-            raise ExpressionError(f"{what}: '{node.id}' is a function; call it as {node.id}(...)")
+            raise ExpressionError(_pre(what) + f"'{node.id}' is a function; call it as {node.id}(...)")
         names = ", ".join(sorted(allowed)) or "none"
-        raise ExpressionError(f"{what}: unknown symbol '{node.id}' in {src!r} "
+        raise ExpressionError(_pre(what) + f"unknown symbol '{node.id}' in {src!r} "
                               f"(allowed: {names}, pi)")
     if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
         op = _BINOPS[type(node.op)]
         left, right = rec(node.left), rec(node.right)
         if op == "**" and right[0] == "num" and abs(right[1]) > MAX_CONST_EXPONENT:
-            raise ExpressionError(f"{what}: exponent {right[1]:g} is too large "
+            raise ExpressionError(_pre(what) + f"exponent {right[1]:g} is too large "
                                   f"(limit {MAX_CONST_EXPONENT:g})")
         if left[0] == "num" and right[0] == "num":
             return ("num", _fold(op, left[1], right[1], what, src))
@@ -179,18 +184,18 @@ def _convert(node, allowed, what, src, counter, depth):
         return ("neg", inner)
     if isinstance(node, ast.Call):
         if not isinstance(node.func, ast.Name):
-            raise ExpressionError(f"{what}: only plain function calls like sin(x) are "
+            raise ExpressionError(_pre(what) + f"only plain function calls like sin(x) are "
                                   f"allowed in {src!r}")
         fname = node.func.id
         if fname not in FUNCTIONS:
-            raise ExpressionError(f"{what}: function '{fname}' is not supported "
+            raise ExpressionError(_pre(what) + f"function '{fname}' is not supported "
                                   f"(allowed: {', '.join(sorted(FUNCTIONS))})")
         if node.keywords:
-            raise ExpressionError(f"{what}: keyword arguments are not allowed in {fname}()")
+            raise ExpressionError(_pre(what) + f"keyword arguments are not allowed in {fname}()")
         if any(isinstance(a, ast.Starred) for a in node.args):
-            raise ExpressionError(f"{what}: star arguments are not allowed in {fname}()")
+            raise ExpressionError(_pre(what) + f"star arguments are not allowed in {fname}()")
         if len(node.args) != FUNCTIONS[fname]:
-            raise ExpressionError(f"{what}: {fname}() takes {FUNCTIONS[fname]} argument(s), "
+            raise ExpressionError(_pre(what) + f"{fname}() takes {FUNCTIONS[fname]} argument(s), "
                                   f"got {len(node.args)}")
         return ("call", fname, tuple(rec(a) for a in node.args))
     kind = {ast.Attribute: "attribute access", ast.Lambda: "lambda",
@@ -199,7 +204,7 @@ def _convert(node, allowed, what, src, counter, depth):
             ast.BoolOp: "boolean operator", ast.IfExp: "conditional expression",
             ast.JoinedStr: "string", ast.Tuple: "tuple", ast.List: "list",
             ast.Dict: "dict", ast.NamedExpr: "assignment"}.get(type(node), type(node).__name__)
-    raise ExpressionError(f"{what}: {kind} is not allowed in {src!r}")
+    raise ExpressionError(_pre(what) + f"{kind} is not allowed in {src!r}")
 
 
 def _fold(op: str, a: float, b: float, what: str, src: str) -> float:
@@ -208,11 +213,11 @@ def _fold(op: str, a: float, b: float, what: str, src: str) -> float:
         value = {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
                  "/": lambda: a / b, "**": lambda: math.pow(a, b)}[op]()
     except ZeroDivisionError:
-        raise ExpressionError(f"{what}: division by zero in {src!r}") from None
+        raise ExpressionError(_pre(what) + f"division by zero in {src!r}") from None
     except (OverflowError, ValueError):
-        raise ExpressionError(f"{what}: a constant in {src!r} overflows or is undefined") from None
+        raise ExpressionError(_pre(what) + f"a constant in {src!r} overflows or is undefined") from None
     if not math.isfinite(value):
-        raise ExpressionError(f"{what}: a constant in {src!r} is not finite")
+        raise ExpressionError(_pre(what) + f"a constant in {src!r} is not finite")
     return value
 
 

@@ -63,7 +63,7 @@ class SymbolicModel:
 
 def _parse(spec: Spec, path, text, allowed, what) -> Expr:
     try:
-        return parse_expression(text, allowed, what)
+        return parse_expression(text, allowed)
     except ExpressionError as exc:
         raise source_map(spec).error(path, str(exc)) from None
 

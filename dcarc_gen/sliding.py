@@ -9,6 +9,7 @@ python-control). For n = 1 the same holds with x_ξ = x_c, A_0 = A_c, B_ξ = B_c
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -173,16 +174,23 @@ def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
     Q = np.eye(m)
 
     def cost(logs):
-        s = 10.0 ** np.asarray(logs, dtype=float)
+        s = 10.0 ** (center + np.asarray(logs, dtype=float))
         Ap, Bp, Cp = rescale(A_c, B_c, C_c, s)
-        try:
-            d = assemble(n, Ap, Bp, Cp, l, Q, 0.5)
-            lam = d.lambda_V_x
-        except (ValueError, np.linalg.LinAlgError):
-            return 1e9
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            try:
+                d = assemble(n, Ap, Bp, Cp, l, Q, 0.5)
+                lam = d.lambda_V_x
+            except (ValueError, np.linalg.LinAlgError, RuntimeWarning):
+                return 1e9
         return -np.log(lam) if lam > 0 and np.isfinite(lam) else 1e9
 
-    grid = np.linspace(-6, 6, 49)
+    # centre the search on the balanced scaling |B_c,i| = |C_c,i| of each state
+    bn = np.abs(np.ravel(B_c))
+    cn = np.abs(np.ravel(C_c))
+    center = np.where((bn > 0) & (cn > 0), 0.5 * np.log10(np.where(cn > 0, cn, 1) /
+                                                           np.where(bn > 0, bn, 1)), 0.0)
+    grid = np.linspace(-4, 4, 33)
     if nc == 1:
         vals = [cost([g]) for g in grid]
         i = int(np.argmin(vals))
@@ -190,7 +198,7 @@ def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
         res = minimize_scalar(lambda g: cost([g]), bounds=(lo, hi), method="bounded",
                               options={"xatol": 1e-4})
         best = res.x if res.fun <= vals[i] else grid[i]
-        return np.array([10.0 ** best])
+        return np.array([10.0 ** (center[0] + best)])
     x0 = np.zeros(nc)
     for k in range(nc):  # coordinate grid for a start point
         vals = []
@@ -202,7 +210,7 @@ def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
     res = minimize(cost, x0, method="Nelder-Mead",
                    options={"xatol": 1e-4, "fatol": 1e-9, "maxiter": 2000})
     best = res.x if res.fun <= cost(x0) else x0
-    return 10.0 ** np.asarray(best)
+    return 10.0 ** (center + np.asarray(best))
 
 
 def zoh(A_c: np.ndarray, B_c: np.ndarray, T: float):

@@ -331,6 +331,8 @@ def _describe(err: dict) -> tuple[tuple, str]:
     if typ == "missing":
         return loc, "required field is missing"
     inp = err.get("input")
+    if typ in ("dict_type", "model_type", "model_attributes_type"):
+        return loc, f"expected a mapping (key: value lines); got {type(inp).__name__}"
     if typ.endswith("_type") or typ in ("literal_error", "finite_number"):
         shown = repr(inp) if not isinstance(inp, (dict, list)) else type(inp).__name__
         return loc, f"{msg}; got {shown}"
