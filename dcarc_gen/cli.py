@@ -85,6 +85,30 @@ def check(spec: str, as_json: bool) -> None:
 
 
 @main.command()
+@click.argument("spec")
+@click.option("-o", "--out", "out_dir", required=True,
+              type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder; the controller goes to OUT/<name>/.")
+@click.option("--precision", type=click.Choice(["double", "single"]), default="double",
+              show_default=True, help="dcarc_real type, literals and math functions.")
+@click.option("--table", "table_end", type=float, default=None, metavar="T_END",
+              help="Also emit an off-line table of y_d and φ_d for t = 0..T_END and step_k().")
+def generate(spec: str, out_dir: Path, precision: str, table_end: float | None) -> None:
+    """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/."""
+    from .codegen import CConfig, generate as gen
+    from .design import design
+    from .spec import load_spec
+
+    path = _resolve_spec(spec)
+    d = design(load_spec(path))
+    for line in d.warnings:
+        click.echo(f"warning: {line}", err=True)
+    folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
+                                                         table_end=table_end))
+    click.echo(str(folder))
+
+
+@main.command()
 def schema() -> None:
     """Print the JSON Schema of the spec format (for editor completion)."""
     from .spec import json_schema

@@ -413,7 +413,9 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
         return ca.substitute(ca.substitute(expr, model.x, xv), model.t, t)
 
     phi_x = at(model.phi, x)
-    phi_d = at(model.phi, xd)
+    phi_d_expr = at(model.phi, xd)
+    pd = ca.SX.sym("phi_d", p)
+    phi_d = pd
     phi_r = phi_x if law == "arc" else phi_d
     f0_term = at(model.f0, xd) if (c.known_term == "desired" and law != "arc") else \
         at(model.f0, x)
@@ -456,8 +458,13 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
            "x_xi": x_xi, "alpha_a": alpha_a, "alpha_s1": alpha_s1, "alpha_s2": alpha_s2,
            "k_s1": k_s1, "k_s1_required": k_req, "h": h, "gain_total": k_s1 + g_robust,
            "phi_d": phi_d, "phi_x": phi_x}
-    control = ca.Function("control", [t, x, xc, th, yd], list(out.values()), names_in,
-                          list(out))
+    # everything above uses the symbol pd for φ_d; the on-line law substitutes
+    # φ_d = φ(x_d, t), the table law (Remark 2) takes φ_d as an input
+    online = [ca.substitute(v, pd, phi_d_expr) for v in out.values()]
+    control = ca.Function("control", [t, x, xc, th, yd], online, names_in, list(out))
+    table_outs = ["u", "theta_next", "xc_next"]
+    control_tab = ca.Function("control_tab", [t, x, xc, th, yd, pd],
+                              [out[k] for k in table_outs], names_in + ["phi_d"], table_outs)
     # [27]: x_c(0) = −C_cᵀ(C_c C_cᵀ)⁻¹ L_ξᵀ e(0) (minimum norm, ξ(0) = 0)
     x0 = ca.SX.sym("x0", n)
     yd0 = ca.SX.sym("yd0", n + 1)
@@ -471,4 +478,7 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
     ref = ca.Function("reference", [model.t], [ca.vertcat(*model.yd)], ["t"], ["yd"])
     parts = {"k_s1": k_s1, "k_req": k_req, "h": h, "g_robust": g_robust, "t": t, "x": x,
              "yd": yd, "delta_x": at(delta_x_sx, x), "delta_xi": at(delta_xi_sx, x)}
-    return {"control": control, "xc0": xc0_f, "reference": ref}, parts
+    parts = {k: ca.substitute(v, pd, phi_d_expr) if isinstance(v, ca.SX) else v
+             for k, v in parts.items()}
+    return {"control": control, "control_tab": control_tab, "xc0": xc0_f,
+            "reference": ref}, parts

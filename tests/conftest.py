@@ -66,3 +66,8 @@ def design_of(data: dict):
 @pytest.fixture(params=EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def example_path(request):
     return request.param
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update-golden", action="store_true", default=False,
+                     help="rewrite generated/ from the examples instead of comparing")

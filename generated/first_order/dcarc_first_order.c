@@ -1,0 +1,95 @@
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab; do not edit */
+#include <math.h>
+
+#include "dcarc_first_order.h"
+#include "dcarc_first_order_kernel.h"
+
+static const dcarc_real dcarc_first_order_theta0[3] = { 0.5, 0.25, 0.0 };
+
+static int dcarc_first_order_finite(const dcarc_real *v, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+size_t dcarc_first_order_state_size(void)
+{
+    return sizeof(dcarc_first_order_state);
+}
+
+int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+{
+    dcarc_real xc0[1];
+    int i;
+    if (s == NULL || x0 == NULL || yd0 == NULL) {
+        return DCARC_FIRST_ORDER_ERR_NULL;
+    }
+    if (!dcarc_first_order_finite(x0, DCARC_FIRST_ORDER_NX) || !dcarc_first_order_finite(yd0, DCARC_FIRST_ORDER_NYD)) {
+        return DCARC_FIRST_ORDER_ERR_INPUT;
+    }
+    xc0[0] = 0.0;
+    dcarc_first_order_kernel_xc0(x0, yd0, xc0);
+    if (!dcarc_first_order_finite(xc0, DCARC_FIRST_ORDER_NC)) {
+        return DCARC_FIRST_ORDER_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
+        s->theta_hat[i] = dcarc_first_order_theta0[i];
+    }
+    for (i = 0; i < 1; ++i) {
+        s->xc[i] = xc0[i];
+    }
+    s->steps = 0UL;
+    return DCARC_FIRST_ORDER_OK;
+}
+
+static int dcarc_first_order_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                              const dcarc_real xc_new[], dcarc_real *u)
+{
+    int i;
+    if (!isfinite(u_new) || !dcarc_first_order_finite(th_new, DCARC_FIRST_ORDER_NP) ||
+        !dcarc_first_order_finite(xc_new, DCARC_FIRST_ORDER_NC)) {
+        return DCARC_FIRST_ORDER_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_FIRST_ORDER_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    s->steps += 1UL;
+    *u = u_new;
+    return DCARC_FIRST_ORDER_OK;
+}
+
+int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc_real x[],
+                     const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[3];
+    dcarc_real xc_new[1];
+    if (u != NULL) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_FIRST_ORDER_ERR_NULL;
+    }
+    if (!isfinite(t) || !dcarc_first_order_finite(x, DCARC_FIRST_ORDER_NX) ||
+        !dcarc_first_order_finite(yd, DCARC_FIRST_ORDER_NYD)) {
+        return DCARC_FIRST_ORDER_ERR_INPUT;
+    }
+    xc_new[0] = 0.0;
+    dcarc_first_order_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_first_order_commit(s, u_new, th_new, xc_new, u);
+}
+
+void dcarc_first_order_reference(dcarc_real t, dcarc_real yd[])
+{
+    if (yd != NULL) {
+        dcarc_first_order_kernel_reference(&t, yd);
+    }
+}

@@ -1,0 +1,30 @@
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit
+# Static and shared library of this controller.
+#   cmake -S . -B build && cmake --build build
+# Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:
+#   cmake -S . -B build -DCMAKE_TOOLCHAIN_FILE=arm-none-eabi.cmake -DDCARC_LINEAR_MOTOR_SHARED=OFF
+cmake_minimum_required(VERSION 3.13)
+project(dcarc_linear_motor C)
+
+option(DCARC_LINEAR_MOTOR_SHARED "Build the shared library as well" ON)
+set(DCARC_LINEAR_MOTOR_SOURCES dcarc_linear_motor.c dcarc_linear_motor_kernel.c)
+
+add_library(dcarc_linear_motor_static STATIC ${DCARC_LINEAR_MOTOR_SOURCES})
+set_target_properties(dcarc_linear_motor_static PROPERTIES OUTPUT_NAME dcarc_linear_motor C_STANDARD 99
+                      C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(dcarc_linear_motor_static PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+if(NOT MSVC)
+  target_compile_options(dcarc_linear_motor_static PRIVATE -Wall -Wextra -pedantic)
+  target_link_libraries(dcarc_linear_motor_static PUBLIC m)
+endif()
+
+if(DCARC_LINEAR_MOTOR_SHARED)
+  add_library(dcarc_linear_motor_shared SHARED ${DCARC_LINEAR_MOTOR_SOURCES})
+  set_target_properties(dcarc_linear_motor_shared PROPERTIES OUTPUT_NAME dcarc_linear_motor C_STANDARD 99
+                        C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_include_directories(dcarc_linear_motor_shared PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  if(NOT MSVC)
+    target_compile_options(dcarc_linear_motor_shared PRIVATE -Wall -Wextra -pedantic)
+    target_link_libraries(dcarc_linear_motor_shared PUBLIC m)
+  endif()
+endif()

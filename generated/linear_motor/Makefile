@@ -1,0 +1,26 @@
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit
+# Builds the static and the shared library of this controller.
+#   make            -> libdcarc_linear_motor.a and libdcarc_linear_motor.so
+#   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_linear_motor.a
+CC ?= cc
+AR ?= ar
+CFLAGS ?= -O2
+WARN = -std=c99 -Wall -Wextra -pedantic
+SRCS = dcarc_linear_motor.c dcarc_linear_motor_kernel.c
+OBJS = $(SRCS:.c=.o)
+
+.PHONY: all clean
+
+all: libdcarc_linear_motor.a libdcarc_linear_motor.so
+
+%.o: %.c dcarc_linear_motor.h dcarc_linear_motor_kernel.h
+	$(CC) $(WARN) $(CFLAGS) -fPIC -c $< -o $@
+
+libdcarc_linear_motor.a: $(OBJS)
+	$(AR) rcs $@ $(OBJS)
+
+libdcarc_linear_motor.so: $(OBJS)
+	$(CC) -shared -o $@ $(OBJS) -lm
+
+clean:
+	rm -f $(OBJS) libdcarc_linear_motor.a libdcarc_linear_motor.so

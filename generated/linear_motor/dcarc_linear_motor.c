@@ -1,0 +1,95 @@
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit */
+#include <math.h>
+
+#include "dcarc_linear_motor.h"
+#include "dcarc_linear_motor_kernel.h"
+
+static const dcarc_real dcarc_linear_motor_theta0[3] = { 1.0, 0.5, 0.0 };
+
+static int dcarc_linear_motor_finite(const dcarc_real *v, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+size_t dcarc_linear_motor_state_size(void)
+{
+    return sizeof(dcarc_linear_motor_state);
+}
+
+int dcarc_linear_motor_init(dcarc_linear_motor_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+{
+    dcarc_real xc0[1];
+    int i;
+    if (s == NULL || x0 == NULL || yd0 == NULL) {
+        return DCARC_LINEAR_MOTOR_ERR_NULL;
+    }
+    if (!dcarc_linear_motor_finite(x0, DCARC_LINEAR_MOTOR_NX) || !dcarc_linear_motor_finite(yd0, DCARC_LINEAR_MOTOR_NYD)) {
+        return DCARC_LINEAR_MOTOR_ERR_INPUT;
+    }
+    xc0[0] = 0.0;
+    dcarc_linear_motor_kernel_xc0(x0, yd0, xc0);
+    if (!dcarc_linear_motor_finite(xc0, DCARC_LINEAR_MOTOR_NC)) {
+        return DCARC_LINEAR_MOTOR_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_NP; ++i) {
+        s->theta_hat[i] = dcarc_linear_motor_theta0[i];
+    }
+    for (i = 0; i < 1; ++i) {
+        s->xc[i] = xc0[i];
+    }
+    s->steps = 0UL;
+    return DCARC_LINEAR_MOTOR_OK;
+}
+
+static int dcarc_linear_motor_commit(dcarc_linear_motor_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                              const dcarc_real xc_new[], dcarc_real *u)
+{
+    int i;
+    if (!isfinite(u_new) || !dcarc_linear_motor_finite(th_new, DCARC_LINEAR_MOTOR_NP) ||
+        !dcarc_linear_motor_finite(xc_new, DCARC_LINEAR_MOTOR_NC)) {
+        return DCARC_LINEAR_MOTOR_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    s->steps += 1UL;
+    *u = u_new;
+    return DCARC_LINEAR_MOTOR_OK;
+}
+
+int dcarc_linear_motor_step(dcarc_linear_motor_state *s, dcarc_real t, const dcarc_real x[],
+                     const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[3];
+    dcarc_real xc_new[1];
+    if (u != NULL) {
+        *u = DCARC_LINEAR_MOTOR_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_LINEAR_MOTOR_ERR_NULL;
+    }
+    if (!isfinite(t) || !dcarc_linear_motor_finite(x, DCARC_LINEAR_MOTOR_NX) ||
+        !dcarc_linear_motor_finite(yd, DCARC_LINEAR_MOTOR_NYD)) {
+        return DCARC_LINEAR_MOTOR_ERR_INPUT;
+    }
+    xc_new[0] = 0.0;
+    dcarc_linear_motor_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_linear_motor_commit(s, u_new, th_new, xc_new, u);
+}
+
+void dcarc_linear_motor_reference(dcarc_real t, dcarc_real yd[])
+{
+    if (yd != NULL) {
+        dcarc_linear_motor_kernel_reference(&t, yd);
+    }
+}

@@ -1,0 +1,95 @@
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 2b210bb89e386e41f0ed658a3650cf95ab2426302a3cb80feaf7dcc329185cc7; do not edit */
+#include <math.h>
+
+#include "dcarc_third_order_integral.h"
+#include "dcarc_third_order_integral_kernel.h"
+
+static const dcarc_real dcarc_third_order_integral_theta0[3] = { 2.0, 1.0, 0.0 };
+
+static int dcarc_third_order_integral_finite(const dcarc_real *v, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+size_t dcarc_third_order_integral_state_size(void)
+{
+    return sizeof(dcarc_third_order_integral_state);
+}
+
+int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+{
+    dcarc_real xc0[1];
+    int i;
+    if (s == NULL || x0 == NULL || yd0 == NULL) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
+    }
+    if (!dcarc_third_order_integral_finite(x0, DCARC_THIRD_ORDER_INTEGRAL_NX) || !dcarc_third_order_integral_finite(yd0, DCARC_THIRD_ORDER_INTEGRAL_NYD)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    xc0[0] = 0.0;
+    dcarc_third_order_integral_kernel_xc0(x0, yd0, xc0);
+    if (!dcarc_third_order_integral_finite(xc0, DCARC_THIRD_ORDER_INTEGRAL_NC)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NP; ++i) {
+        s->theta_hat[i] = dcarc_third_order_integral_theta0[i];
+    }
+    for (i = 0; i < 1; ++i) {
+        s->xc[i] = xc0[i];
+    }
+    s->steps = 0UL;
+    return DCARC_THIRD_ORDER_INTEGRAL_OK;
+}
+
+static int dcarc_third_order_integral_commit(dcarc_third_order_integral_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                              const dcarc_real xc_new[], dcarc_real *u)
+{
+    int i;
+    if (!isfinite(u_new) || !dcarc_third_order_integral_finite(th_new, DCARC_THIRD_ORDER_INTEGRAL_NP) ||
+        !dcarc_third_order_integral_finite(xc_new, DCARC_THIRD_ORDER_INTEGRAL_NC)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    s->steps += 1UL;
+    *u = u_new;
+    return DCARC_THIRD_ORDER_INTEGRAL_OK;
+}
+
+int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_real t, const dcarc_real x[],
+                     const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[3];
+    dcarc_real xc_new[1];
+    if (u != NULL) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
+    }
+    if (!isfinite(t) || !dcarc_third_order_integral_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX) ||
+        !dcarc_third_order_integral_finite(yd, DCARC_THIRD_ORDER_INTEGRAL_NYD)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    xc_new[0] = 0.0;
+    dcarc_third_order_integral_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_third_order_integral_commit(s, u_new, th_new, xc_new, u);
+}
+
+void dcarc_third_order_integral_reference(dcarc_real t, dcarc_real yd[])
+{
+    if (yd != NULL) {
+        dcarc_third_order_integral_kernel_reference(&t, yd);
+    }
+}
