@@ -108,6 +108,92 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None) 
     click.echo(str(folder))
 
 
+def _scenarios(spec_obj, d, scenarios_file):
+    from .scenario import scenarios_from_file
+    from .verify import default_scenarios
+
+    if scenarios_file is not None:
+        return scenarios_from_file(scenarios_file)
+    return list(spec_obj.scenarios or default_scenarios(d))
+
+
+@main.command()
+@click.argument("spec")
+@click.option("--scenarios", "scenarios_file", type=click.Path(dir_okay=False, exists=True),
+              help="YAML file with a 'scenarios:' list (default: the spec's scenarios).")
+@click.option("--runs", type=click.IntRange(1, 100000), default=None,
+              help="Monte Carlo: this many random scenarios instead.")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=2.0,
+              show_default=True, help="Duration of each Monte Carlo run [s].")
+@click.option("--jobs", type=click.IntRange(1, 256), default=None,
+              help="Parallel processes for --runs (default: all cores).")
+@click.option("--backend", type=click.Choice(["c", "python"]), default="c", show_default=True,
+              help="c: the compiled generated controller; python: the CasADi reference.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Write signals (NPZ), plots (PNG) and report.md here.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
+def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed) -> None:
+    """Simulate SPEC in closed loop and check it against Theorem 3.
+
+    Exit status 1 when any check fails or a scenario breaks the spec's assumptions.
+    """
+    from .design import design
+    from .spec import load_spec
+    from .verify import monte_carlo, simulate_scenarios
+
+    spec_obj = load_spec(_resolve_spec(spec))
+    d = design(spec_obj)
+    if runs is not None:
+        outcome = monte_carlo(d, runs, duration=duration, jobs=jobs, seed=seed,
+                              progress=True, out_dir=out_dir)
+    else:
+        outcome = simulate_scenarios(d, _scenarios(spec_obj, d, scenarios_file), backend,
+                                     out_dir)
+    click.echo(outcome.text, nl=False)
+    if not outcome.passed:
+        click.echo("error: some checks failed (see above)", err=True)
+        raise SystemExit(1)
+
+
+@main.command()
+@click.argument("spec")
+@click.option("--gammas", default="0.1,1,10", show_default=True,
+              help="Comma-separated scale factors applied to the spec's Γ.")
+@click.option("--noise", "noise_items", multiple=True, metavar="STATE=SIGMA",
+              help="Measurement noise σ per state (default: 0.2 % of the last state's range).")
+@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=3.0,
+              show_default=True)
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Write comparison.csv, comparison.png and report.md here.")
+def compare(spec, gammas, noise_items, duration, out_dir) -> None:
+    """DCARC vs ARC vs DRC on the same plant (math page §5, claims 3-4)."""
+    from .scenario import Scenario
+    from .spec import load_spec
+    from .verify import compare as run_compare
+
+    spec_obj = load_spec(_resolve_spec(spec))
+    try:
+        scales = tuple(float(g) for g in gammas.split(","))
+    except ValueError:
+        raise click.BadParameter(f"expected numbers separated by commas, got {gammas!r}",
+                                 param_hint="--gammas") from None
+    noise = None
+    if noise_items:
+        noise = {}
+        for item in noise_items:
+            key, _, val = item.partition("=")
+            try:
+                noise[key] = float(val)
+            except ValueError:
+                raise click.BadParameter(f"expected STATE=SIGMA, got {item!r}",
+                                         param_hint="--noise") from None
+    width = spec_obj.domain[spec_obj.plant.states[0]]
+    base = Scenario(name="compare", theta="random", delta="random", duration=duration,
+                    initial_error=0.02 * (width[1] - width[0]), seed=3)
+    outcome = run_compare(spec_obj, base, scales, noise, out_dir)
+    click.echo(outcome.text, nl=False)
+
+
 @main.command()
 def schema() -> None:
     """Print the JSON Schema of the spec format (for editor completion)."""

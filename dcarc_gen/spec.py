@@ -21,6 +21,7 @@ from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 
 from .errors import SpecError
 from .expressions import CONSTANTS, FUNCTIONS
+from .scenario import Scenario
 from .yaml_source import SourceMap, load_yaml_file, load_yaml_text
 
 MAX_ORDER = 8
@@ -242,6 +243,8 @@ class Spec(_Model):
     domain: dict[str, Interval] = Field(description="operating domain: [low, high] for "
                                         "every state, optionally t")
     controller: Controller
+    scenarios: Optional[list[Scenario]] = Field(None, description="closed-loop runs for "
+                                                "`dcarc-gen simulate` / `compare`")
     _source_map: Optional[SourceMap] = PrivateAttr(None)
 
     @field_validator("name")
@@ -343,7 +346,7 @@ def _is_union_tag(part) -> bool:
     if not isinstance(part, str):
         return False
     return part in ("str", "float", "int", "list[float]", "list[list[float]]",
-                    "Compensator", "dict[str,float]", "constrained-str") or \
+                    "Compensator", "dict[str,float]", "constrained-str", "Scenario") or \
         part.startswith(("literal[", "list[", "dict[", "function-"))
 
 

@@ -42,6 +42,7 @@ controller:
   k_xi: 40                  # guaranteed decay rate of ξ (k_ξ of [34])
   epsilon: 0.01             # robust-term accuracy ε of [35]
   robust_term: quadratic    # α_s2 = -h² ξ / (4ε) [36]
-  gamma: {b: 50, fc: 50, d: 200}   # adaptation rates Γ
+  gamma: {b: 500, fc: 500, d: 2000}   # adaptation rates Γ: fast enough that θ̂ acts within
+                                      # seconds although the robust term keeps ξ small
   k_s1: auto                # the smallest gain [34] allows, as a function of x
   delta_phi: auto           # interval bound of |∂(φᵀθ)/∂x_i| over domain × Ω_θ

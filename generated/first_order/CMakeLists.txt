@@ -1,4 +1,4 @@
-# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab; do not edit
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit
 # Static and shared library of this controller.
 #   cmake -S . -B build && cmake --build build
 # Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:

@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_first_order.a and libdcarc_first_order.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_first_order.a

@@ -1,4 +1,4 @@
-/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0, spec sha256 45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab; do not edit */
+/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit */
 #ifndef DCARC_FIRST_ORDER_H
 #define DCARC_FIRST_ORDER_H
 
@@ -22,7 +22,7 @@ typedef double dcarc_real;
 #define DCARC_FIRST_ORDER_NYD 2  /* reference derivatives y_d .. y_d^(1) */
 #define DCARC_FIRST_ORDER_NP 3  /* parameters: a, c, d */
 #define DCARC_FIRST_ORDER_NC 0  /* compensator states */
-#define DCARC_FIRST_ORDER_SAMPLE_TIME 0.0002  /* seconds */
+#define DCARC_FIRST_ORDER_SAMPLE_TIME 0.0001  /* seconds */
 
 /* Status codes returned by init, step. On any error the state
  * is left unchanged (bit for bit) and *u is set to DCARC_FIRST_ORDER_SAFE_U. */
@@ -34,7 +34,7 @@ typedef double dcarc_real;
 #define DCARC_FIRST_ORDER_SAFE_U 0.0
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
-#define DCARC_FIRST_ORDER_SPEC_SHA256 "45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab"
+#define DCARC_FIRST_ORDER_SPEC_SHA256 "54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b"
 #define DCARC_FIRST_ORDER_TOOL_VERSION "dcarc-gen 0.1.0"
 
 /* All controller memory: no malloc, no globals; instances are independent. */

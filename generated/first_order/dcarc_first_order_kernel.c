@@ -1,4 +1,4 @@
-/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0, spec sha256 45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab; do not edit */
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction
  * list after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -52,7 +52,7 @@ void dcarc_first_order_kernel_control(const double *t, const double *x, const do
     w3 = w3 * w9;
     w0 = w0 - w3;
     u[0] = w0;
-    w0 = 0.001;
+    w0 = 0.1;
     w1 = w1 * w8;
     w1 = w0 * w1;
     w2 = w2 - w1;
@@ -84,18 +84,30 @@ void dcarc_first_order_kernel_xc0(const double *x0, const double *yd0, double *x
     (void)xc0;
 }
 
-/* y_d(t) and its derivatives (10 instructions) */
+/* y_d(t) and its derivatives (22 instructions) */
 void dcarc_first_order_kernel_reference(const double *t, double *yd)
 {
-    double w0, w1, w2, w3;
+    double w0, w1, w2, w3, w4;
     w0 = 1.0;
-    w1 = 0.5;
+    w1 = 0.4;
     w2 = t[0];
-    w3 = sin(w2);
-    w3 = w1 * w3;
-    w0 = w0 + w3;
-    yd[0] = w0;
-    w2 = cos(w2);
+    w3 = w2 + w2;
+    w4 = sin(w3);
+    w1 = w1 * w4;
+    w0 = w0 + w1;
+    w1 = 0.3;
+    w4 = 5.3;
+    w4 = w4 * w2;
+    w2 = sin(w4);
     w1 = w1 * w2;
-    yd[1] = w1;
+    w0 = w0 + w1;
+    yd[0] = w0;
+    w0 = 0.8;
+    w3 = cos(w3);
+    w0 = w0 * w3;
+    w3 = 1.5899999999999999;
+    w4 = cos(w4);
+    w3 = w3 * w4;
+    w0 = w0 + w3;
+    yd[1] = w0;
 }

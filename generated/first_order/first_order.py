@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit
 """Python driver of the generated C controller ``dcarc_first_order`` (ctypes).
 
 Builds ``libdcarc_first_order.so`` from the C sources beside this file with the system
@@ -27,11 +27,11 @@ NX = 1
 NYD = 2
 NP = 3
 NC = 0
-SAMPLE_TIME = 0.0002
+SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1']
 PARAMETERS = ['a', 'c', 'd']
-SPEC_SHA256 = "45eceb6b95f499c983423ac22981a3a6928280947577278e30c50e98e7f053ab"
+SPEC_SHA256 = "54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_first_order.c', 'dcarc_first_order_kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}

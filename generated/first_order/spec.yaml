@@ -15,15 +15,18 @@ plant:
   dynamics: "-a*x1 - c*x1*abs(x1) - d"        # |x| x is Lipschitz: δ_φ exists
   delta: "0.05 + 0.02*abs(x1)"                # δ may depend on the state
 
-reference: "1 + 0.5*sin(t)"
+# Two frequencies keep the regressor persistently exciting, so that θ̂ converges and,
+# with Δ ≡ 0, e_1 → 0 (Theorem 2) within seconds rather than minutes.
+reference: "1 + 0.4*sin(2*t) + 0.3*sin(5.3*t)"
 
 domain:
-  x1: [0.0, 2.0]            # contains x_d(t) ∈ [0.5, 1.5] and the expected errors
+  x1: [0.0, 2.0]            # contains x_d(t) ∈ [0.3, 1.7] and the expected errors
 
 controller:
   law: dcarc
-  sample_time: 2.0e-4       # 5 kHz: (total gain)·T stays below 0.2
+  sample_time: 1.0e-4       # 10 kHz: (total gain)·T stays near 0.13
   k_xi: 20                  # k of Theorem 2: the error decays like e^(-k t)
   epsilon: 0.005
   robust_term: tanh         # α_s2 = -h tanh(κ h ξ / ε) [15]
-  gamma: 5                  # one rate for every parameter
+  gamma: 1000               # one rate for every parameter: the robust term keeps ξ
+                            # small, so adaptation needs a fast rate to act

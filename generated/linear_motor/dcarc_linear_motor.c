@@ -1,4 +1,4 @@
-/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit */
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8; do not edit */
 #include <math.h>
 
 #include "dcarc_linear_motor.h"

@@ -1,4 +1,4 @@
-/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit */
+/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0, spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8; do not edit */
 #ifndef DCARC_LINEAR_MOTOR_H
 #define DCARC_LINEAR_MOTOR_H
 
@@ -34,7 +34,7 @@ typedef double dcarc_real;
 #define DCARC_LINEAR_MOTOR_SAFE_U 0.0
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
-#define DCARC_LINEAR_MOTOR_SPEC_SHA256 "0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995"
+#define DCARC_LINEAR_MOTOR_SPEC_SHA256 "50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8"
 #define DCARC_LINEAR_MOTOR_TOOL_VERSION "dcarc-gen 0.1.0"
 
 /* All controller memory: no malloc, no globals; instances are independent. */

@@ -1,11 +1,11 @@
-/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit */
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0, spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8; do not edit */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction
  * list after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
 
 #include "dcarc_linear_motor_kernel.h"
 
-/* u, θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): [33], projection [4], ZOH of [24] (67 instructions) */
+/* u, θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): [33], projection [4], ZOH of [24] (66 instructions) */
 void dcarc_linear_motor_kernel_control(const double *t, const double *x, const double *xc, const double *theta_hat, const double *yd, double *u, double *theta_next, double *xc_next)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
@@ -52,11 +52,11 @@ void dcarc_linear_motor_kernel_control(const double *t, const double *x, const d
     w3 = w3 + w7;
     w3 = w3 * w3;
     w3 = w3 * w9;
-    w7 = 0.04;
-    w3 = w3 / w7;
+    w10 = 0.04;
+    w3 = w3 / w10;
     w0 = w0 - w3;
     u[0] = w0;
-    w0 = 0.005;
+    w0 = 0.05;
     w1 = w1 * w9;
     w1 = w0 * w1;
     w2 = w2 - w1;
@@ -72,11 +72,10 @@ void dcarc_linear_motor_kernel_control(const double *t, const double *x, const d
     w5 = fmax(w5, w0);
     w5 = fmin(w5, w8);
     theta_next[1] = w5;
-    w5 = 0.02;
-    w5 = w5 * w9;
-    w6 = w6 - w5;
-    w5 = -1.0;
-    w6 = fmax(w6, w5);
+    w7 = w7 * w9;
+    w6 = w6 - w7;
+    w7 = -1.0;
+    w6 = fmax(w6, w7);
     w6 = fmin(w6, w8);
     theta_next[2] = w6;
 }

@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor`` (ctypes).
 
 Builds ``libdcarc_linear_motor.so`` from the C sources beside this file with the system
@@ -31,7 +31,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2']
 PARAMETERS = ['b', 'fc', 'd']
-SPEC_SHA256 = "0390af5f0a78320774ff71a09dfb2c0e8149074c65b5e63703d1c6fc92507995"
+SPEC_SHA256 = "50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor.c', 'dcarc_linear_motor_kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}
