@@ -78,8 +78,9 @@ def kernel_functions(d: Design, prec: CPrecision, with_table: bool) -> list[CFun
     outs = dict(zip(f.name_out(), f.call(sym)))
     control = ca.Function("control", sym, [outs["u"], outs["theta_next"], outs["xc_next"]],
                           f.name_in(), ["u", "theta_next", "xc_next"])
-    items = [(control, "kernel_control", "u, θ̂ and x_c after one sample from (t, x, x_c, θ̂, "
-              "y_d): [33], projection [4], ZOH of [24]"),
+    law = ("v of [46] (backstepping)" if d.backstepping is not None else "u of [33]")
+    items = [(control, "kernel_control", f"{law}, θ̂ and x_c after one sample from (t, x, x_c, "
+              "θ̂, y_d): projection [4], ZOH of [24]"),
              (d.functions["xc0"], "kernel_xc0", "x_c(0) of [27]"),
              (d.functions["reference"], "kernel_reference", "y_d(t) and its derivatives")]
     if with_table:
@@ -137,6 +138,10 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     sha = hashlib.sha256(spec_bytes).hexdigest()
     name, NAME = d.name, d.name.upper()
     with_table = config.table_end is not None
+    if with_table and d.backstepping is not None:
+        raise CodegenError("--table is not available with input dynamics: the backstepping law "
+                           "differentiates φ_d along the reference; use step() with the on-line "
+                           "reference")
     table, rows = table_rows(d, prec, config.table_end) if with_table else ([], 0)
     kernels = kernel_functions(d, prec, with_table)
     real = prec.ctype
@@ -154,12 +159,17 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         precision=config.precision, real=real,
         real_macro="DOUBLE" if real == "double" else "FLOAT",
         other_real_macro="FLOAT" if real == "double" else "DOUBLE",
-        n=d.n, nx=d.n, nyd=d.n + 1, np=d.n_p, nc=d.n_c, nc_alloc=nc_alloc,
+        n=d.n, nx=d.nx, nyd=d.nyd, np=d.n_p, nc=d.n_c, nc_alloc=nc_alloc,
         sample_time=prec.literal(d.sample_time), sample_time_py=repr(d.sample_time),
         safe_u=prec.literal(SAFE_U), zero=prec.literal(0.0),
         theta0=", ".join(prec.literal(v) for v in d.theta0),
-        state_list=", ".join(d.model.state_names), param_list=", ".join(d.model.param_names),
-        states_py=repr(list(d.model.state_names)), params_py=repr(list(d.model.param_names)),
+        state_list=", ".join(list(d.model.state_names) + (
+            [d.spec.plant.input] if d.backstepping is not None else [])),
+        output_name=(d.spec.plant.input_dynamics.input if d.backstepping is not None
+                     else d.spec.plant.input),
+        param_list=", ".join(d.model.param_names),
+        states_py=repr(list(d.model.state_names) + (
+            [d.spec.plant.input] if d.backstepping is not None else [])), params_py=repr(list(d.model.param_names)),
         sources=sources, sources_py=repr(sources), kernels=kernels, table=table,
         table_rows=rows, table_columns=", ".join(
             [f"yd{i}" for i in range(d.n + 1)] + [f"phi_{p}" for p in d.model.param_names]),

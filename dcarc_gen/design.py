@@ -19,14 +19,14 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from . import sampled, sliding
+from . import backstepping, sampled, sliding
 from .bounds import AutoBound, auto_delta_phi, transformed
 from .errors import SpecError
 from .expressions import ExpressionError, parse_expression, to_casadi
 from .model import SymbolicModel, build_model
+from .robust import KAPPA, regressor_bound, robust_term  # noqa: F401  (KAPPA re-exported)
 from .spec import Compensator, Spec, source_map
 
-KAPPA = 0.2785  # tanh form [15]: 0 ≤ |η| − η tanh(η/ν) ≤ 0.2785 ν
 
 
 @dataclass
@@ -65,6 +65,18 @@ class Design:
     certified: bool
     certificate: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+    epsilon_V: float = 0.0
+    backstepping: "object | None" = None
+
+    @property
+    def nx(self) -> int:
+        """Measured inputs of the controller: x (and u with input dynamics)."""
+        return self.n + (1 if self.backstepping is not None else 0)
+
+    @property
+    def nyd(self) -> int:
+        """Reference derivatives the controller needs: y_d .. y_d^(n) (^(n+1))."""
+        return self.n + 1 + (1 if self.backstepping is not None else 0)
 
     @property
     def name(self) -> str:
@@ -345,9 +357,22 @@ def design(spec: Spec) -> Design:
     funcs, parts = _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx,
                                 delta_x_sx)
 
-    # -- 4. Theorem 3 -------------------------------------------------------
-    lam_V = min(lin.lambda_V_x, 2.0 * c.k_xi)
-    final_bound = c.epsilon / lam_V
+    # -- 3b. backstepping with input dynamics (§5) ---------------------------
+    bs = None
+    theta0_vec = np.array([p.theta0 for p in spec.plant.parameters.values()])
+    if spec.has_input_dynamics:
+        backstepping.check_smooth(spec, model)
+        bs_funcs, bs, bs_gains, bs_syms = backstepping.build(spec, model, lin, funcs, parts,
+                                                            delta_x_sx, delta_xi_sx)
+        funcs = {"normal_control": funcs["control"], "reference": funcs["reference"],
+                 **bs_funcs}
+
+    # -- 4. Theorem 3 (Theorem 4 [56] with input dynamics) ---------------------
+    lam_V = min(lin.lambda_V_x, 2.0 * c.k_xi) if bs is None else bs.lambda_V
+    eps_V = c.epsilon if bs is None else bs.epsilon_V
+    if not lam_V > 0:
+        raise smap.error(("controller", "backstepping"), f"λ_V of Theorem 4 is {lam_V:.4g} ≤ 0")
+    final_bound = eps_V / lam_V
     W = np.zeros((m + 1, m + 1))
     W[:m, :m] = lin.P_xi
     W[m, m] = 1.0
@@ -356,7 +381,7 @@ def design(spec: Spec) -> Design:
 
     theta_min = np.array([p.min for p in spec.plant.parameters.values()])
     theta_max = np.array([p.max for p in spec.plant.parameters.values()])
-    theta0 = np.array([p.theta0 for p in spec.plant.parameters.values()])
+    theta0 = theta0_vec
     gamma = np.zeros(model.p) if law == "drc" else np.array(spec.gamma_vector())
     Ad, Bd = sliding.zoh(lin.A_c, lin.B_c, c.sample_time)
 
@@ -365,7 +390,20 @@ def design(spec: Spec) -> Design:
     report = sampled.gain_report(spec, model, lin, parts, funcs)
     certified, certificate = sampled.certify(spec, law, report, delta_phi_auto)
     warnings += sampled.warnings_for(spec, lin, report, req_poles)
-    sampled.refuse_if_unbearable(spec, report)
+    if bs is None:
+        unbearable = sampled.refuse_if_unbearable(spec, report)
+    else:
+        backstepping.check_input_domain(spec, model, funcs, theta_min, theta_max)
+        bs.report = backstepping.gain_report(spec, model, lin, funcs, bs_gains, bs_syms,
+                                             theta0_vec)
+        ok_bs, lines_bs = backstepping.certify(spec, bs)
+        certified = certified and ok_bs
+        certificate += lines_bs
+        warnings += backstepping.warnings_for(spec, lin, bs)
+        unbearable = backstepping.refuse_if_unbearable(spec, bs)
+    if unbearable:
+        warnings.append(unbearable)
+        certified = False
 
     return Design(
         spec=spec, model=model, lin=lin, law=law, n=n, n_c=nc, n_p=model.p,
@@ -374,7 +412,8 @@ def design(spec: Spec) -> Design:
         requested_poles=req_poles, delta_phi_auto=delta_phi_auto,
         delta_phi_const=delta_phi_const, realisation=realisation, Ad=Ad, Bd=Bd,
         lambda_V=lam_V, final_bound=final_bound, e1_final_bound=e1_final, functions=funcs,
-        gains=report, certified=certified, certificate=certificate, warnings=warnings)
+        gains=report, certified=certified, certificate=certificate, warnings=warnings,
+        epsilon_V=eps_V, backstepping=bs)
 
 
 def _auto_q(n, A_c, B_c, C_c, l, delta_x_sx, model, spec, c):
@@ -413,7 +452,7 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
         return ca.substitute(ca.substitute(expr, model.x, xv), model.t, t)
 
     phi_x = at(model.phi, x)
-    phi_d_expr = at(model.phi, xd)
+    phi_d_expr = ca.densify(at(model.phi, xd))
     pd = ca.SX.sym("phi_d", p)
     phi_d = pd
     phi_r = phi_x if law == "arc" else phi_d
@@ -428,7 +467,9 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
     k_req = c.k_xi + delta_xi_sx + (delta_x_sx ** 2 / (2 * lin.k0) if lin.m else 0)
     k_req = at(k_req, x)
     k_s1 = k_req if c.k_s1 == "auto" else ca.SX(float(c.k_s1))
-    h = float(np.linalg.norm(theta_M)) * ca.sqrt(ca.sumsqr(phi_r) + c.h_smoothing ** 2) + delta
+    eta = c.h_smoothing if c.h_smoothing is not None else (
+        1e-3 if spec.has_input_dynamics else 0.0)
+    h = regressor_bound(theta_M, phi_r, eta) + delta  # h of [14]/[36]
 
     alpha_a = yd[n] - ca.dot(phi_r, th) - f0_term
     alpha_s1 = -k_s1 * xi
@@ -438,12 +479,7 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
         alpha_s1 -= ca.dot(ca.DM(lin.l), e[1:n])
     if lin.m:
         alpha_s1 -= ca.mtimes(ca.DM(lin.B_xi.T @ lin.P_xi), x_xi)
-    if c.robust_term == "quadratic":
-        alpha_s2 = -h ** 2 * xi / (4 * c.epsilon)
-        g_robust = h ** 2 / (4 * c.epsilon)
-    else:
-        alpha_s2 = -h * ca.tanh(KAPPA * h * xi / c.epsilon)
-        g_robust = KAPPA * h ** 2 / c.epsilon
+    alpha_s2, g_robust = robust_term(h, xi, c.epsilon, c.robust_term)
     u = alpha_a + alpha_s1 + alpha_s2
     tau = phi_r * xi
     gamma = np.zeros(p) if law == "drc" else np.array(spec.gamma_vector())

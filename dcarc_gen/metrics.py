@@ -54,7 +54,7 @@ def lyapunov_signals(design: Design, log: RunLog) -> dict:
     lin = design.lin
     n, nc = design.n, design.n_c
     yd = reference_table(design, log.t)
-    e = log.x - yd[:, :n]
+    e = log.x[:, :n] - yd[:, :n]
     xi = e @ lin.L_xi + (log.xc @ lin.C_c.ravel() if nc else 0.0)
     parts = [log.xc] if nc else []
     if n > 1:
@@ -63,7 +63,14 @@ def lyapunov_signals(design: Design, log: RunLog) -> dict:
     if lin.m:
         x_xi = np.hstack(parts)
         V = V + 0.5 * np.einsum("ki,ij,kj->k", x_xi, lin.P_xi, x_xi)
-    lam, eps = design.lambda_V, design.epsilon
+    z_u = None
+    if design.backstepping is not None:  # V_su = V_ξ + ½ z_u² [49]
+        alpha = design.functions["alpha"].map(log.t.size)
+        a = np.array(alpha(ca.DM(log.t).T, ca.DM(log.x[:, :n].T), ca.DM(log.xc.T),
+                           ca.DM(log.theta_hat.T), ca.DM(yd[:, :n + 1].T)), dtype=float).ravel()
+        z_u = log.x[:, n] - a
+        V = V + 0.5 * z_u ** 2
+    lam, eps = design.lambda_V, design.epsilon_V
     decay = np.exp(-lam * (log.t - log.t[0]))
     bound = decay * V[0] + (eps / lam) * (1.0 - decay)
     W = np.zeros((lin.m + 1, lin.m + 1))
@@ -72,7 +79,7 @@ def lyapunov_signals(design: Design, log: RunLog) -> dict:
     row = lin.C_e[0]
     gain = float(row @ np.linalg.solve(W, row))
     return {"e": e, "xi": xi, "V": V, "bound": bound, "e1_bound": np.sqrt(2 * bound * gain),
-            "yd": yd}
+            "yd": yd, "z_u": z_u}
 
 
 def evaluate(design: Design, rs: ResolvedScenario, log: RunLog) -> RunResult:
@@ -118,7 +125,10 @@ def evaluate(design: Design, rs: ResolvedScenario, log: RunLog) -> RunResult:
         k = int(np.argmax(excess))
         violations.append(f"|Δ| = {abs(log.Delta[k]):.4g} exceeds δ = {log.delta[k]:.4g} at "
                           f"t = {t[k]:.4g} s (A1: |Δ| ≤ δ)")
-    dom = np.array([design.spec.domain[s] for s in design.model.state_names])
+    names = list(design.model.state_names)
+    if design.backstepping is not None:
+        names.append(design.spec.plant.input)
+    dom = np.array([design.spec.domain[s] for s in names])
     outside = np.any((log.x < dom[:, 0]) | (log.x > dom[:, 1]), axis=1)
     if outside.any():
         k = int(np.argmax(outside))
@@ -137,7 +147,8 @@ def evaluate(design: Design, rs: ResolvedScenario, log: RunLog) -> RunResult:
     else:
         checks["V_bound"] = (m["V_over_bound_max"] <= V_TOLERANCE,
                              f"max V/bound = {m['V_over_bound_max']:.4g} (≤ {V_TOLERANCE})")
-    zero_delta = rs.delta_expr in (0, 0.0, "0") and not np.any(rs.delta_modes)
+    parts = rs.delta_expr if isinstance(rs.delta_expr, tuple) else (rs.delta_expr,)
+    zero_delta = all(p in (0, 0.0, "0") for p in parts) and not np.any(rs.delta_modes)
     if zero_delta and not noisy and design.law != "drc":
         target = max(ASYMPTOTIC_FACTOR * m["initial_abs_e1"], 1e-12) if m["initial_abs_e1"] \
             else ASYMPTOTIC_FACTOR * design.e1_final_bound

@@ -54,6 +54,12 @@ class SymbolicModel:
     sym_delta: sp.Expr
     sym_yd: sp.Expr
     exprs: dict = field(default_factory=dict)
+    u: ca.SX | None = None          # the input as a state (input dynamics only)
+    phi_u: ca.SX | None = None      # φ_u(x, u, t) of [42] (p×1)
+    fu0: ca.SX | None = None        # f_u0(x, u, t)
+    delta_u: ca.SX | None = None    # δ_u(x, u, t) [43]
+    sym_u: sp.Symbol | None = None
+    sym_phi_u: list | None = None
 
     def uses_time(self) -> bool:
         """True when φ or f_0 depends on t explicitly."""
@@ -92,7 +98,9 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
     n = plant.order
     states = list(plant.states)
     pnames = list(plant.parameters)
-    n_derivs = n if n_derivs is None else n_derivs
+    indyn = plant.input_dynamics
+    if n_derivs is None:
+        n_derivs = n + 1 if indyn is not None else n
 
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", n)
@@ -116,8 +124,9 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         if not any(th in f_sym.free_symbols for th in sth):
             raise smap.error(path, "the dynamics do not contain any parameter: the regressor "
                              "would be empty")
+        in_u = set(indyn.regressor) if indyn is not None else set()
         for q, th in zip(pnames, sth):
-            if sp.simplify(sp.diff(f_sym, th)) == 0:
+            if q not in in_u and sp.simplify(sp.diff(f_sym, th)) == 0:
                 raise smap.error(path, f"parameter '{q}' does not appear in the dynamics "
                                  "(its regressor is zero)")
         zero = {th: 0 for th in sth}
@@ -147,6 +156,10 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         sym_f0 = to_sympy(e0, sym)
         exprs["known"] = e0
 
+    extra = {}
+    if indyn is not None:
+        extra = _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs)
+
     ed = _parse(spec, ("plant", "delta"), plant.delta, xt_names, "delta")
     delta = to_casadi(ed, cas)
     exprs["delta"] = ed
@@ -164,9 +177,32 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
 
     return SymbolicModel(
         n=n, p=len(pnames), state_names=states, param_names=pnames, t=t, x=x, theta=theta,
-        phi=ca.reshape(phi, len(pnames), 1), f0=f0, delta=delta, yd=yd, sym_t=st, sym_x=sx,
+        phi=ca.densify(ca.reshape(phi, len(pnames), 1)), f0=f0, delta=delta, yd=yd, sym_t=st, sym_x=sx,
         sym_theta=sth, sym_phi=sym_phi, sym_f0=sym_f0, sym_delta=to_sympy(ed, sym),
-        sym_yd=to_sympy(er, {"t": st}), exprs=exprs)
+        sym_yd=to_sympy(er, {"t": st}), exprs=exprs, **extra)
+
+
+def _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs) -> dict:
+    """φ_u, f_u0, δ_u of [42]–[43] as SX/sympy in (x, u, t)."""
+    uname = spec.plant.input
+    u = ca.SX.sym(uname)
+    su = sp.Symbol(uname, real=True)
+    cas_u = {**{k: v for k, v in cas.items() if k not in pnames}, uname: u}
+    sym_u = {**{k: v for k, v in sym.items() if k not in pnames}, uname: su}
+    allowed = xt_names | {uname}
+    phis, sphis = [], []
+    base = ("plant", "input_dynamics")
+    for q in pnames:
+        txt = indyn.regressor.get(q, 0.0)
+        e = _parse(spec, base + ("regressor", q), txt, allowed, f"φ_u of {q}")
+        exprs[f"regressor_u.{q}"] = e
+        phis.append(to_casadi(e, cas_u))
+        sphis.append(to_sympy(e, sym_u))
+    e0 = _parse(spec, base + ("known",), indyn.known, allowed, "known term")
+    ed = _parse(spec, base + ("delta",), indyn.delta, allowed, "delta_u")
+    exprs["known_u"], exprs["delta_u"] = e0, ed
+    return {"u": u, "phi_u": ca.densify(ca.vertcat(*phis)), "fu0": to_casadi(e0, cas_u),
+            "delta_u": to_casadi(ed, cas_u), "sym_u": su, "sym_phi_u": sphis}
 
 
 def _prove_linear(smap, path, f_sym, sth) -> None:

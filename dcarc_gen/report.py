@@ -80,7 +80,27 @@ def design_json(d: Design) -> dict:
         "certified": d.certified,
         "certificate": list(d.certificate),
         "warnings": list(d.warnings),
+        "nx": d.nx,
+        "nyd": d.nyd,
+        "epsilon_V": d.epsilon_V,
+        "backstepping": _backstepping_json(d),
     }
+
+
+def _backstepping_json(d: Design):
+    b = d.backstepping
+    if b is None:
+        return None
+    r = b.report
+    return {"epsilon_u": b.epsilon_u, "g_u": b.g_u, "d2": b.d2, "d_xi": b.d_xi,
+            "lambda_V": b.lambda_V, "epsilon_V": b.epsilon_V,
+            "delta_phi_u": None if b.delta_phi_u_auto is None else
+            [{"with_respect_to": a.state, "bound": a.upper, "sampled": a.sampled}
+             for a in b.delta_phi_u_auto],
+            "k_su": list(r["k_su"]), "k_su_required": list(r["k_su_required"]),
+            "h_u": list(r["h_u"]), "total_gain_on_z_u": list(r["gain_total"]),
+            "total_gain_times_T": r["gain_T"], "spectral_radius_linearised": r["rho_max"],
+            "expression_nodes": dict(b.nodes)}
 
 
 def _fmt_mat(a, indent="    ") -> str:
@@ -167,9 +187,30 @@ def design_text(d: Design) -> str:
     w(f"  k_s1 over the domain: {_rng(g.k_s1)}   (required by [34]: {_rng(g.k_required)})")
     w(f"  h [14] over the domain: {_rng(g.h)}")
     w(f"  total gain on ξ: {_rng(g.gain_total)};  cross gain ‖B_ξᵀP_ξ‖ = {g.cross_gain:.6g}")
+    b = d.backstepping
+    if b is not None:
+        r = b.report
+        w("")
+        w("Backstepping with input dynamics (§5)")
+        if b.delta_phi_u_auto is not None:
+            a1, a2 = b.delta_phi_u_auto
+            w(f"  δ_φu1 = {a1.upper:.6g} (‖∂(φ_uᵀθ)/∂x‖), δ_φu2 = {a2.upper:.6g} "
+              f"(|∂(φ_uᵀθ)/∂u|)  [44], interval bounds")
+        w(f"  ε_u = {b.epsilon_u:g}, g_u = {b.g_u:g}, d_2 = {b.d2:.6g}, d_ξ = {b.d_xi:g}")
+        w(f"  k_su used: {_rng(r['k_su'])};  required by [55]: {_rng(r['k_su_required'])}")
+        w(f"  h_u [52]: {_rng(r['h_u'])};  total gain on z_u: {_rng(r['gain_total'])}")
+        w(f"  (total gain on z_u)·T = {r['gain_T']:.4g};  spectral radius of the "
+          f"linearised sampled loop: {r['rho_max']:.6f}")
+        w("  expression size (CasADi instructions): " +
+          ", ".join(f"{k} {v}" for k, v in b.nodes.items()))
     w("")
-    w("Theorem 3 [38]" if d.n > 1 or d.n_c else "Theorem 2 [9]")
-    w(f"  λ_V = {d.lambda_V:.6g}   final bound on V: ε/λ_V = {d.final_bound:.6g}")
+    if b is not None:
+        w("Theorem 4 [56]")
+        w(f"  λ_V = {d.lambda_V:.6g}   ε_V = ε + ε_u = {d.epsilon_V:.6g}   final bound on "
+          f"V_su: ε_V/λ_V = {d.final_bound:.6g}")
+    else:
+        w("Theorem 3 [38]" if d.n > 1 or d.n_c else "Theorem 2 [9]")
+        w(f"  λ_V = {d.lambda_V:.6g}   final bound on V: ε/λ_V = {d.final_bound:.6g}")
     w(f"  guaranteed final accuracy |e_1(∞)| ≤ {d.e1_final_bound:.6g}")
     w("")
     w("Sampled loop")

@@ -183,7 +183,7 @@ def gain_report(spec, model, lin, parts, funcs) -> GainReport:
     """Gain ranges over the domain and the sampled-data numbers."""
     _plant_values_check(spec, model)
     t, x = parts["t"], parts["x"]
-    ref_t = ca.substitute(ca.vertcat(*model.yd), model.t, t)
+    ref_t = ca.substitute(ca.vertcat(*model.yd[: model.n + 1]), model.t, t)
     exprs = [ca.substitute(parts[k], parts["yd"], ref_t) for k in ("k_s1", "k_req", "h")]
     total = exprs[0] + ca.substitute(parts["g_robust"], parts["yd"], ref_t)
     (ks, kr, hh, gt), N = _eval_on_grid(exprs + [total], t, x, spec, model)
@@ -245,9 +245,12 @@ def warnings_for(spec, lin, rep: GainReport, req_poles) -> list:
         out.append(f"the sample time is long for the fastest pole / k_ξ: |p|·T = "
                    f"{rep.fastest_pole_T:.3g} > {lim.warn_pole_T:g} (the guarantees are for "
                    "continuous time)")
-    if rep.rho_at_max > 0.999:
+    slow = slowest_rate(spec, lin)
+    if rep.rho_at_max < 1 and decay_rate(rep.rho_at_max, c.sample_time) < 0.25 * slow:
         out.append(f"the sampled linear loop is close to instability at the largest gain "
-                   f"(spectral radius {rep.rho_at_max:.6f})")
+                   f"(spectral radius {rep.rho_at_max:.6f}: it decays at "
+                   f"{decay_rate(rep.rho_at_max, c.sample_time):.3g}/s against the designed "
+                   f"{slow:.3g}/s)")
     if lin.m and lin.lambda_V_x < 1e-2 * c.k_xi:
         hint = ("Q_ξ = I already maximises λ_min(Q)/λ_max(P) in these coordinates; the "
                 "spread of the companion-form A_ξ (n ≥ 3) is what limits it: slower or "
@@ -260,8 +263,24 @@ def warnings_for(spec, lin, rep: GainReport, req_poles) -> list:
     return out
 
 
-def refuse_if_unbearable(spec, rep: GainReport) -> None:
-    """Raise a SpecError with the numbers and a hint when the sampled loop fails."""
+def decay_rate(rho: float, T: float) -> float:
+    """The continuous-time decay rate −ln(ρ)/T equivalent to a spectral radius ρ."""
+    return -math.log(rho) / T if 0 < rho < 1 else (math.inf if rho == 0 else 0.0)
+
+
+def slowest_rate(spec, lin) -> float:
+    """The slowest designed decay rate: min(|Re p| of A_ξ, k_ξ)."""
+    rates = [spec.controller.k_xi]
+    if lin.m:
+        rates.append(float(np.min(np.abs(lin.poles.real))))
+    return min(rates)
+
+
+def refuse_if_unbearable(spec, rep: GainReport):
+    """Raise a SpecError with the numbers and a hint when the sampled loop fails.
+
+    With ``limits.enforce: false`` return the problem as a warning line instead.
+    """
     c = spec.controller
     hint = ("use a smoother model (e.g. a wider tanh), a smaller domain, a shorter sample "
             "time, or an explicit gain k_s1")
@@ -278,6 +297,8 @@ def refuse_if_unbearable(spec, rep: GainReport) -> None:
                    f"{max(rep.rho_at_max, rep.rho_at_min):.4f})")
     if problem:
         path = ("controller", "k_s1") if c.k_s1 != "auto" else ("controller", "sample_time")
+        if not c.limits.enforce:
+            return f"NOT BEARABLE (limits.enforce is false): {problem}"
         raise source_map(spec).error(path, f"{problem}: the loop sampled at T = "
                                      f"{c.sample_time:g} s diverges (largest bearable total "
                                      f"gain {bear_txt}); {hint}")

@@ -35,7 +35,10 @@ class Scenario(BaseModel):
         "'initial' (= θ̂(0): no parametric error)")
     delta: Union[Literal["random"], ExprText] = Field(
         0.0, description="true Δ(x, t): an expression of the states and t, or 'random'")
-    x0: Optional[list[float]] = Field(None, description="initial state (default x_d(0))")
+    delta_u: Union[Literal["random"], ExprText] = Field(
+        0.0, description="true Δ_u(x, u, t) of the input dynamics [42] (expression or random)")
+    x0: Optional[list[float]] = Field(None, description="initial state (default x_d(0); "
+                                      "with input dynamics x then u, default u_d(0))")
     initial_error: float = Field(0.0, ge=0, description="with x0 unset: x0 = x_d(0) + this "
                                  "offset on x1")
     duration: float = Field(2.0, gt=0, description="seconds")
@@ -113,17 +116,22 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
             raise SpecError(("scenarios", sc.name, "theta"),
                             f"no true value for {', '.join(missing)}")
         theta = np.array([float(sc.theta[k]) for k in names])
-    modes = np.zeros(3 * N_DELTA_MODES)
-    delta_expr = None
-    if sc.delta == "random":
+    def family(kind):
+        if kind != "random":
+            return np.zeros(3 * N_DELTA_MODES), kind
         a = rng.uniform(-1, 1, N_DELTA_MODES)
         a *= rng.uniform(0.5, 1.0) / max(np.sum(np.abs(a)), 1e-12)
         omega = rng.uniform(0.5, 20.0, N_DELTA_MODES)
         phase = rng.uniform(0, 2 * np.pi, N_DELTA_MODES)
-        modes = np.concatenate([a, omega, phase])
-    else:
-        delta_expr = sc.delta
-    n = design.n
+        return np.concatenate([a, omega, phase]), None
+
+    modes, delta_expr = family(sc.delta)
+    modes_u, delta_u_expr = family(sc.delta_u)
+    modes = np.concatenate([modes, modes_u])
+    bs = design.backstepping is not None
+    if bs:
+        delta_expr = (delta_expr, delta_u_expr)
+    n = design.nx
     yd0 = np.array(design.functions["reference"](0.0), dtype=float).ravel()
     if sc.x0 is not None:
         if len(sc.x0) != n:
@@ -131,16 +139,22 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
                             f"{len(sc.x0)}")
         x0 = np.array(sc.x0, dtype=float)
     else:
-        x0 = yd0[:n].copy()
+        x0 = yd0[:design.n].copy()
         x0[0] += sc.initial_error
+        if bs:  # start the input at its desired value u_d = α (ξ = 0, z_u = 0)
+            alpha = design.functions["alpha"]
+            xc0 = design.xc0(np.concatenate([x0, [0.0]]), yd0)
+            x0 = np.concatenate([x0, [float(alpha(0.0, x0, xc0, design.theta0,
+                                                  yd0[:design.n + 1]))]])
     sigma = np.zeros(n)
     for k, v in (sc.noise or {}).items():
-        if k not in design.model.state_names:
-            raise SpecError(("scenarios", sc.name, "noise", k), "not a state (states: "
-                            f"{', '.join(design.model.state_names)})")
+        names = list(design.model.state_names) + ([design.spec.plant.input] if bs else [])
+        if k not in names:
+            raise SpecError(("scenarios", sc.name, "noise", k), "not a measured state "
+                            f"(states: {', '.join(names)})")
         if v < 0:
             raise SpecError(("scenarios", sc.name, "noise", k), "σ must be ≥ 0")
-        sigma[design.model.state_names.index(k)] = v
+        sigma[names.index(k)] = v
     steps = int(round(sc.duration / design.sample_time))
     if steps * sc.substeps > MAX_SIM_STEPS * 10 or steps > MAX_SIM_STEPS:
         raise SpecError(("scenarios", sc.name, "duration"), f"{steps} samples × "
@@ -161,7 +175,10 @@ def spec_violations(rs: ResolvedScenario, design) -> list[str]:
                                design.theta_max):
         if not lo <= v <= hi:
             out.append(f"true θ_{name} = {v:g} lies outside Ω_θ = [{lo:g}, {hi:g}] (A1)")
-    for name, v in zip(design.model.state_names, rs.x0):
+    names = list(design.model.state_names)
+    if design.backstepping is not None:
+        names.append(design.spec.plant.input)
+    for name, v in zip(names, rs.x0):
         lo, hi = design.spec.domain[name]
         if not lo <= v <= hi:
             out.append(f"initial {name} = {v:g} lies outside the operating domain "

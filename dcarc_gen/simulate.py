@@ -50,28 +50,55 @@ class RunLog:
     backend: str
 
 
-def plant_function(design: Design, delta_expr) -> ca.Function:
-    """(t, x, u, θ, pd) -> (ẋ, Δ, δ) of the true plant, Δ = Δ_user + δ·Σ a_i sin(ω_i t + φ_i)."""
-    m = design.model
-    t, x = m.t, m.x
-    u = ca.SX.sym("u")
-    theta = ca.SX.sym("theta", m.p)
-    pd = ca.SX.sym("pd", 3 * N_DELTA_MODES)
-    syms = {"t": t, **{s: x[i] for i, s in enumerate(m.state_names)}}
-    if delta_expr is None:
-        d_user = ca.SX(0)
-    else:
-        try:
-            e = parse_expression(delta_expr, set(syms))
-        except ExpressionError as exc:
-            raise SpecError(("scenarios", "delta"), str(exc)) from None
-        d_user = to_casadi(e, syms)
+N_PD = 6 * N_DELTA_MODES  # modes of the Δ family, then of the Δ_u family
+
+
+def _user_delta(expr, syms, what):
+    if expr is None:
+        return ca.SX(0)
+    try:
+        e = parse_expression(expr, set(syms))
+    except ExpressionError as exc:
+        raise SpecError(("scenarios", what), str(exc)) from None
+    return to_casadi(e, syms)
+
+
+def _family(pd, t):
     a, w, ph = pd[:N_DELTA_MODES], pd[N_DELTA_MODES:2 * N_DELTA_MODES], pd[2 * N_DELTA_MODES:]
-    family = sum((a[i] * ca.sin(w[i] * t + ph[i]) for i in range(N_DELTA_MODES)), ca.SX(0))
-    Delta = d_user + m.delta * family
-    f = m.f0 + ca.dot(m.phi, theta) + Delta + u
-    xdot = ca.vertcat(x[1:], f) if m.n > 1 else f
-    return ca.Function("plant", [t, x, u, theta, pd], [xdot, Delta, m.delta],
+    return sum((a[i] * ca.sin(w[i] * t + ph[i]) for i in range(N_DELTA_MODES)), ca.SX(0))
+
+
+def plant_function(design: Design, delta_expr, delta_u_expr=None) -> ca.Function:
+    """(t, x, w, θ, pd) -> (ẋ, Δ, δ) of the true plant [22] (or [42]: x ∋ u, w = v).
+
+    Δ = Δ_user + δ·Σ a_i sin(ω_i t + φ_i) (and likewise Δ_u with δ_u); the
+    reported Δ/δ pair is the one with the larger ratio |Δ|/δ.
+    """
+    m = design.model
+    t = m.t
+    bs = m.u is not None
+    xs = ca.vertcat(m.x, m.u) if bs else m.x
+    w = ca.SX.sym("w")
+    theta = ca.SX.sym("theta", m.p)
+    pd = ca.SX.sym("pd", N_PD)
+    syms = {"t": t, **{s: m.x[i] for i, s in enumerate(m.state_names)}}
+    if bs:
+        syms[design.spec.plant.input] = m.u
+    Delta = _user_delta(delta_expr, syms, "delta") + m.delta * _family(pd[:9], t)
+    f = m.f0 + ca.dot(m.phi, theta) + Delta + (m.u if bs else w)
+    xdot = ca.vertcat(m.x[1:], f) if m.n > 1 else f
+    D_out, d_out = Delta, m.delta
+    if bs:
+        Du = _user_delta(delta_u_expr, syms, "delta_u") + m.delta_u * _family(pd[9:], t)
+        fu = m.fu0 + ca.dot(m.phi_u, theta) + Du + w
+        xdot = ca.vertcat(xdot, fu)
+        # report whichever uncertainty is closer to its bound
+        r1 = ca.fabs(Delta) / ca.fmax(m.delta, 1e-300)
+        r2 = ca.fabs(Du) / ca.fmax(m.delta_u, 1e-300)
+        pick = r2 > r1
+        D_out = ca.if_else(pick, Du, Delta)
+        d_out = ca.if_else(pick, m.delta_u, m.delta)
+    return ca.Function("plant", [t, xs, w, theta, pd], [xdot, D_out, d_out],
                        ["t", "x", "u", "theta", "pd"], ["xdot", "Delta", "delta"])
 
 
@@ -87,15 +114,23 @@ def _cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "dcarc-gen"
 
 
+def _delta_pair(delta_expr):
+    """A scenario's Δ (and Δ_u) expressions: one value, or a (Δ, Δ_u) pair."""
+    if isinstance(delta_expr, tuple):
+        return delta_expr
+    return delta_expr, None
+
+
 def build_simulator(design: Design, delta_expr=None) -> Path:
     """Compile controller + simulation loop into a shared library (cached by content)."""
     files = render(design, design.spec.model_dump_json().encode(), CConfig("double"))
-    plant = print_function(plant_function(design, delta_expr), f"dcarc_{design.name}_sim_plant",
-                           DOUBLE)
+    plant = print_function(plant_function(design, *_delta_pair(delta_expr)),
+                           f"dcarc_{design.name}_sim_plant", DOUBLE)
     plant.signature = "static " + plant.signature("double")  # type: ignore[assignment]
     sim = _env().get_template("sim.c.j2").render(
         banner=_banner("sim.c.j2", "-", "c"), name=design.name, NAME=design.name.upper(),
-        n=design.n, np=design.n_p, nc=design.n_c, nc_alloc=max(design.n_c, 1), plant=plant)
+        n=design.nx, nyd=design.nyd, np=design.n_p, nc=design.n_c,
+        nc_alloc=max(design.n_c, 1), plant=plant)
     files[f"dcarc_{design.name}_sim.c"] = sim.encode()
     digest = hashlib.sha256()
     for k in sorted(files):
@@ -124,7 +159,7 @@ def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None) ->
     fn.argtypes = [P, P, P, ctypes.c_long, ctypes.c_int, P, P, P, P, P, P, P,
                    ctypes.POINTER(ctypes.c_int)]
     fn.restype = ctypes.c_int
-    n, p, nc = design.n, design.n_p, design.n_c
+    n, p, nc = design.nx, design.n_p, design.n_c
     N = int(round(rs.duration / design.sample_time))
     noise = _noise(rs, N, n)
     logs = dict(x=np.zeros((N + 1, n)), u=np.zeros(N), th=np.zeros((N + 1, p)),
@@ -151,10 +186,10 @@ def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None) ->
 def _rk4_function(design: Design, plant: ca.Function, substeps: int) -> ca.Function:
     m = design.model
     t = ca.SX.sym("t")
-    x = ca.SX.sym("x", m.n)
+    x = ca.SX.sym("x", design.nx)
     u = ca.SX.sym("u")
     th = ca.SX.sym("theta", m.p)
-    pd = ca.SX.sym("pd", 3 * N_DELTA_MODES)
+    pd = ca.SX.sym("pd", N_PD)
     h = design.sample_time / substeps
     xs = x
     for j in range(substeps):
@@ -169,13 +204,13 @@ def _rk4_function(design: Design, plant: ca.Function, substeps: int) -> ca.Funct
 
 def run_python(design: Design, rs: ResolvedScenario) -> RunLog:
     """The same run evaluated with the design's CasADi functions (reference backend)."""
-    plant = plant_function(design, rs.delta_expr)
+    plant = plant_function(design, *_delta_pair(rs.delta_expr))
     rk4 = _rk4_function(design, plant, rs.substeps)
     ctrl = design.functions["control"]
     ref = design.functions["reference"]
     names = ctrl.name_out()
     iu, ith, ixc = names.index("u"), names.index("theta_next"), names.index("xc_next")
-    n, p, nc = design.n, design.n_p, design.n_c
+    n, p, nc = design.nx, design.n_p, design.n_c
     N = int(round(rs.duration / design.sample_time))
     noise = _noise(rs, N, n)
     T = design.sample_time

@@ -79,6 +79,21 @@ class Parameter(_Model):
         return self.initial if self.initial is not None else 0.5 * (self.min + self.max)
 
 
+class InputDynamics(_Model):
+    """First-order input dynamics [42]: u̇ = f_u0(x,u,t) + φ_u(x,u,t)ᵀθ + Δ_u + v (§5)."""
+
+    input: str = Field("v", description="name of the new input v (u becomes a measured state)")
+    regressor: dict[str, ExprText] = Field(default_factory=dict, description="φ_u per "
+                                           "parameter (expressions of x, u, t); missing ones are 0")
+    known: ExprText = Field(0.0, description="f_u0(x, u, t), a known term (cancelled exactly)")
+    delta: ExprText = Field(0.0, description="δ_u(x, u, t) ≥ |Δ_u| [43]")
+
+    @field_validator("input")
+    @classmethod
+    def _v(cls, v):
+        return _symbol_name(v, "input name")
+
+
 class Plant(_Model):
     """Normal-form plant [22]: ẋ_i = x_{i+1}, ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ(x,t) + u."""
 
@@ -93,6 +108,8 @@ class Plant(_Model):
     known: Optional[ExprText] = Field(None, description="f_0(x, t), the θ-free known term, "
                                       "with per-parameter regressors only")
     delta: ExprText = Field(0.0, description="δ(x, t) ≥ |Δ(x, t)| [2]")
+    input_dynamics: Optional[InputDynamics] = Field(None, description="first-order input "
+                                                    "dynamics [42]: DCARC backstepping (§5)")
 
     @field_validator("states")
     @classmethod
@@ -135,6 +152,12 @@ class Plant(_Model):
             raise ValueError(f"order is {self.order} but {len(self.states)} state names "
                              "are listed")
         names = list(self.states) + [self.input] + list(self.parameters)
+        if self.input_dynamics is not None:
+            names.append(self.input_dynamics.input)
+            extra = [k for k in self.input_dynamics.regressor if k not in self.parameters]
+            if extra:
+                raise _PathError(("plant", "input_dynamics", "regressor", extra[0]),
+                                 f"not a parameter (parameters: {', '.join(self.parameters)})")
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"name(s) {', '.join(dup)} used twice among states, input "
@@ -172,12 +195,33 @@ class Compensator(_Model):
         "reduce the gain of [34] (same G_c(s)); as_given: use the matrices as written")
 
 
+class Backstepping(_Model):
+    """Design values of the DCARC backstepping step (§5, [51]–[55])."""
+
+    epsilon_u: Optional[float] = Field(None, gt=0, description="ε_u of [51] (default ε)")
+    g_u: Optional[float] = Field(None, gt=0, description="g_u > 0 of [55] (default k_ξ)")
+    d2: Optional[float] = Field(None, gt=0, description="d_2 of [55], 0 < 2d_2 < λ_min(Q_ξ) − "
+                                "k_0 (default a quarter of λ_min(Q_ξ) − k_0)")
+    d_xi: Optional[float] = Field(None, gt=0, description="d_ξ of [55], 0 < d_ξ < k_ξ "
+                                  "(default k_ξ/2)")
+    k_su: Union[Literal["auto"], float] = Field("auto", description="auto: the gain of [55]; "
+                                                "a number: a constant gain (then the Theorem 4 "
+                                                "guarantee is checked, usually not certified)")
+    delta_phi_u: Union[Literal["auto"], list[ExprText]] = Field(
+        "auto", description="[δ_φu1, δ_φu2] of [44] (expressions of x, u, t) or auto (interval "
+        "bounds over the domain, which must then include the input)")
+    robust_term: Optional[Literal["quadratic", "tanh"]] = Field(
+        None, description="v_s2 form (default: the controller's robust_term)")
+
+
 class Limits(_Model):
     """Thresholds of the sampled-data check on (total gain on ξ)·T."""
 
     warn_gain_T: float = Field(0.5, gt=0)
     max_gain_T: float = Field(2.0, gt=0)
     warn_pole_T: float = Field(0.1, gt=0, description="warn when |fastest pole|·T exceeds it")
+    enforce: bool = Field(True, description="refuse a design the sampled loop cannot bear "
+                          "(false: emit it anyway, with a warning, e.g. to study it)")
 
 
 class Controller(_Model):
@@ -213,7 +257,10 @@ class Controller(_Model):
     known_term: Literal["measured", "desired"] = Field(
         "measured", description="compensate f_0 with the measured state (exact) or with "
         "f_0(x_d) (desired compensation; the difference is covered by δ_φ)")
-    h_smoothing: float = Field(0.0, ge=0, description="η ≥ 0 in h = ‖θ_M‖√(‖φ_d‖²+η²) + δ")
+    h_smoothing: Optional[float] = Field(None, ge=0, description="η ≥ 0 in h = Σ θ_M,i √(φ_d,i²+η²)"
+                                         " + δ (default 0; 1e-3 with input dynamics, where α_s "
+                                         "must be C¹)")
+    backstepping: Backstepping = Field(default_factory=Backstepping)
     limits: Limits = Field(default_factory=Limits)
 
     @field_validator("poles")
@@ -260,16 +307,23 @@ class Spec(_Model):
     @model_validator(mode="after")
     def _domain(self):
         states = self.plant.states
+        allowed = set(states) | {"t"}
+        if self.plant.input_dynamics is not None:
+            allowed.add(self.plant.input)
         for key, (lo, hi) in self.domain.items():
-            if key != "t" and key not in states:
+            if key not in allowed:
                 raise _PathError(("domain", key), f"'{key}' is not a state "
-                                 f"(states: {', '.join(states)})")
+                                 f"(states: {', '.join(sorted(allowed - {'t'}))})")
             if not lo < hi:
                 raise _PathError(("domain", key), f"low ({lo:g}) must be below high ({hi:g})")
-        missing = [s for s in states if s not in self.domain]
+        extra_names = []
+        if self.plant.input_dynamics is not None:
+            extra_names.append(self.plant.input)
+        missing = [s for s in states + extra_names if s not in self.domain]
         if missing:
             raise _PathError(("domain",), f"no interval for state(s) {', '.join(missing)}; "
-                             "the operating domain needs a box for every state")
+                             "the operating domain needs a box for every state (and for the "
+                             "input u with input dynamics)")
         c = self.controller
         if isinstance(c.gamma, dict):
             extra = [k for k in c.gamma if k not in self.plant.parameters]
@@ -292,6 +346,10 @@ class Spec(_Model):
     @property
     def n(self) -> int:
         return self.plant.order
+
+    @property
+    def has_input_dynamics(self) -> bool:
+        return self.plant.input_dynamics is not None
 
     def gamma_vector(self) -> list[float]:
         """Γ as a list in parameter order."""

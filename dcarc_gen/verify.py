@@ -94,8 +94,6 @@ def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
                                      f"λ_V = {d.lambda_V:.4g}, guaranteed final |e₁| ≤ "
                                      f"{d.e1_final_bound:.4g}", ""]
     for sc in scenarios:
-        if backend == "c":
-            lib = simulate.build_simulator(d, None if sc.delta == "random" else sc.delta)
         rs, log, r = run_one(d, sc, 0, backend, lib)
         results.append(r)
         lines += [f"## {rs.name}: {'PASS' if r.passed else 'FAIL'}", "",
@@ -143,7 +141,7 @@ def _worker_run(args):
 def monte_carlo(d: Design, runs: int, duration: float = 2.0, jobs: int | None = None,
                 seed: int = 0, progress: bool = True, out_dir: Path | None = None) -> Outcome:
     """``runs`` random scenarios (θ uniform in Ω_θ, Δ from the δ-bounded family)."""
-    lib = simulate.build_simulator(d, None)
+    lib = simulate.build_simulator(d, (None, None) if d.backstepping is not None else None)
     width = float(np.diff(d.spec.domain[d.model.state_names[0]])[0])
     rng = np.random.default_rng([seed, 104729])
     tasks = [(Scenario(name="mc", theta="random", delta="random", duration=duration,
@@ -243,7 +241,7 @@ def compare(spec: Spec, base: Scenario, gamma_scales=(0.1, 1.0, 10.0),
         [("drc", 1.0)]
     for law, scale in variants:
         d = law_design(spec, law, scale)
-        lib = simulate.build_simulator(d, None if base.delta == "random" else base.delta)
+        lib = None  # built (and cached) for the scenario's Δ on the first run
         for noisy in (False, True):
             sc = base.model_copy(update={"noise": noise if noisy else None,
                                          "name": f"{law}-g{scale:g}{'-noise' if noisy else ''}"})

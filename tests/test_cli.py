@@ -17,8 +17,13 @@ JSON_KEYS = ["name", "n", "n_c", "n_p", "parameters", "theta_min", "theta_max", 
 def test_check_text(example_path):
     res = CliRunner().invoke(main, ["check", str(example_path)])
     assert res.exit_code == 0, res.output
-    for word in ("design report", "λ_V", "Sampled loop", "Guarantee: CERTIFIED"):
+    for word in ("design report", "λ_V", "Sampled loop", "Guarantee: "):
         assert word in res.output
+    if "input_dynamics" in example_path.read_text():
+        # [55] is impractical: the examples use a gain the loop bears, and say so
+        assert "Guarantee: NOT CERTIFIED" in res.output and "[55] requires" in res.output
+    else:
+        assert "Guarantee: CERTIFIED" in res.output
 
 
 def test_check_json(example_path):
@@ -40,11 +45,15 @@ def test_check_json(example_path):
         poles = np.sort_complex(np.array([complex(*p) for p in d["poles"]]))
         assert np.allclose(eig, poles)
         lam = min((d["lambda_min_Q"] - d["k0"]) / d["lambda_max_P"], 2 * d["k_xi"])
+        if d["backstepping"]:
+            b = d["backstepping"]
+            lam = min((d["lambda_min_Q"] - d["k0"] - 2 * b["d2"]) / d["lambda_max_P"],
+                      2 * (d["k_xi"] - b["d_xi"]), 2 * b["g_u"])
     else:
         assert d["lambda_min_Q"] is None
         lam = 2 * d["k_xi"]
     assert d["lambda_V"] == pytest.approx(lam)
-    assert d["final_bound"] == pytest.approx(d["epsilon"] / lam)
+    assert d["final_bound"] == pytest.approx(d["epsilon_V"] / lam)
 
 
 def test_check_is_deterministic(example_path):

@@ -25,7 +25,8 @@ def generated(tmp_path_factory):
     base = tmp_path_factory.mktemp("gen")
     for p in EXAMPLES:
         for prec in ("double", "single"):
-            d, folder = generate_into(p, base / prec, prec, table_end=0.05)
+            table = None if design_for(str(p)).backstepping is not None else 0.05
+            d, folder = generate_into(p, base / prec, prec, table_end=table)
             out[(p.stem, prec)] = (d, folder)
     return out
 
@@ -54,15 +55,16 @@ def test_agrees_with_python_design(generated, stem, prec, rtol):
     d, folder, mod = _wrapper(generated, stem, prec)
     c = mod.Controller()
     rng = np.random.default_rng(3)
-    n, nc = d.n, d.n_c
+    n, nc = d.nx, d.n_c
     lo, hi = d.theta_min, d.theta_max
-    dom = np.array([d.spec.domain[s] for s in d.model.state_names])
+    dom = np.array([d.spec.domain[s] for s in c.STATES])
     worst = {"u": 0.0, "theta": 0.0, "xc": 0.0}
     dtype = np.float64 if prec == "double" else np.float32
     for _ in range(1000):
         t = rng.uniform(0, 10)
         x = rng.uniform(dom[:, 0], dom[:, 1])
-        yd = np.concatenate([rng.uniform(dom[:, 0], dom[:, 1]) * 0.5, rng.uniform(-2, 2, 1)])
+        yd = np.concatenate([rng.uniform(dom[:d.n, 0], dom[:d.n, 1]) * 0.5,
+                             rng.uniform(-2, 2, d.nyd - d.n)])
         th = rng.uniform(lo, hi)
         xc = rng.uniform(-0.01, 0.01, nc)
         # evaluate Python on exactly the values the C side sees
@@ -88,7 +90,7 @@ def test_init_and_reference(generated, stem):
     for t in (0.0, 0.37, 4.2):
         want = np.array(d.functions["reference"](t)).ravel()
         assert np.allclose(c.reference(t), want, rtol=1e-13, atol=1e-14)
-    x0 = np.array([0.05 * (i + 1) for i in range(d.n)])
+    x0 = np.array([0.05 * (i + 1) for i in range(d.nx)])
     c.init(x0, c.reference(0.0))
     assert np.array_equal(c.theta_hat, d.theta0)
     assert np.allclose(c.xc, d.xc0(x0, c.reference(0.0)), rtol=1e-14, atol=1e-15)
@@ -104,14 +106,15 @@ def _state_bytes(c):
 def test_nonfinite_inputs_leave_state_unchanged(generated, stem, prec):
     d, folder, mod = _wrapper(generated, stem, prec)
     c = mod.Controller()
-    x0 = np.zeros(d.n)
+    x0 = np.zeros(d.nx)
     c.init(x0, c.reference(0.0))
     c.step(0.0, x0 + 0.01, c.reference(0.0))
     before = _state_bytes(c)
     yd = c.reference(0.1)
     x = x0 + 0.01
     for bad in (np.nan, np.inf, -np.inf):
-        cases = [("t", None)] + [("x", i) for i in range(d.n)] + [("yd", i) for i in range(d.n + 1)]
+        cases = [("t", None)] + [("x", i) for i in range(d.nx)] + \
+            [("yd", i) for i in range(d.nyd)]
         for what, i in cases:
             t, xx, yy = 0.1, x.copy(), yd.copy()
             if what == "t":
@@ -125,15 +128,16 @@ def test_nonfinite_inputs_leave_state_unchanged(generated, stem, prec):
             assert err.value.code == 2
             assert c._u.value == 0.0  # the documented safe value
             assert _state_bytes(c) == before
-        with pytest.raises(mod.DcarcError) as err:
-            xx = x.copy()
-            xx[0] = bad
-            c.step_k(1, xx)
-        assert err.value.code == 2 and _state_bytes(c) == before
+        if mod.TABLE_ROWS:
+            with pytest.raises(mod.DcarcError) as err:
+                xx = x.copy()
+                xx[0] = bad
+                c.step_k(1, xx)
+            assert err.value.code == 2 and _state_bytes(c) == before
     with pytest.raises(mod.DcarcError) as err:
-        c.init(np.full(d.n, np.nan), yd)
+        c.init(np.full(d.nx, np.nan), yd)
     assert err.value.code == 2 and _state_bytes(c) == before
-    for k in (-1, mod.TABLE_ROWS):
+    for k in (-1, mod.TABLE_ROWS) if mod.TABLE_ROWS else ():
         with pytest.raises(mod.DcarcError) as err:
             c.step_k(k, x)
         assert err.value.code == 4 and _state_bytes(c) == before
@@ -143,8 +147,8 @@ def test_nonfinite_inputs_leave_state_unchanged(generated, stem, prec):
 def test_two_instances_do_not_interfere(generated, stem):
     d, folder, mod = _wrapper(generated, stem, "double")
     rng = np.random.default_rng(5)
-    seq_a = [(k * d.sample_time, rng.uniform(-0.1, 0.1, d.n)) for k in range(200)]
-    seq_b = [(k * d.sample_time, rng.uniform(-0.1, 0.1, d.n)) for k in range(200)]
+    seq_a = [(k * d.sample_time, rng.uniform(-0.1, 0.1, d.nx)) for k in range(200)]
+    seq_b = [(k * d.sample_time, rng.uniform(-0.1, 0.1, d.nx)) for k in range(200)]
 
     def run_alone(seq):
         c = mod.Controller()
@@ -167,6 +171,8 @@ def test_two_instances_do_not_interfere(generated, stem):
 @pytest.mark.parametrize("stem", IDS)
 def test_step_k_matches_online_reference(generated, stem):
     d, folder, mod = _wrapper(generated, stem, "double")
+    if not mod.TABLE_ROWS:
+        pytest.skip("no table with input dynamics (CodegenError tested separately)")
     on, tab = mod.Controller(), mod.Controller()
     x0 = np.full(d.n, 0.01)
     for c in (on, tab):
@@ -187,14 +193,14 @@ def test_projection_keeps_theta_in_box(generated, data):
     stem = data.draw(st.sampled_from(IDS))
     d, folder, mod = _wrapper(generated, stem, "double")
     c = mod.Controller()
-    c.init(np.zeros(d.n), c.reference(0.0))
+    c.init(np.zeros(d.nx), c.reference(0.0))
     big = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
     steps = data.draw(st.integers(min_value=1, max_value=30))
     T, G = d.sample_time, d.gamma
     for _ in range(steps):
         t = data.draw(st.floats(0, 10))
-        x = np.array(data.draw(st.lists(big, min_size=d.n, max_size=d.n)))
-        yd = np.array(data.draw(st.lists(big, min_size=d.n + 1, max_size=d.n + 1)))
+        x = np.array(data.draw(st.lists(big, min_size=d.nx, max_size=d.nx)))
+        yd = np.array(data.draw(st.lists(big, min_size=d.nyd, max_size=d.nyd)))
         th, xc = c.theta_hat, c.xc
         try:
             c.step(t, x, yd)
@@ -202,6 +208,7 @@ def test_projection_keeps_theta_in_box(generated, data):
             assert err.code == 3  # overflow for extreme inputs, state untouched
             assert np.array_equal(c.theta_hat, th)
             continue
+        assert np.all(np.isfinite(c.theta_hat))
         tau = d.control(t, x, xc, th, yd)["tau"]
         want = np.clip(th + T * G * tau, d.theta_min, d.theta_max)
         assert np.all(c.theta_hat >= d.theta_min) and np.all(c.theta_hat <= d.theta_max)
@@ -296,6 +303,7 @@ def test_generated_kernel_matches_casadi_codegen(generated, tmp_path):
 
     stem = "third_order_integral"
     d, folder = generated[(stem, "double")]
+    assert d.backstepping is None
     f = d.functions["control"]
     sym = [f.sx_in(i) for i in range(f.n_in())]
     outs = dict(zip(f.name_out(), f.call(sym)))
@@ -384,3 +392,11 @@ def test_generated_build_files_build_both_libraries(generated, tmp_path, tool):
         out = work / "build"
     assert (out / f"libdcarc_{stem}.a").is_file()
     assert (out / f"libdcarc_{stem}.so").is_file()
+
+
+def test_table_with_input_dynamics_is_refused(tmp_path):
+    spec = ROOT / "examples" / "linear_motor_force.yaml"
+    with pytest.raises(CodegenError) as err:
+        generate_into(spec, tmp_path, table_end=0.1)
+    assert "input dynamics" in str(err.value)
+    assert not (tmp_path / "linear_motor_force").exists()

@@ -98,8 +98,13 @@ def test_spectral_radius_matches_simulation():
 def test_examples_pass_with_margin(example_path):
     d = design(load_spec(example_path))
     g = d.gains
-    assert d.certified
+    # the normal-form examples are certified; the backstepping ones honestly are not ([55])
+    assert d.certified == (d.backstepping is None)
     assert g.gain_T < 0.25, g.gain_T
     assert g.rho_at_max < 1 and g.rho_at_min < 1
     assert math.isfinite(g.gain_bearable) and g.gain_bearable > 4 * g.gain_total[1]
     assert g.fastest_pole_T < d.spec.controller.limits.warn_pole_T
+    if d.backstepping is not None:
+        r = d.backstepping.report
+        assert r["gain_T"] < 0.25, r["gain_T"]
+        assert r["rho_max"] < 1

@@ -32,7 +32,11 @@ def _width(d):
 
 # initial position errors that keep each example inside its operating domain (a
 # third-order axis turns a position error e0 into accelerations of order e0·|p|²)
-INITIAL_ERROR = {"first_order": 0.04, "linear_motor": 0.008, "third_order_integral": 0.004}
+INITIAL_ERROR = {"first_order": 0.04, "linear_motor": 0.008, "third_order_integral": 0.004,
+                 "linear_motor_force": 0.008, "pendulum_actuator": 0.01}
+# the backstepping examples use a k_su far below [55] (not certified): the Theorem 4
+# bound then holds for small initial errors only (see test_uncertified_gain_can_break_bound)
+NOMINAL_ERROR = {**INITIAL_ERROR, "linear_motor_force": 0.002}
 
 
 @pytest.mark.parametrize("stem", IDS)
@@ -44,7 +48,7 @@ def test_nominal_run_stays_below_the_theorem_bound(stem, delta):
         f"0.8*({d.spec.plant.delta})*sin(7*t)" if isinstance(d.spec.plant.delta, str) else \
         f"0.8*{d.spec.plant.delta}*sin(7*t)"
     sc = Scenario(name="nominal", theta="random", delta=dexpr, duration=2.0,
-                  initial_error=INITIAL_ERROR[stem], seed=11)
+                  initial_error=NOMINAL_ERROR[stem], seed=11)
     rs, log, r = run_one(d, sc)
     assert r.valid_scenario, r.violations
     assert np.any(log.Delta != 0)
@@ -202,3 +206,16 @@ def test_noise_is_seeded():
     b = simulate.run(d, resolve(sc, d))
     assert np.array_equal(a.x, b.x) and np.array_equal(a.noise, b.noise)
     assert np.std(a.noise[:, 0]) == pytest.approx(1e-3, rel=0.1)
+
+
+def test_uncertified_gain_can_break_the_theorem4_bound():
+    """With k_su far below [55], a larger initial error exceeds the bound: the check says so."""
+    d = design_for(str(ROOT / "examples" / "linear_motor_force.yaml"))
+    assert not d.certified
+    sc = Scenario(name="big-error", theta="random", delta="random", duration=1.0,
+                  initial_error=0.008, seed=11)
+    _, _, r = run_one(d, sc)
+    assert r.valid_scenario
+    assert r.checks["V_bound"][0] is False
+    assert r.metrics["V_over_bound_max"] > 1.05
+    assert not r.passed

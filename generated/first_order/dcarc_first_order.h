@@ -18,7 +18,7 @@ extern "C" {
 typedef double dcarc_real;
 #endif
 
-#define DCARC_FIRST_ORDER_NX 1  /* measured inputs: x1..x1 (x1) */
+#define DCARC_FIRST_ORDER_NX 1  /* measured inputs: x1 */
 #define DCARC_FIRST_ORDER_NYD 2  /* reference derivatives y_d .. y_d^(1) */
 #define DCARC_FIRST_ORDER_NP 3  /* parameters: a, c, d */
 #define DCARC_FIRST_ORDER_NC 0  /* compensator states */
@@ -47,7 +47,7 @@ typedef struct {
 /* theta_hat <- initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0). */
 int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[], const dcarc_real yd0[]);
 
-/* One sample: u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
+/* One sample: *u = u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
  * x_c advanced by its exact zero-order-hold discretisation. */
 int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc_real x[],
                      const dcarc_real yd[], dcarc_real *u);

@@ -5,10 +5,10 @@
 
 #include "dcarc_first_order_kernel.h"
 
-/* u, θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): [33], projection [4], ZOH of [24] (62 instructions) */
+/* u of [33], θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): projection [4], ZOH of [24] (61 instructions) */
 void dcarc_first_order_kernel_control(const double *t, const double *x, const double *xc, const double *theta_hat, const double *yd, double *u, double *theta_next, double *xc_next)
 {
-    double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11;
+    double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12;
     (void)t;
     (void)xc;
     (void)xc_next;
@@ -17,63 +17,62 @@ void dcarc_first_order_kernel_control(const double *t, const double *x, const do
     w2 = theta_hat[0];
     w3 = w1 * w2;
     w4 = fabs(w1);
-    w4 = w1 * w4;
-    w5 = theta_hat[1];
-    w6 = w4 * w5;
-    w3 = w3 + w6;
-    w6 = theta_hat[2];
-    w3 = w3 + w6;
+    w5 = w1 * w4;
+    w6 = theta_hat[1];
+    w7 = w5 * w6;
+    w3 = w3 + w7;
+    w7 = theta_hat[2];
+    w3 = w3 + w7;
     w0 = w0 + w3;
     w3 = -23.0;
-    w7 = x[0];
-    w8 = w7 - w1;
-    w3 = w3 * w8;
+    w8 = x[0];
+    w9 = w8 - w1;
+    w3 = w3 * w9;
     w0 = w0 + w3;
-    w3 = 1.374772708486752;
-    w9 = w1 * w1;
-    w10 = w4 * w4;
-    w9 = w9 + w10;
+    w3 = 0.8;
+    w3 = w3 * w4;
+    w4 = 0.5;
+    w10 = fabs(w5);
+    w10 = w4 * w10;
+    w3 = w3 + w10;
     w10 = 1.0;
-    w9 = w9 + w10;
-    w9 = sqrt(w9);
-    w3 = w3 * w9;
-    w9 = 0.05;
-    w11 = 0.02;
-    w7 = fabs(w7);
-    w11 = w11 * w7;
-    w9 = w9 + w11;
-    w3 = w3 + w9;
-    w9 = 0.2785;
-    w9 = w9 * w3;
-    w9 = w9 * w8;
-    w11 = 0.005;
-    w9 = w9 / w11;
-    w9 = tanh(w9);
-    w3 = w3 * w9;
+    w3 = w3 + w10;
+    w11 = 0.05;
+    w12 = 0.02;
+    w8 = fabs(w8);
+    w12 = w12 * w8;
+    w11 = w11 + w12;
+    w3 = w3 + w11;
+    w11 = 0.2785;
+    w11 = w11 * w3;
+    w11 = w11 * w9;
+    w12 = 0.005;
+    w11 = w11 / w12;
+    w11 = tanh(w11);
+    w3 = w3 * w11;
     w0 = w0 - w3;
     u[0] = w0;
     w0 = 0.1;
-    w1 = w1 * w8;
+    w1 = w1 * w9;
     w1 = w0 * w1;
     w2 = w2 - w1;
     w1 = 0.2;
     w2 = fmax(w2, w1);
     w2 = fmin(w2, w10);
     theta_next[0] = w2;
-    w4 = w4 * w8;
-    w4 = w0 * w4;
-    w5 = w5 - w4;
-    w4 = 0.0;
-    w5 = fmax(w5, w4);
-    w4 = 0.5;
-    w5 = fmin(w5, w4);
-    theta_next[1] = w5;
-    w0 = w0 * w8;
-    w6 = w6 - w0;
-    w0 = -0.5;
-    w6 = fmax(w6, w0);
+    w5 = w5 * w9;
+    w5 = w0 * w5;
+    w6 = w6 - w5;
+    w5 = 0.0;
+    w6 = fmax(w6, w5);
     w6 = fmin(w6, w4);
-    theta_next[2] = w6;
+    theta_next[1] = w6;
+    w0 = w0 * w9;
+    w7 = w7 - w0;
+    w0 = -0.5;
+    w7 = fmax(w7, w0);
+    w7 = fmin(w7, w4);
+    theta_next[2] = w7;
 }
 
 /* x_c(0) of [27] (0 instructions) */

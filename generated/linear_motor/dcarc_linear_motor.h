@@ -18,7 +18,7 @@ extern "C" {
 typedef double dcarc_real;
 #endif
 
-#define DCARC_LINEAR_MOTOR_NX 2  /* measured inputs: x1..x2 (x1, x2) */
+#define DCARC_LINEAR_MOTOR_NX 2  /* measured inputs: x1, x2 */
 #define DCARC_LINEAR_MOTOR_NYD 3  /* reference derivatives y_d .. y_d^(2) */
 #define DCARC_LINEAR_MOTOR_NP 3  /* parameters: b, fc, d */
 #define DCARC_LINEAR_MOTOR_NC 0  /* compensator states */
@@ -47,7 +47,7 @@ typedef struct {
 /* theta_hat <- initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0). */
 int dcarc_linear_motor_init(dcarc_linear_motor_state *s, const dcarc_real x0[], const dcarc_real yd0[]);
 
-/* One sample: u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
+/* One sample: *u = u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
  * x_c advanced by its exact zero-order-hold discretisation. */
 int dcarc_linear_motor_step(dcarc_linear_motor_state *s, dcarc_real t, const dcarc_real x[],
                      const dcarc_real yd[], dcarc_real *u);

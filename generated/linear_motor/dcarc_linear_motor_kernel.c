@@ -5,7 +5,7 @@
 
 #include "dcarc_linear_motor_kernel.h"
 
-/* u, θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): [33], projection [4], ZOH of [24] (66 instructions) */
+/* u of [33], θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): projection [4], ZOH of [24] (67 instructions) */
 void dcarc_linear_motor_kernel_control(const double *t, const double *x, const double *xc, const double *theta_hat, const double *yd, double *u, double *theta_next, double *xc_next)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10;
@@ -40,16 +40,17 @@ void dcarc_linear_motor_kernel_control(const double *t, const double *x, const d
     w7 = w7 * w8;
     w3 = w3 - w7;
     w0 = w0 + w3;
-    w3 = 2.6570660511172846;
-    w7 = w1 * w1;
-    w8 = w4 * w4;
-    w7 = w7 + w8;
-    w8 = 1.0;
-    w7 = w7 + w8;
-    w7 = sqrt(w7);
+    w3 = 1.5;
+    w7 = fabs(w1);
     w3 = w3 * w7;
-    w7 = 0.2;
+    w7 = 0.9;
+    w8 = fabs(w4);
+    w7 = w7 * w8;
     w3 = w3 + w7;
+    w7 = 2.0;
+    w3 = w3 + w7;
+    w8 = 0.2;
+    w3 = w3 + w8;
     w3 = w3 * w3;
     w3 = w3 * w9;
     w10 = 0.04;
@@ -62,21 +63,21 @@ void dcarc_linear_motor_kernel_control(const double *t, const double *x, const d
     w2 = w2 - w1;
     w1 = 0.5;
     w2 = fmax(w2, w1);
-    w1 = 2.0;
-    w2 = fmin(w2, w1);
+    w2 = fmin(w2, w7);
     theta_next[0] = w2;
     w4 = w4 * w9;
     w0 = w0 * w4;
     w5 = w5 - w0;
     w0 = 0.1;
     w5 = fmax(w5, w0);
-    w5 = fmin(w5, w8);
+    w0 = 1.0;
+    w5 = fmin(w5, w0);
     theta_next[1] = w5;
-    w7 = w7 * w9;
-    w6 = w6 - w7;
-    w7 = -1.0;
-    w6 = fmax(w6, w7);
-    w6 = fmin(w6, w8);
+    w8 = w8 * w9;
+    w6 = w6 - w8;
+    w8 = -1.0;
+    w6 = fmax(w6, w8);
+    w6 = fmin(w6, w0);
     theta_next[2] = w6;
 }
 

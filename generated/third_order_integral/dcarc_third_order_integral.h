@@ -18,7 +18,7 @@ extern "C" {
 typedef double dcarc_real;
 #endif
 
-#define DCARC_THIRD_ORDER_INTEGRAL_NX 3  /* measured inputs: x1..x3 (x1, x2, x3) */
+#define DCARC_THIRD_ORDER_INTEGRAL_NX 3  /* measured inputs: x1, x2, x3 */
 #define DCARC_THIRD_ORDER_INTEGRAL_NYD 4  /* reference derivatives y_d .. y_d^(3) */
 #define DCARC_THIRD_ORDER_INTEGRAL_NP 3  /* parameters: a, b, g */
 #define DCARC_THIRD_ORDER_INTEGRAL_NC 1  /* compensator states */
@@ -47,7 +47,7 @@ typedef struct {
 /* theta_hat <- initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0). */
 int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const dcarc_real x0[], const dcarc_real yd0[]);
 
-/* One sample: u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
+/* One sample: *u = u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
  * x_c advanced by its exact zero-order-hold discretisation. */
 int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_real t, const dcarc_real x[],
                      const dcarc_real yd[], dcarc_real *u);

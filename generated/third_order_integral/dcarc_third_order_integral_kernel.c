@@ -5,7 +5,7 @@
 
 #include "dcarc_third_order_integral_kernel.h"
 
-/* u, θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): [33], projection [4], ZOH of [24] (93 instructions) */
+/* u of [33], θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): projection [4], ZOH of [24] (94 instructions) */
 void dcarc_third_order_integral_kernel_control(const double *t, const double *x, const double *xc, const double *theta_hat, const double *yd, double *u, double *theta_next, double *xc_next)
 {
     double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15;
@@ -59,14 +59,15 @@ void dcarc_third_order_integral_kernel_control(const double *t, const double *x,
     w9 = w9 + w11;
     w3 = w3 - w9;
     w0 = w0 + w3;
-    w3 = 4.123105625617661;
-    w9 = w1 * w1;
-    w11 = w4 * w4;
-    w9 = w9 + w11;
-    w11 = w7 * w7;
-    w9 = w9 + w11;
-    w9 = sqrt(w9);
+    w3 = 3.0;
+    w9 = fabs(w1);
     w3 = w3 * w9;
+    w9 = fabs(w4);
+    w9 = w9 + w9;
+    w3 = w3 + w9;
+    w9 = fabs(w7);
+    w9 = w9 + w9;
+    w3 = w3 + w9;
     w9 = 0.1;
     w3 = w3 + w9;
     w3 = w3 * w3;

@@ -1,0 +1,31 @@
+"""The robust terms: quadratic [16]/[36] and tanh [15] forms, shared by both designs."""
+
+from __future__ import annotations
+
+import casadi as ca
+
+KAPPA = 0.2785  # tanh form [15]: 0 ≤ |η| − η tanh(η/ν) ≤ 0.2785 ν
+
+
+def robust_term(h, s, eps: float, form: str):
+    """(value, slope) of the robust term for the bound h, the error s and accuracy ε.
+
+    quadratic: −h² s/(4ε), slope h²/(4ε); tanh: −h tanh(κ h s/ε), slope κh²/ε.
+    Both satisfy s·term ≤ 0 and s(term + |·|≤h) ≤ ε.
+    """
+    if form == "quadratic":
+        return -h ** 2 * s / (4 * eps), h ** 2 / (4 * eps)
+    if form == "tanh":
+        return -h * ca.tanh(KAPPA * h * s / eps), KAPPA * h ** 2 / eps
+    raise ValueError(f"unknown robust term form {form!r}")
+
+
+def regressor_bound(theta_M, phi, eta: float = 0.0):
+    """Σ_i θ_M,i √(φ_i² + η²) ≥ |φᵀθ̃| for every θ̃ with |θ̃_i| ≤ θ_M,i.
+
+    A valid h term of [14] (and of h_u in [52]) that is never larger than the
+    paper's ‖θ_M‖‖φ‖ (Cauchy–Schwarz), and often much smaller; with η > 0 it is
+    smooth, as backstepping needs (math page §4).
+    """
+    terms = [float(w) * ca.sqrt(phi[i] ** 2 + eta ** 2) for i, w in enumerate(theta_M)]
+    return sum(terms[1:], terms[0])

@@ -1,0 +1,95 @@
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 a5058fcbb130b2a0ab46f6bdeaf14b34be929203a12366839ead72492e7c1132; do not edit */
+#include <math.h>
+
+#include "dcarc_linear_motor_force.h"
+#include "dcarc_linear_motor_force_kernel.h"
+
+static const dcarc_real dcarc_linear_motor_force_theta0[4] = { 1.0, 0.5, 0.0, 60.0 };
+
+static int dcarc_linear_motor_force_finite(const dcarc_real *v, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+size_t dcarc_linear_motor_force_state_size(void)
+{
+    return sizeof(dcarc_linear_motor_force_state);
+}
+
+int dcarc_linear_motor_force_init(dcarc_linear_motor_force_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+{
+    dcarc_real xc0[1];
+    int i;
+    if (s == NULL || x0 == NULL || yd0 == NULL) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_NULL;
+    }
+    if (!dcarc_linear_motor_force_finite(x0, DCARC_LINEAR_MOTOR_FORCE_NX) || !dcarc_linear_motor_force_finite(yd0, DCARC_LINEAR_MOTOR_FORCE_NYD)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
+    }
+    xc0[0] = 0.0;
+    dcarc_linear_motor_force_kernel_xc0(x0, yd0, xc0);
+    if (!dcarc_linear_motor_force_finite(xc0, DCARC_LINEAR_MOTOR_FORCE_NC)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
+        s->theta_hat[i] = dcarc_linear_motor_force_theta0[i];
+    }
+    for (i = 0; i < 1; ++i) {
+        s->xc[i] = xc0[i];
+    }
+    s->steps = 0UL;
+    return DCARC_LINEAR_MOTOR_FORCE_OK;
+}
+
+static int dcarc_linear_motor_force_commit(dcarc_linear_motor_force_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                              const dcarc_real xc_new[], dcarc_real *u)
+{
+    int i;
+    if (!isfinite(u_new) || !dcarc_linear_motor_force_finite(th_new, DCARC_LINEAR_MOTOR_FORCE_NP) ||
+        !dcarc_linear_motor_force_finite(xc_new, DCARC_LINEAR_MOTOR_FORCE_NC)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    s->steps += 1UL;
+    *u = u_new;
+    return DCARC_LINEAR_MOTOR_FORCE_OK;
+}
+
+int dcarc_linear_motor_force_step(dcarc_linear_motor_force_state *s, dcarc_real t, const dcarc_real x[],
+                     const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[4];
+    dcarc_real xc_new[1];
+    if (u != NULL) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_NULL;
+    }
+    if (!isfinite(t) || !dcarc_linear_motor_force_finite(x, DCARC_LINEAR_MOTOR_FORCE_NX) ||
+        !dcarc_linear_motor_force_finite(yd, DCARC_LINEAR_MOTOR_FORCE_NYD)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
+    }
+    xc_new[0] = 0.0;
+    dcarc_linear_motor_force_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_linear_motor_force_commit(s, u_new, th_new, xc_new, u);
+}
+
+void dcarc_linear_motor_force_reference(dcarc_real t, dcarc_real yd[])
+{
+    if (yd != NULL) {
+        dcarc_linear_motor_force_kernel_reference(&t, yd);
+    }
+}

@@ -1,0 +1,26 @@
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit
+# Builds the static and the shared library of this controller.
+#   make            -> libdcarc_pendulum_actuator.a and libdcarc_pendulum_actuator.so
+#   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_pendulum_actuator.a
+CC ?= cc
+AR ?= ar
+CFLAGS ?= -O2
+WARN = -std=c99 -Wall -Wextra -pedantic
+SRCS = dcarc_pendulum_actuator.c dcarc_pendulum_actuator_kernel.c
+OBJS = $(SRCS:.c=.o)
+
+.PHONY: all clean
+
+all: libdcarc_pendulum_actuator.a libdcarc_pendulum_actuator.so
+
+%.o: %.c dcarc_pendulum_actuator.h dcarc_pendulum_actuator_kernel.h
+	$(CC) $(WARN) $(CFLAGS) -fPIC -c $< -o $@
+
+libdcarc_pendulum_actuator.a: $(OBJS)
+	$(AR) rcs $@ $(OBJS)
+
+libdcarc_pendulum_actuator.so: $(OBJS)
+	$(CC) -shared -o $@ $(OBJS) -lm
+
+clean:
+	rm -f $(OBJS) libdcarc_pendulum_actuator.a libdcarc_pendulum_actuator.so

@@ -1,0 +1,95 @@
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit */
+#include <math.h>
+
+#include "dcarc_pendulum_actuator.h"
+#include "dcarc_pendulum_actuator_kernel.h"
+
+static const dcarc_real dcarc_pendulum_actuator_theta0[4] = { 10.0, 0.3, 25.0, 0.0 };
+
+static int dcarc_pendulum_actuator_finite(const dcarc_real *v, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+size_t dcarc_pendulum_actuator_state_size(void)
+{
+    return sizeof(dcarc_pendulum_actuator_state);
+}
+
+int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+{
+    dcarc_real xc0[1];
+    int i;
+    if (s == NULL || x0 == NULL || yd0 == NULL) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
+    }
+    if (!dcarc_pendulum_actuator_finite(x0, DCARC_PENDULUM_ACTUATOR_NX) || !dcarc_pendulum_actuator_finite(yd0, DCARC_PENDULUM_ACTUATOR_NYD)) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
+    }
+    xc0[0] = 0.0;
+    dcarc_pendulum_actuator_kernel_xc0(x0, yd0, xc0);
+    if (!dcarc_pendulum_actuator_finite(xc0, DCARC_PENDULUM_ACTUATOR_NC)) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NP; ++i) {
+        s->theta_hat[i] = dcarc_pendulum_actuator_theta0[i];
+    }
+    for (i = 0; i < 1; ++i) {
+        s->xc[i] = xc0[i];
+    }
+    s->steps = 0UL;
+    return DCARC_PENDULUM_ACTUATOR_OK;
+}
+
+static int dcarc_pendulum_actuator_commit(dcarc_pendulum_actuator_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                              const dcarc_real xc_new[], dcarc_real *u)
+{
+    int i;
+    if (!isfinite(u_new) || !dcarc_pendulum_actuator_finite(th_new, DCARC_PENDULUM_ACTUATOR_NP) ||
+        !dcarc_pendulum_actuator_finite(xc_new, DCARC_PENDULUM_ACTUATOR_NC)) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    s->steps += 1UL;
+    *u = u_new;
+    return DCARC_PENDULUM_ACTUATOR_OK;
+}
+
+int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t, const dcarc_real x[],
+                     const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[4];
+    dcarc_real xc_new[1];
+    if (u != NULL) {
+        *u = DCARC_PENDULUM_ACTUATOR_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
+    }
+    if (!isfinite(t) || !dcarc_pendulum_actuator_finite(x, DCARC_PENDULUM_ACTUATOR_NX) ||
+        !dcarc_pendulum_actuator_finite(yd, DCARC_PENDULUM_ACTUATOR_NYD)) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
+    }
+    xc_new[0] = 0.0;
+    dcarc_pendulum_actuator_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_pendulum_actuator_commit(s, u_new, th_new, xc_new, u);
+}
+
+void dcarc_pendulum_actuator_reference(dcarc_real t, dcarc_real yd[])
+{
+    if (yd != NULL) {
+        dcarc_pendulum_actuator_kernel_reference(&t, yd);
+    }
+}

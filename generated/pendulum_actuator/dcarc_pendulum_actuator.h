@@ -1,0 +1,65 @@
+/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit */
+#ifndef DCARC_PENDULUM_ACTUATOR_H
+#define DCARC_PENDULUM_ACTUATOR_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* dcarc_real is double in this build (--precision double). Headers of several
+ * controllers can be included together when they share the precision. */
+#if defined(DCARC_REAL_IS_FLOAT)
+#error "dcarc_real is already defined as another type by a controller of the other precision"
+#endif
+#ifndef DCARC_REAL_IS_DOUBLE
+#define DCARC_REAL_IS_DOUBLE 1
+typedef double dcarc_real;
+#endif
+
+#define DCARC_PENDULUM_ACTUATOR_NX 3  /* measured inputs: x1, x2, u */
+#define DCARC_PENDULUM_ACTUATOR_NYD 4  /* reference derivatives y_d .. y_d^(3) */
+#define DCARC_PENDULUM_ACTUATOR_NP 4  /* parameters: a, b, c, e */
+#define DCARC_PENDULUM_ACTUATOR_NC 0  /* compensator states */
+#define DCARC_PENDULUM_ACTUATOR_SAMPLE_TIME 0.0001  /* seconds */
+
+/* Status codes returned by init, step. On any error the state
+ * is left unchanged (bit for bit) and *u is set to DCARC_PENDULUM_ACTUATOR_SAFE_U. */
+#define DCARC_PENDULUM_ACTUATOR_OK 0
+#define DCARC_PENDULUM_ACTUATOR_ERR_NULL 1     /* a NULL pointer argument */
+#define DCARC_PENDULUM_ACTUATOR_ERR_INPUT 2    /* NaN or +-Inf in t, x or yd */
+#define DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC 3  /* the law produced a non-finite u, theta_hat or xc */
+#define DCARC_PENDULUM_ACTUATOR_ERR_RANGE 4    /* step_k: k outside the table */
+#define DCARC_PENDULUM_ACTUATOR_SAFE_U 0.0
+
+/* Which design this is: the SHA-256 of the spec it was generated from. */
+#define DCARC_PENDULUM_ACTUATOR_SPEC_SHA256 "fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed"
+#define DCARC_PENDULUM_ACTUATOR_TOOL_VERSION "dcarc-gen 0.1.0"
+
+/* All controller memory: no malloc, no globals; instances are independent. */
+typedef struct {
+    dcarc_real theta_hat[4];  /* parameter estimates, always inside [theta_min, theta_max] */
+    dcarc_real xc[1];  /* compensator state x_c (unused: n_c = 0) */
+    unsigned long steps;  /* successful steps since init */
+} dcarc_pendulum_actuator_state;
+
+/* theta_hat <- initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0). */
+int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_real x0[], const dcarc_real yd0[]);
+
+/* One sample: *u = v from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
+ * x_c advanced by its exact zero-order-hold discretisation. */
+int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t, const dcarc_real x[],
+                     const dcarc_real yd[], dcarc_real *u);
+
+/* yd[0..NYD-1] = y_d(t), y_d'(t), ... from the spec's reference. */
+void dcarc_pendulum_actuator_reference(dcarc_real t, dcarc_real yd[]);
+
+/* sizeof(dcarc_pendulum_actuator_state), for bindings that allocate it themselves. */
+size_t dcarc_pendulum_actuator_state_size(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DCARC_PENDULUM_ACTUATOR_H */

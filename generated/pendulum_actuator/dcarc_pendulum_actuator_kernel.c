@@ -1,0 +1,223 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction
+ * list after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_pendulum_actuator_kernel.h"
+
+/* v of [46] (backstepping), θ̂ and x_c after one sample from (t, x, x_c, θ̂, y_d): projection [4], ZOH of [24] (166 instructions) */
+void dcarc_pendulum_actuator_kernel_control(const double *t, const double *x, const double *xc, const double *theta_hat, const double *yd, double *u, double *theta_next, double *xc_next)
+{
+    double w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23, w24, w25, w26;
+    (void)t;
+    (void)xc;
+    (void)xc_next;
+    w0 = yd[0];
+    w1 = cos(w0);
+    w2 = theta_hat[0];
+    w3 = w1 * w2;
+    w4 = yd[1];
+    w3 = w3 * w4;
+    w5 = theta_hat[1];
+    w6 = yd[2];
+    w7 = w5 * w6;
+    w3 = w3 + w7;
+    w7 = yd[3];
+    w3 = w3 + w7;
+    w7 = theta_hat[3];
+    w8 = sin(w0);
+    w9 = w8 * w2;
+    w10 = w4 * w5;
+    w9 = w9 + w10;
+    w9 = w6 + w9;
+    w10 = theta_hat[2];
+    w11 = w9 * w10;
+    w11 = w7 - w11;
+    w3 = w3 - w11;
+    w11 = -200.0;
+    w12 = x[2];
+    w13 = -24.452847075210475;
+    w14 = 20.0;
+    w15 = x[0];
+    w15 = w15 - w0;
+    w0 = w14 * w15;
+    w16 = x[1];
+    w16 = w16 - w4;
+    w17 = w0 + w16;
+    w13 = w13 * w17;
+    w16 = w14 * w16;
+    w13 = w13 - w16;
+    w16 = 3.9528470752104736;
+    w16 = w16 * w15;
+    w13 = w13 - w16;
+    w18 = 10.0;
+    w19 = w8 * w8;
+    w20 = 1e-06;
+    w19 = w19 + w20;
+    w19 = sqrt(w19);
+    w21 = w18 * w19;
+    w22 = 0.4;
+    w23 = w4 * w4;
+    w23 = w23 + w20;
+    w23 = sqrt(w23);
+    w20 = w22 * w23;
+    w21 = w21 + w20;
+    w20 = 0.01;
+    w21 = w21 + w20;
+    w20 = 0.002;
+    w21 = w21 + w20;
+    w20 = 0.1;
+    w21 = w21 + w20;
+    w24 = w21 * w21;
+    w25 = w24 * w17;
+    w26 = 0.08;
+    w25 = w25 / w26;
+    w13 = w13 - w25;
+    w13 = w9 + w13;
+    w12 = w12 - w13;
+    w11 = w11 * w12;
+    w11 = w11 - w17;
+    w13 = 12.5;
+    w26 = -20.0;
+    w26 = w26 * w15;
+    w26 = w26 + w17;
+    w0 = w0 + w26;
+    w21 = w21 + w21;
+    w15 = w8 + w8;
+    w15 = w15 * w1;
+    w19 = w19 + w19;
+    w15 = w15 / w19;
+    w15 = w18 * w15;
+    w15 = w21 * w15;
+    w15 = w0 * w15;
+    w15 = w13 * w15;
+    w15 = w15 * w4;
+    w23 = w4 / w23;
+    w23 = w22 * w23;
+    w21 = w21 * w23;
+    w0 = w0 * w21;
+    w0 = w13 * w0;
+    w0 = w0 * w6;
+    w15 = w15 + w0;
+    w11 = w11 - w15;
+    w15 = 396.04715292478954;
+    w15 = w15 * w26;
+    w11 = w11 + w15;
+    w15 = -44.45284707521047;
+    w13 = w13 * w24;
+    w15 = w15 - w13;
+    w13 = 24.452847075210475;
+    w13 = w13 * w17;
+    w13 = w12 - w13;
+    w13 = w13 - w16;
+    w13 = w13 - w25;
+    w13 = w15 * w13;
+    w11 = w11 + w13;
+    w3 = w3 + w11;
+    w11 = w15 * w8;
+    w13 = fabs(w11);
+    w13 = w18 * w13;
+    w25 = w15 * w4;
+    w16 = fabs(w25);
+    w22 = w22 * w16;
+    w13 = w13 + w22;
+    w22 = fabs(w9);
+    w18 = w18 * w22;
+    w13 = w13 + w18;
+    w18 = 2.0;
+    w13 = w13 + w18;
+    w13 = w13 + w20;
+    w15 = fabs(w15);
+    w15 = w20 * w15;
+    w13 = w13 + w15;
+    w13 = w13 * w13;
+    w13 = w13 * w12;
+    w15 = 800.0;
+    w13 = w13 / w15;
+    w3 = w3 - w13;
+    w13 = 0.0001;
+    w11 = w11 * w12;
+    w15 = w8 * w17;
+    w11 = w11 - w15;
+    w11 = w13 * w11;
+    w11 = w2 + w11;
+    w15 = 5.0;
+    w11 = fmax(w11, w15);
+    w15 = 15.0;
+    w11 = fmin(w11, w15);
+    w2 = w11 - w2;
+    w8 = w8 * w2;
+    w25 = w25 * w12;
+    w17 = w4 * w17;
+    w25 = w25 - w17;
+    w25 = w13 * w25;
+    w25 = w5 + w25;
+    w25 = fmax(w25, w20);
+    w17 = 0.5;
+    w25 = fmin(w25, w17);
+    w5 = w25 - w5;
+    w4 = w4 * w5;
+    w8 = w8 + w4;
+    w8 = w8 / w13;
+    w3 = w3 + w8;
+    u[0] = w3;
+    theta_next[0] = w11;
+    theta_next[1] = w25;
+    w25 = 0.02;
+    w9 = w9 * w12;
+    w25 = w25 * w9;
+    w10 = w10 - w25;
+    w10 = fmax(w10, w14);
+    w14 = 30.0;
+    w10 = fmin(w10, w14);
+    theta_next[2] = w10;
+    w20 = w20 * w12;
+    w7 = w7 + w20;
+    w20 = -1.0;
+    w7 = fmax(w7, w20);
+    w20 = 1.0;
+    w7 = fmin(w7, w20);
+    theta_next[3] = w7;
+}
+
+/* x_c(0) of [27] (0 instructions) */
+void dcarc_pendulum_actuator_kernel_xc0(const double *x0, const double *yd0, double *xc0)
+{
+    (void)x0;
+    (void)yd0;
+    (void)xc0;
+}
+
+/* y_d(t) and its derivatives (28 instructions) */
+void dcarc_pendulum_actuator_kernel_reference(const double *t, double *yd)
+{
+    double w0, w1, w2, w3, w4, w5;
+    w0 = 0.3;
+    w1 = t[0];
+    w2 = sin(w1);
+    w2 = w0 * w2;
+    w3 = 0.1;
+    w4 = 2.3;
+    w4 = w4 * w1;
+    w5 = sin(w4);
+    w3 = w3 * w5;
+    w3 = w2 + w3;
+    yd[0] = w3;
+    w1 = cos(w1);
+    w0 = w0 * w1;
+    w1 = 0.22999999999999998;
+    w4 = cos(w4);
+    w1 = w1 * w4;
+    w1 = w0 + w1;
+    yd[1] = w1;
+    w1 = 0.5289999999999999;
+    w1 = w1 * w5;
+    w2 = w2 + w1;
+    w2 = -w2;
+    yd[2] = w2;
+    w2 = 1.2166999999999997;
+    w2 = w2 * w4;
+    w0 = w0 + w2;
+    w0 = -w0;
+    yd[3] = w0;
+}
