@@ -200,6 +200,8 @@ def build(spec, model, lin, funcs, parts, delta_x_sx, delta_xi_sx):
     g_adapt = ca.fabs(ca.dot(phi_d, ca.DM(gamma) * phi_alpha))
     v_a = dta - ca.dot(phi_ud, th) - at(model.fu0, x, u)
     v = v_a + v_s1 + v_s2 + v_s3
+    if c.u_limit is not None:
+        v = ca.fmin(ca.fmax(v, -c.u_limit), c.u_limit)
     from .sliding import zoh
 
     Ad, Bd = zoh(lin.A_c, lin.B_c, T)
@@ -424,21 +426,10 @@ def _alpha_at(control, t, x, nc, theta, yd):
 
 def check_input_domain(spec, model, funcs, theta_min, theta_max) -> None:
     """u_d = α_a(θ̂, t) must stay in the input's domain for every θ̂ in Ω_θ ([44] relies on it)."""
+    from .sampled import feedforward_range
+
     smap = source_map(spec)
-    n = spec.n
-    t0, t1 = spec.time_window()
-    ts = np.linspace(t0, t1, 801)
-    m = model
-    yd = ca.vertcat(*m.yd)
-    phi_d = ca.substitute(m.phi, m.x, yd[:n])
-    base = yd[n] - ca.substitute(m.f0, m.x, yd[:n])
-    f = ca.Function("ud", [m.t], [base, phi_d])
-    b, P = (np.array(v, dtype=float) for v in f.map(ts.size)(ca.DM(ts).T))
-    b = b.ravel()
-    P = P.reshape(m.p, ts.size)
-    lo_t = -np.maximum(P * theta_max[:, None], P * theta_min[:, None]).sum(axis=0)
-    hi_t = -np.minimum(P * theta_max[:, None], P * theta_min[:, None]).sum(axis=0)
-    ud_lo, ud_hi = float(np.min(b + lo_t)), float(np.max(b + hi_t))
+    ud_lo, ud_hi = feedforward_range(spec, model, theta_min, theta_max)
     lo, hi = spec.domain[spec.plant.input]
     if ud_lo < lo or ud_hi > hi:
         raise smap.error(("domain", spec.plant.input), f"the desired input u_d = α_a(θ̂, t) "

@@ -210,7 +210,8 @@ def _gains_K(spec: Spec, n: int, A_c, B_c, C_c):
                              "(a complex pole brings its conjugate)")
         for i, z in enumerate(poles):
             if not z.real < 0:
-                raise smap.error(("controller", "poles"), f"pole {z:g} is not in the open "
+                shown = f"{z.real:g}" if z.imag == 0 else f"{z:g}"
+                raise smap.error(("controller", "poles"), f"pole {shown} is not in the open "
                                  "left half-plane: G_ξ must be stable (A_ξ Hurwitz)")
         if m == 0:
             return np.zeros(0), np.zeros(0, dtype=complex)
@@ -404,6 +405,15 @@ def design(spec: Spec) -> Design:
     if unbearable:
         warnings.append(unbearable)
         certified = False
+    if c.u_limit is not None:
+        need = sampled.feedforward_range(spec, model, theta_min, theta_max)
+        peak = max(abs(need[0]), abs(need[1]))
+        certificate.append(f"output saturated at ±{c.u_limit:g}: the guarantees assume the "
+                           "limit is never reached")
+        if peak > c.u_limit:
+            warnings.append(f"u_limit = {c.u_limit:g} is below the feed-forward the reference "
+                            f"needs (|α_a| up to {peak:.4g} for θ̂ in Ω_θ): the limit will be "
+                            "reached and the guarantee does not apply")
 
     return Design(
         spec=spec, model=model, lin=lin, law=law, n=n, n_c=nc, n_p=model.p,
@@ -481,6 +491,8 @@ def _control_law(spec, model, lin, law, delta_phi_sx, delta_xi_sx, delta_x_sx):
         alpha_s1 -= ca.mtimes(ca.DM(lin.B_xi.T @ lin.P_xi), x_xi)
     alpha_s2, g_robust = robust_term(h, xi, c.epsilon, c.robust_term)
     u = alpha_a + alpha_s1 + alpha_s2
+    if c.u_limit is not None:  # output saturation; the adaptation still uses ξ
+        u = ca.fmin(ca.fmax(u, -c.u_limit), c.u_limit)
     tau = phi_r * xi
     gamma = np.zeros(p) if law == "drc" else np.array(spec.gamma_vector())
     lo = ca.DM([q.min for q in spec.plant.parameters.values()])

@@ -63,6 +63,40 @@ class Expr:
         return frozenset(out)
 
 
+def theta_degree(expr: Expr, params) -> int:
+    """Polynomial degree of ``expr`` in the symbols ``params``, capped at 2.
+
+    A syntactic bound: 2 means "possibly nonlinear" (a parameter under a
+    function, in a denominator, a power, or a product of two parameter terms).
+    Degree ≤ 1 proves ∂²f/∂θ_i∂θ_j ≡ 0 for all i, j.
+    """
+    params = frozenset(params)
+
+    def deg(node) -> int:
+        kind = node[0]
+        if kind == "num":
+            return 0
+        if kind == "sym":
+            return 1 if node[1] in params else 0
+        if kind == "neg":
+            return deg(node[1])
+        if kind == "call":
+            return 0 if all(deg(a) == 0 for a in node[2]) else 2
+        op, a, b = node[1], deg(node[2]), deg(node[3])
+        if op in ("+", "-"):
+            return max(a, b)
+        if op == "*":
+            return min(a + b, 2)
+        if op == "/":
+            return a if b == 0 else 2
+        # power: constant exponent 1 keeps the degree, 0 removes it
+        if b == 0 and node[3][0] == "num" and node[3][1] in (0.0, 1.0):
+            return 0 if node[3][1] == 0.0 else a
+        return 0 if (a == 0 and b == 0) else 2
+
+    return deg(expr.tree)
+
+
 def _walk(node, visit: Callable) -> None:
     visit(node)
     kind = node[0]

@@ -115,27 +115,32 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
 
     if plant.dynamics is not None:
         path = ("plant", "dynamics")
-        e = _parse(spec, path, plant.dynamics, xt_names | set(pnames), "dynamics")
+        e = _parse(spec, path, plant.dynamics, xt_names | set(pnames) | {plant.input},
+                   "dynamics")
         if plant.input in e.symbols:
             raise smap.error(path, f"the input '{plant.input}' must not appear: the plant "
                              "is ẋ_n = f(x, θ, t) + Δ + u with u added by the form [22]")
         f_sym = to_sympy(e, sym)
-        _prove_linear(smap, path, f_sym, sth)
-        if not any(th in f_sym.free_symbols for th in sth):
+        f_cas = to_casadi(e, cas)
+        samples = _sample_points(spec, 64)
+        _prove_linear(smap, path, e, f_sym, f_cas, sth, pnames, t, x, theta, samples)
+        if not any(q in e.symbols for q in pnames):
             raise smap.error(path, "the dynamics do not contain any parameter: the regressor "
                              "would be empty")
         in_u = set(indyn.regressor) if indyn is not None else set()
-        for q, th in zip(pnames, sth):
-            if q not in in_u and sp.simplify(sp.diff(f_sym, th)) == 0:
+        jac = ca.jacobian(f_cas, theta)
+        zeros = ca.DM.zeros(len(pnames))
+        phi = ca.substitute(jac.T, theta, zeros)
+        for j, (q, th) in enumerate(zip(pnames, sth)):
+            if q in in_u:
+                continue
+            if q not in e.symbols or (_numerically_zero(phi[j], t, x, theta, samples)
+                                      and sp.expand(sp.diff(f_sym, th)) == 0):
                 raise smap.error(path, f"parameter '{q}' does not appear in the dynamics "
                                  "(its regressor is zero)")
         zero = {th: 0 for th in sth}
         sym_phi = [sp.diff(f_sym, th).subs(zero) for th in sth]
         sym_f0 = f_sym.subs(zero)
-        f_cas = to_casadi(e, cas)
-        jac = ca.jacobian(f_cas, theta)
-        zeros = ca.DM.zeros(len(pnames))
-        phi = ca.substitute(jac.T, theta, zeros)
         f0 = ca.substitute(f_cas, theta, zeros)
         exprs = {"dynamics": e}
     else:
@@ -148,7 +153,9 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
             sym_phi.append(to_sympy(e, sym))
             exprs[f"regressor.{q}"] = e
         phi = ca.vertcat(*phis)
-        if all(sp.simplify(v) == 0 for v in sym_phi):
+        samples = _sample_points(spec, 64)
+        if all(_numerically_zero(p_, t, x, theta, samples) and sp.expand(v) == 0
+               for p_, v in zip(phis, sym_phi)):
             raise smap.error(("plant", "parameters"), "every regressor is zero: nothing to adapt")
         known = plant.known if plant.known is not None else 0.0
         e0 = _parse(spec, ("plant", "known"), known, xt_names, "known term")
@@ -205,14 +212,62 @@ def _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs) -> dict:
             "delta_u": to_casadi(ed, cas_u), "sym_u": su, "sym_phi_u": sphis}
 
 
-def _prove_linear(smap, path, f_sym, sth) -> None:
-    """Raise unless every second derivative of f in θ simplifies to zero."""
+def _sample_points(spec, count: int):
+    """Deterministic pseudo-random (t, x, θ) points in the domain, window and Ω_θ."""
+    import numpy as np
+
+    rng = np.random.default_rng(20240601)
+    lo = np.array([spec.domain[s][0] for s in spec.plant.states])
+    hi = np.array([spec.domain[s][1] for s in spec.plant.states])
+    plo = np.array([p.min for p in spec.plant.parameters.values()])
+    phi_ = np.array([p.max for p in spec.plant.parameters.values()])
+    t0, t1 = spec.time_window()
+    return [(rng.uniform(t0, t1), rng.uniform(lo, hi), rng.uniform(plo, phi_))
+            for _ in range(count)]
+
+
+def _numerically_zero(expr, t, x, theta, samples) -> bool:
+    f = ca.Function("z", [t, x, theta], [ca.densify(ca.SX(expr))])
+    for tk, xk, thk in samples:
+        v = float(f(tk, xk, thk))
+        if not (abs(v) <= 1e-12):  # NaN counts as non-zero
+            return False
+    return True
+
+
+def _prove_linear(smap, path, e, f_sym, f_cas, sth, pnames, t, x, theta, samples) -> None:
+    """Prove ∂²f/∂θ_i∂θ_j ≡ 0, or raise naming the parameter(s).
+
+    First a syntactic degree bound on the expression tree (a proof when ≤ 1),
+    then, for the suspicious pairs, the CasADi Hessian at sample points (a
+    counter-example), and only when that finds nothing, a sympy expansion.
+    """
+    from .expressions import theta_degree
+
+    if theta_degree(e, pnames) <= 1:
+        return
+    H = ca.hessian(f_cas, theta)[0]
+    hf = ca.Function("h", [t, x, theta], [ca.densify(H)])
+    p = len(pnames)
+    for tk, xk, thk in samples:
+        Hk = hf(tk, xk, thk).full()
+        for i in range(p):
+            for j in range(i, p):
+                if abs(Hk[i, j]) > 1e-9 * max(1.0, abs(Hk).max()):
+                    raise _nonlinear(smap, path, sth[i], sth[j], f_sym, Hk[i, j])
     for i, a in enumerate(sth):
         for b in sth[i:]:
-            d2 = sp.simplify(sp.diff(f_sym, a, b))
-            if d2 != 0:
-                which = f"∂²f/∂{a}²" if a == b else f"∂²f/∂{a}∂{b}"
-                who = f"parameter '{a}'" if a == b else f"parameters '{a}' and '{b}'"
-                raise smap.error(path, f"the dynamics are not linear in {who}: {which} = "
-                                 f"{sp.sstr(d2)} ≠ 0; write f as f_0(x,t) + Σ θ_i φ_i(x,t) "
-                                 "(reparametrise products of parameters)")
+            if sp.expand(sp.diff(f_sym, a, b)) != 0:
+                raise _nonlinear(smap, path, a, b, f_sym, None)
+
+
+def _nonlinear(smap, path, a, b, f_sym, value):
+    which = f"∂²f/∂{a}²" if a == b else f"∂²f/∂{a}∂{b}"
+    who = f"parameter '{a}'" if a == b else f"parameters '{a}' and '{b}'"
+    text = sp.sstr(sp.diff(f_sym, a, b))
+    if len(text) > 80:
+        text = text[:77] + "..."
+    where = f" (= {value:.4g} at a point of the domain)" if value is not None else ""
+    return smap.error(path, f"the dynamics are not linear in {who}: {which} = {text} ≠ 0"
+                      f"{where}; write f as f_0(x,t) + Σ θ_i φ_i(x,t) (reparametrise "
+                      "products of parameters)")

@@ -80,6 +80,7 @@ def design_json(d: Design) -> dict:
         "certified": d.certified,
         "certificate": list(d.certificate),
         "warnings": list(d.warnings),
+        "u_limit": d.spec.controller.u_limit,
         "nx": d.nx,
         "nyd": d.nyd,
         "epsilon_V": d.epsilon_V,
@@ -183,7 +184,8 @@ def design_text(d: Design) -> str:
         w("  δ_φ: not used by ARC")
     else:
         w("  δ_φ = " + ", ".join(map(str, c.delta_phi)) + "  (explicit)")
-    w(f"  k_ξ = {d.k_xi:g}, ε = {d.epsilon:g}, robust term: {c.robust_term}")
+    w(f"  k_ξ = {d.k_xi:g}, ε = {d.epsilon:g}, robust term: {c.robust_term}" +
+      (f", output limited to ±{c.u_limit:g}" if c.u_limit is not None else ""))
     w(f"  k_s1 over the domain: {_rng(g.k_s1)}   (required by [34]: {_rng(g.k_required)})")
     w(f"  h [14] over the domain: {_rng(g.h)}")
     w(f"  total gain on ξ: {_rng(g.gain_total)};  cross gain ‖B_ξᵀP_ξ‖ = {g.cross_gain:.6g}")

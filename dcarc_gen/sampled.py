@@ -263,6 +263,23 @@ def warnings_for(spec, lin, rep: GainReport, req_poles) -> list:
     return out
 
 
+def feedforward_range(spec, model, theta_min, theta_max) -> tuple[float, float]:
+    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ."""
+    n = model.n
+    t0, t1 = spec.time_window()
+    ts = np.linspace(t0, t1, 801)
+    yd = ca.vertcat(*model.yd)
+    phi_d = ca.substitute(model.phi, model.x, yd[:n])
+    base = yd[n] - ca.substitute(model.f0, model.x, yd[:n])
+    f = ca.Function("ud", [model.t], [base, phi_d])
+    b, P = (np.array(v, dtype=float) for v in f.map(ts.size)(ca.DM(ts).T))
+    b = b.ravel()
+    P = P.reshape(model.p, ts.size)
+    lo_t = -np.maximum(P * theta_max[:, None], P * theta_min[:, None]).sum(axis=0)
+    hi_t = -np.minimum(P * theta_max[:, None], P * theta_min[:, None]).sum(axis=0)
+    return float(np.min(b + lo_t)), float(np.max(b + hi_t))
+
+
 def decay_rate(rho: float, T: float) -> float:
     """The continuous-time decay rate −ln(ρ)/T equivalent to a spectral radius ρ."""
     return -math.log(rho) / T if 0 < rho < 1 else (math.inf if rho == 0 else 0.0)

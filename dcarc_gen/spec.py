@@ -27,6 +27,7 @@ from .yaml_source import SourceMap, load_yaml_file, load_yaml_text
 MAX_ORDER = 8
 MAX_PARAMETERS = 16
 MAX_COMPENSATOR_STATES = 4
+MAX_DOMAIN_MAGNITUDE = 1e9   # an operating domain is a bounded box
 
 C_KEYWORDS = frozenset("""auto break case char const continue default do double else enum
 extern float for goto if inline int long register restrict return short signed sizeof static
@@ -261,6 +262,8 @@ class Controller(_Model):
                                          " + δ (default 0; 1e-3 with input dynamics, where α_s "
                                          "must be C¹)")
     backstepping: Backstepping = Field(default_factory=Backstepping)
+    u_limit: Optional[float] = Field(None, gt=0, description="saturate the controller output "
+                                     "to ±u_limit (u, or v with input dynamics)")
     limits: Limits = Field(default_factory=Limits)
 
     @field_validator("poles")
@@ -300,8 +303,10 @@ class Spec(_Model):
         if not re.match(r"^[a-z][a-z0-9_]*$", v):
             raise ValueError(f"name {v!r} must be a lower-case C identifier "
                              "(a-z, then a-z, 0-9, _)")
-        if v in C_KEYWORDS or len(v) > 40:
-            raise ValueError(f"name {v!r} is a C keyword or longer than 40 characters")
+        if v in C_KEYWORDS:
+            raise ValueError(f"name {v!r} is a C keyword")
+        if len(v) > 40:
+            raise ValueError(f"name {v!r} is longer than 40 characters")
         return v
 
     @model_validator(mode="after")
@@ -315,7 +320,11 @@ class Spec(_Model):
                 raise _PathError(("domain", key), f"'{key}' is not a state "
                                  f"(states: {', '.join(sorted(allowed - {'t'}))})")
             if not lo < hi:
-                raise _PathError(("domain", key), f"low ({lo:g}) must be below high ({hi:g})")
+                raise _PathError(("domain", key), f"low ({lo:g}) must be below high ({hi:g}): "
+                                 "the box would be empty")
+            if max(abs(lo), abs(hi)) > MAX_DOMAIN_MAGNITUDE:
+                raise _PathError(("domain", key), f"the domain must be a bounded box: |bound| "
+                                 f"≤ {MAX_DOMAIN_MAGNITUDE:g}, got [{lo:g}, {hi:g}]")
         extra_names = []
         if self.plant.input_dynamics is not None:
             extra_names.append(self.plant.input)
@@ -410,6 +419,13 @@ def _is_union_tag(part) -> bool:
 
 def _first_error(exc: ValidationError, smap: SourceMap) -> SpecError:
     errors = exc.errors(include_url=False)
+    extra = [e for e in errors if e.get("type") == "extra_forbidden"]
+    if extra:  # a typo explains the "missing field" errors that come with it
+        e = extra[0]
+        loc = tuple(p for p in e["loc"] if not _is_union_tag(p))
+        msg = f"unknown field '{loc[-1]}'"
+        hint = _did_you_mean(exc, loc)
+        return smap.error(loc, msg + hint)
     # prefer the error with the deepest path (the most specific one in a union)
     described = [_describe(e) for e in errors]
     known = [d for d in described if smap.line_of(d[0]) is not None] or described
@@ -423,6 +439,16 @@ def _first_error(exc: ValidationError, smap: SourceMap) -> SpecError:
         path = tuple(p for p in errors[0]["loc"] if not _is_union_tag(p))
         msg = "expected one of: " + " | ".join(wants) + f"; got {shown}"
     return smap.error(path, msg)
+
+
+def _did_you_mean(exc, loc) -> str:
+    import difflib
+
+    missing = [tuple(p for p in e["loc"] if not _is_union_tag(p))
+               for e in exc.errors(include_url=False) if e.get("type") == "missing"]
+    same_parent = [m[-1] for m in missing if m[:-1] == loc[:-1] and m]
+    close = difflib.get_close_matches(str(loc[-1]), [str(m) for m in same_parent], n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def spec_from_data(data: dict, smap: SourceMap | None = None) -> Spec:

@@ -138,8 +138,10 @@ def load_yaml_text(text: str, source: str = "spec") -> tuple[dict, SourceMap]:
     except RecursionError:
         raise SpecError((), "YAML document is nested too deeply", None, source) from None
     if not isinstance(data, dict):
+        lc = getattr(doc, "lc", None)
+        line = (lc.line + 1) if lc is not None and lc.line is not None else None
         raise SpecError((), "the spec must be a YAML mapping (key: value lines), "
-                        f"got {type(data).__name__}", 1, source)
+                        f"got {type(data).__name__}", line, source)
     return data, smap
 
 

@@ -1,0 +1,19 @@
+# expect: 5: plant.parameters: at least one parameter is needed (the θ of [2])
+name: motor
+plant:
+  states: [x1, x2]
+  input: u
+  parameters: {}
+  dynamics: "-b*x2 - fc*tanh(x2/0.5)"
+  delta: 0.2
+reference: "0.1*sin(t)"
+domain:
+  x1: [-0.5, 0.5]
+  x2: [-1.0, 1.0]
+controller:
+  law: dcarc
+  sample_time: 1.0e-4
+  poles: [-40]
+  k_xi: 40
+  epsilon: 0.01
+  gamma: {b: 10, fc: 10}

@@ -1,0 +1,21 @@
+# expect: 14: controller.delta_phi: the regressor is not Lipschitz in x2 (its derivative has an impulse: ∂(φᵀθ)/∂x2 = -b - 2*fc*DiracDelta(x2)); DCARC needs a bound δ_φ of [23]: use a smooth model (e.g. tanh(v/v_s) for sign(v)) or give delta_phi explicitly
+name: motor
+plant:
+  states: [x1, x2]
+  input: u
+  parameters:
+    b:  {min: 0.5, max: 2.0, initial: 1.0}
+    fc: {min: 0.1, max: 1.0}
+  dynamics: "-b*x2 - fc*sign(x2)"
+  delta: 0.2
+reference: "0.1*sin(t)"
+domain:
+  x1: [-0.5, 0.5]
+  x2: [-1.0, 1.0]
+controller:
+  law: dcarc
+  sample_time: 1.0e-4
+  poles: [-40]
+  k_xi: 40
+  epsilon: 0.01
+  gamma: {b: 10, fc: 10}
