@@ -168,7 +168,7 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         extra = _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs)
 
     ed = _parse(spec, ("plant", "delta"), plant.delta, xt_names, "delta")
-    delta = to_casadi(ed, cas)
+    delta = ca.densify(ca.SX(to_casadi(ed, cas)))
     exprs["delta"] = ed
 
     er = _parse(spec, ("reference",), spec.reference, {"t"}, "reference")
@@ -177,14 +177,14 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         raise smap.error(("reference",), f"the reference uses {', '.join(sorted(rough))}, "
                          f"which is not smooth, but the design needs y_d up to derivative "
                          f"{n_derivs}; use smooth functions (e.g. tanh instead of sign)")
-    yd = [to_casadi(er, {"t": t})]
+    yd = [ca.densify(ca.SX(to_casadi(er, {"t": t})))]
     for _ in range(n_derivs):
-        yd.append(ca.jacobian(yd[-1], t))
+        yd.append(ca.densify(ca.jacobian(yd[-1], t)))
     exprs["reference"] = er
 
     return SymbolicModel(
         n=n, p=len(pnames), state_names=states, param_names=pnames, t=t, x=x, theta=theta,
-        phi=ca.densify(ca.reshape(phi, len(pnames), 1)), f0=f0, delta=delta, yd=yd, sym_t=st, sym_x=sx,
+        phi=ca.densify(ca.reshape(phi, len(pnames), 1)), f0=ca.densify(ca.SX(f0)), delta=delta, yd=yd, sym_t=st, sym_x=sx,
         sym_theta=sth, sym_phi=sym_phi, sym_f0=sym_f0, sym_delta=to_sympy(ed, sym),
         sym_yd=to_sympy(er, {"t": st}), exprs=exprs, **extra)
 
@@ -208,8 +208,9 @@ def _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs) -> dict:
     e0 = _parse(spec, base + ("known",), indyn.known, allowed, "known term")
     ed = _parse(spec, base + ("delta",), indyn.delta, allowed, "delta_u")
     exprs["known_u"], exprs["delta_u"] = e0, ed
-    return {"u": u, "phi_u": ca.densify(ca.vertcat(*phis)), "fu0": to_casadi(e0, cas_u),
-            "delta_u": to_casadi(ed, cas_u), "sym_u": su, "sym_phi_u": sphis}
+    return {"u": u, "phi_u": ca.densify(ca.vertcat(*phis)),
+            "fu0": ca.densify(ca.SX(to_casadi(e0, cas_u))),
+            "delta_u": ca.densify(ca.SX(to_casadi(ed, cas_u))), "sym_u": su, "sym_phi_u": sphis}
 
 
 def _sample_points(spec, count: int):

@@ -386,9 +386,32 @@ class _PathError(ValueError):
 
 # ------------------------------------------------------------------ loading
 
-def _describe(err: dict) -> tuple[tuple, str]:
-    loc = tuple(p for p in err.get("loc", ()) if not _is_union_tag(p))
+def _clean_loc(loc, data, typ: str = "") -> tuple:
+    """The field path of a pydantic error location, with union-member tags removed.
+
+    Walks the validated data: a part is kept when it is a key or index that exists
+    there (or, for a missing/unknown field, the last key); anything else is a tag
+    pydantic adds for union members (``float``, ``literal['auto']``, …).
+    """
+    out = []
+    node = data
+    parts = list(loc)
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, dict) and isinstance(part, str) and part in node:
+            out.append(part)
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+            out.append(part)
+            node = node[part]
+        elif last and typ == "missing" and isinstance(node, dict) and isinstance(part, str):
+            out.append(part)
+    return tuple(out)
+
+
+def _describe(err: dict, data) -> tuple[tuple, str]:
     typ = err.get("type", "")
+    loc = _clean_loc(err.get("loc", ()), data, typ)
     ctx = err.get("ctx") or {}
     exc = ctx.get("error")
     if isinstance(exc, _PathError):
@@ -409,44 +432,37 @@ def _describe(err: dict) -> tuple[tuple, str]:
     return loc, msg
 
 
-def _is_union_tag(part) -> bool:
-    if not isinstance(part, str):
-        return False
-    return part in ("str", "float", "int", "list[float]", "list[list[float]]",
-                    "Compensator", "dict[str,float]", "constrained-str", "Scenario") or \
-        part.startswith(("literal[", "list[", "dict[", "function-"))
-
-
-def _first_error(exc: ValidationError, smap: SourceMap) -> SpecError:
+def _first_error(exc: ValidationError, smap: SourceMap, data) -> SpecError:
     errors = exc.errors(include_url=False)
     extra = [e for e in errors if e.get("type") == "extra_forbidden"]
     if extra:  # a typo explains the "missing field" errors that come with it
-        e = extra[0]
-        loc = tuple(p for p in e["loc"] if not _is_union_tag(p))
-        msg = f"unknown field '{loc[-1]}'"
-        hint = _did_you_mean(exc, loc)
-        return smap.error(loc, msg + hint)
+        loc = _clean_loc(extra[0]["loc"], data)
+        hint = _did_you_mean(errors, loc, data)
+        name = loc[-1] if loc else "?"
+        return smap.error(loc, f"unknown field '{name}'" + hint)
     # prefer the error with the deepest path (the most specific one in a union)
-    described = [_describe(e) for e in errors]
+    described = [_describe(e, data) for e in errors]
     known = [d for d in described if smap.line_of(d[0]) is not None] or described
     path, msg = max(known, key=lambda d: len(d[0]))
     if len(errors) > 1 and all(e.get("type", "").endswith(("_type", "literal_error"))
                                for e in errors):
         # a union mismatch: say what each alternative wanted, once
-        wants = sorted({_describe(e)[1].split(";")[0] for e in errors})
+        wants = sorted({_describe(e, data)[1].split(";")[0] for e in errors})
         inp = errors[0].get("input")
         shown = repr(inp) if not isinstance(inp, (dict, list)) else type(inp).__name__
-        path = tuple(p for p in errors[0]["loc"] if not _is_union_tag(p))
+        path = _clean_loc(errors[0]["loc"], data)
         msg = "expected one of: " + " | ".join(wants) + f"; got {shown}"
     return smap.error(path, msg)
 
 
-def _did_you_mean(exc, loc) -> str:
+def _did_you_mean(errors, loc, data) -> str:
     import difflib
 
-    missing = [tuple(p for p in e["loc"] if not _is_union_tag(p))
-               for e in exc.errors(include_url=False) if e.get("type") == "missing"]
-    same_parent = [m[-1] for m in missing if m[:-1] == loc[:-1] and m]
+    missing = [_clean_loc(e["loc"], data, "missing") for e in errors
+               if e.get("type") == "missing"]
+    same_parent = [m[-1] for m in missing if m and m[:-1] == loc[:-1]]
+    if not loc:
+        return ""
     close = difflib.get_close_matches(str(loc[-1]), [str(m) for m in same_parent], n=1)
     return f"; did you mean '{close[0]}'?" if close else ""
 
@@ -463,7 +479,7 @@ def spec_from_data(data: dict, smap: SourceMap | None = None) -> Spec:
     try:
         spec = Spec.model_validate(data)
     except ValidationError as exc:
-        raise _first_error(exc, smap) from None
+        raise _first_error(exc, smap, data) from None
     spec._source_map = smap  # type: ignore[attr-defined]
     return spec
 

@@ -129,6 +129,9 @@ def load_yaml_text(text: str, source: str = "spec") -> tuple[dict, SourceMap]:
         raise SpecError((), f"YAML error: {' '.join(str(exc).split())}", None, source) from None
     except RecursionError:
         raise SpecError((), "YAML document is nested too deeply", None, source) from None
+    except Exception as exc:  # the parser choked on an exotic construct (e.g. a mapping key)
+        raise SpecError((), f"YAML error: unsupported construct ({type(exc).__name__}: "
+                        f"{' '.join(str(exc).split())[:120]})", None, source) from None
     smap = SourceMap(source=source)
     if doc is None:
         raise SpecError((), "the spec is empty; expected a mapping with name, plant, "
