@@ -117,6 +117,26 @@ def table_rows(d: Design, prec: CPrecision, t_end: float) -> tuple[list[str], in
     return lines, rows
 
 
+def plausibility_limits(d: Design):
+    """Sensor plausibility limits: the domain widened by ``sensor_margin`` widths, and
+    |y_d^(k)| ≤ margin·max over the window + 1 (float-representable)."""
+    margin = d.spec.controller.limits.sensor_margin
+    names = list(d.model.state_names)
+    if d.backstepping is not None:
+        names.append(d.spec.plant.input)
+    lo = np.array([d.spec.domain[s][0] for s in names], dtype=float)
+    hi = np.array([d.spec.domain[s][1] for s in names], dtype=float)
+    w = hi - lo
+    t0, t1 = d.spec.time_window()
+    ts = np.linspace(t0, t1, 2001)
+    ref = d.functions["reference"]
+    Y = np.abs(np.array(ref.map(ts.size)(ca.DM(ts).T), dtype=float))
+    yd_abs = margin * np.max(Y, axis=1) + 1.0
+    cap = 1e30  # stays finite in single precision
+    return (np.maximum(lo - margin * w, -cap), np.minimum(hi + margin * w, cap),
+            np.minimum(yd_abs, cap))
+
+
 def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[str, bytes]:
     """All files of the generated folder, in memory (name -> bytes).
 
@@ -154,7 +174,13 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     rbytes = 8 if real == "double" else 4
     state_bytes = -(-(d.n_p + nc_alloc) * rbytes // 8) * 8 + 8
     js = design_json(d)
+    x_lo, x_hi, yd_abs = plausibility_limits(d)
+    margin = d.spec.controller.limits.sensor_margin
     ctx = dict(
+        margin=f"{margin:g}", fsuffix=prec.suffix,
+        x_lo=", ".join(prec.literal(v) for v in x_lo),
+        x_hi=", ".join(prec.literal(v) for v in x_hi),
+        yd_abs=", ".join(prec.literal(v) for v in yd_abs),
         name=name, NAME=NAME, lib=f"dcarc_{name}", version=__version__, spec_sha256=sha,
         precision=config.precision, real=real,
         real_macro="DOUBLE" if real == "double" else "FLOAT",

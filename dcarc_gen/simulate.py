@@ -121,8 +121,8 @@ def _delta_pair(delta_expr):
     return delta_expr, None
 
 
-def build_simulator(design: Design, delta_expr=None) -> Path:
-    """Compile controller + simulation loop into a shared library (cached by content)."""
+def simulator_sources(design: Design, delta_expr=None) -> dict[str, bytes]:
+    """The C sources of controller + simulation loop (``dcarc_<name>_sim_run``)."""
     files = render(design, design.spec.model_dump_json().encode(), CConfig("double"))
     plant = print_function(plant_function(design, *_delta_pair(delta_expr)),
                            f"dcarc_{design.name}_sim_plant", DOUBLE)
@@ -132,6 +132,12 @@ def build_simulator(design: Design, delta_expr=None) -> Path:
         n=design.nx, nyd=design.nyd, np=design.n_p, nc=design.n_c,
         nc_alloc=max(design.n_c, 1), plant=plant)
     files[f"dcarc_{design.name}_sim.c"] = sim.encode()
+    return {k: v for k, v in files.items() if k.endswith((".c", ".h"))}
+
+
+def build_simulator(design: Design, delta_expr=None) -> Path:
+    """Compile controller + simulation loop into a shared library (cached by content)."""
+    files = simulator_sources(design, delta_expr)
     digest = hashlib.sha256()
     for k in sorted(files):
         digest.update(k.encode() + b"\0" + files[k] + b"\0")
@@ -142,16 +148,20 @@ def build_simulator(design: Design, delta_expr=None) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=folder))
     for k, v in files.items():
-        if k.endswith((".c", ".h")):
-            (tmp / k).write_bytes(v)
+        (tmp / k).write_bytes(v)
     out = tmp / "libsim.so"
     build.compile_shared(tmp, out)
     os.replace(out, lib)
     return lib
 
 
-def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None) -> RunLog:
-    """One run through the compiled C controller (the code that runs on the target)."""
+def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
+          noise: np.ndarray | None = None) -> RunLog:
+    """One run through the compiled C controller (the code that runs on the target).
+
+    ``noise`` overrides the scenario's measurement noise ((N+1) × NX, added to the
+    x the controller sees; NaN/Inf entries model sensor faults).
+    """
     lib_path = lib_path or build_simulator(design, rs.delta_expr)
     lib = ctypes.CDLL(str(lib_path))
     fn = getattr(lib, f"dcarc_{design.name}_sim_run")
@@ -161,7 +171,9 @@ def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None) ->
     fn.restype = ctypes.c_int
     n, p, nc = design.nx, design.n_p, design.n_c
     N = int(round(rs.duration / design.sample_time))
-    noise = _noise(rs, N, n)
+    noise = _noise(rs, N, n) if noise is None else np.asarray(noise, dtype=float)
+    if noise.shape != (N + 1, n):
+        raise ValueError(f"noise must be {(N + 1, n)}, got {noise.shape}")
     logs = dict(x=np.zeros((N + 1, n)), u=np.zeros(N), th=np.zeros((N + 1, p)),
                 xc=np.zeros((N + 1, max(nc, 1))), D=np.zeros(N + 1), d=np.zeros(N + 1))
     codes = np.zeros(N, dtype=np.intc)

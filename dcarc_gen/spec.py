@@ -221,6 +221,10 @@ class Limits(_Model):
     warn_gain_T: float = Field(0.5, gt=0)
     max_gain_T: float = Field(2.0, gt=0)
     warn_pole_T: float = Field(0.1, gt=0, description="warn when |fastest pole|·T exceeds it")
+    sensor_margin: float = Field(10.0, gt=0, description="the generated step refuses "
+                                 "(status 5) measurements beyond the domain widened by this "
+                                 "many widths, and references beyond this many times their "
+                                 "largest value: sensor faults that would poison x_c and θ̂")
     enforce: bool = Field(True, description="refuse a design the sampled loop cannot bear "
                           "(false: emit it anyway, with a warning, e.g. to study it)")
 

@@ -205,7 +205,7 @@ def test_projection_keeps_theta_in_box(generated, data):
         try:
             c.step(t, x, yd)
         except mod.DcarcError as err:
-            assert err.code == 3  # overflow for extreme inputs, state untouched
+            assert err.code in (3, 5)  # overflow or implausible input: state untouched
             assert np.array_equal(c.theta_hat, th)
             continue
         assert np.all(np.isfinite(c.theta_hat))

@@ -6,6 +6,28 @@
 
 static const dcarc_real dcarc_first_order_theta0[3] = { 0.5, 0.25, 0.0 };
 
+/* Plausibility limits: the operating domain widened by 10 times its width (x), and
+ * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+static const dcarc_real dcarc_first_order_x_lo[1] = { -20.0 };
+static const dcarc_real dcarc_first_order_x_hi[1] = { 22.0 };
+static const dcarc_real dcarc_first_order_yd_abs[2] = { 17.963126184154195, 24.9 };
+
+static int dcarc_first_order_plausible(const dcarc_real x[], const dcarc_real yd[])
+{
+    int i;
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        if (x[i] < dcarc_first_order_x_lo[i] || x[i] > dcarc_first_order_x_hi[i]) {
+            return 0;
+        }
+    }
+    for (i = 0; yd != NULL && i < DCARC_FIRST_ORDER_NYD; ++i) {
+        if (fabs(yd[i]) > dcarc_first_order_yd_abs[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static int dcarc_first_order_finite(const dcarc_real *v, int count)
 {
     int i;
@@ -81,6 +103,9 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
     if (!isfinite(t) || !dcarc_first_order_finite(x, DCARC_FIRST_ORDER_NX) ||
         !dcarc_first_order_finite(yd, DCARC_FIRST_ORDER_NYD)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
+    }
+    if (!dcarc_first_order_plausible(x, yd)) {
+        return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
     dcarc_first_order_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);

@@ -34,7 +34,8 @@ PARAMETERS = ['a', 'c', 'd']
 SPEC_SHA256 = "54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_first_order.c', 'dcarc_first_order_kernel.c']
-STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}
+STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
+          5: "ERR_IMPLAUSIBLE"}
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double

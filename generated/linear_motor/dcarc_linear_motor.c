@@ -6,6 +6,28 @@
 
 static const dcarc_real dcarc_linear_motor_theta0[3] = { 1.0, 0.5, 0.0 };
 
+/* Plausibility limits: the operating domain widened by 10 times its width (x), and
+ * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+static const dcarc_real dcarc_linear_motor_x_lo[2] = { -4.2, -21.0 };
+static const dcarc_real dcarc_linear_motor_x_hi[2] = { 4.2, 21.0 };
+static const dcarc_real dcarc_linear_motor_yd_abs[3] = { 2.0, 4.141592653589793, 14.05854922939222 };
+
+static int dcarc_linear_motor_plausible(const dcarc_real x[], const dcarc_real yd[])
+{
+    int i;
+    for (i = 0; i < DCARC_LINEAR_MOTOR_NX; ++i) {
+        if (x[i] < dcarc_linear_motor_x_lo[i] || x[i] > dcarc_linear_motor_x_hi[i]) {
+            return 0;
+        }
+    }
+    for (i = 0; yd != NULL && i < DCARC_LINEAR_MOTOR_NYD; ++i) {
+        if (fabs(yd[i]) > dcarc_linear_motor_yd_abs[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static int dcarc_linear_motor_finite(const dcarc_real *v, int count)
 {
     int i;
@@ -81,6 +103,9 @@ int dcarc_linear_motor_step(dcarc_linear_motor_state *s, dcarc_real t, const dca
     if (!isfinite(t) || !dcarc_linear_motor_finite(x, DCARC_LINEAR_MOTOR_NX) ||
         !dcarc_linear_motor_finite(yd, DCARC_LINEAR_MOTOR_NYD)) {
         return DCARC_LINEAR_MOTOR_ERR_INPUT;
+    }
+    if (!dcarc_linear_motor_plausible(x, yd)) {
+        return DCARC_LINEAR_MOTOR_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
     dcarc_linear_motor_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);

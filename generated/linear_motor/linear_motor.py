@@ -34,7 +34,8 @@ PARAMETERS = ['b', 'fc', 'd']
 SPEC_SHA256 = "50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor.c', 'dcarc_linear_motor_kernel.c']
-STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}
+STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
+          5: "ERR_IMPLAUSIBLE"}
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double

@@ -34,7 +34,8 @@ PARAMETERS = ['b', 'fc', 'd', 'r']
 SPEC_SHA256 = "a5058fcbb130b2a0ab46f6bdeaf14b34be929203a12366839ead72492e7c1132"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor_force.c', 'dcarc_linear_motor_force_kernel.c']
-STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}
+STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
+          5: "ERR_IMPLAUSIBLE"}
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double

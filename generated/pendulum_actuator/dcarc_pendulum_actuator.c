@@ -6,6 +6,28 @@
 
 static const dcarc_real dcarc_pendulum_actuator_theta0[4] = { 10.0, 0.3, 25.0, 0.0 };
 
+/* Plausibility limits: the operating domain widened by 10 times its width (x), and
+ * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+static const dcarc_real dcarc_pendulum_actuator_x_lo[3] = { -12.6, -16.8, -252.0 };
+static const dcarc_real dcarc_pendulum_actuator_x_hi[3] = { 12.6, 16.8, 252.0 };
+static const dcarc_real dcarc_pendulum_actuator_yd_abs[4] = { 4.99553248523449, 6.300000000000001, 9.2836695891079, 16.166999999999998 };
+
+static int dcarc_pendulum_actuator_plausible(const dcarc_real x[], const dcarc_real yd[])
+{
+    int i;
+    for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NX; ++i) {
+        if (x[i] < dcarc_pendulum_actuator_x_lo[i] || x[i] > dcarc_pendulum_actuator_x_hi[i]) {
+            return 0;
+        }
+    }
+    for (i = 0; yd != NULL && i < DCARC_PENDULUM_ACTUATOR_NYD; ++i) {
+        if (fabs(yd[i]) > dcarc_pendulum_actuator_yd_abs[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static int dcarc_pendulum_actuator_finite(const dcarc_real *v, int count)
 {
     int i;
@@ -81,6 +103,9 @@ int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t,
     if (!isfinite(t) || !dcarc_pendulum_actuator_finite(x, DCARC_PENDULUM_ACTUATOR_NX) ||
         !dcarc_pendulum_actuator_finite(yd, DCARC_PENDULUM_ACTUATOR_NYD)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
+    }
+    if (!dcarc_pendulum_actuator_plausible(x, yd)) {
+        return DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
     dcarc_pendulum_actuator_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);

@@ -31,6 +31,8 @@ typedef double dcarc_real;
 #define DCARC_PENDULUM_ACTUATOR_ERR_INPUT 2    /* NaN or +-Inf in t, x or yd */
 #define DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC 3  /* the law produced a non-finite u, theta_hat or xc */
 #define DCARC_PENDULUM_ACTUATOR_ERR_RANGE 4    /* step_k: k outside the table */
+#define DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE 5  /* x or yd far outside the operating domain: a sensor
+                                           * fault (see the README's plausibility limits) */
 #define DCARC_PENDULUM_ACTUATOR_SAFE_U 0.0
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */

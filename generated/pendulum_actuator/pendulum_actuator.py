@@ -34,7 +34,8 @@ PARAMETERS = ['a', 'b', 'c', 'e']
 SPEC_SHA256 = "fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_pendulum_actuator.c', 'dcarc_pendulum_actuator_kernel.c']
-STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}
+STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
+          5: "ERR_IMPLAUSIBLE"}
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double

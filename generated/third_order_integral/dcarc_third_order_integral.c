@@ -6,6 +6,28 @@
 
 static const dcarc_real dcarc_third_order_integral_theta0[3] = { 2.0, 1.0, 0.0 };
 
+/* Plausibility limits: the operating domain widened by 10 times its width (x), and
+ * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+static const dcarc_real dcarc_third_order_integral_x_lo[3] = { -21.0, -31.5, -42.0 };
+static const dcarc_real dcarc_third_order_integral_x_hi[3] = { 21.0, 31.5, 42.0 };
+static const dcarc_real dcarc_third_order_integral_yd_abs[4] = { 7.999995878114253, 8.854983513761049, 13.99998826847949, 20.628062245563758 };
+
+static int dcarc_third_order_integral_plausible(const dcarc_real x[], const dcarc_real yd[])
+{
+    int i;
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NX; ++i) {
+        if (x[i] < dcarc_third_order_integral_x_lo[i] || x[i] > dcarc_third_order_integral_x_hi[i]) {
+            return 0;
+        }
+    }
+    for (i = 0; yd != NULL && i < DCARC_THIRD_ORDER_INTEGRAL_NYD; ++i) {
+        if (fabs(yd[i]) > dcarc_third_order_integral_yd_abs[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static int dcarc_third_order_integral_finite(const dcarc_real *v, int count)
 {
     int i;
@@ -81,6 +103,9 @@ int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_r
     if (!isfinite(t) || !dcarc_third_order_integral_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX) ||
         !dcarc_third_order_integral_finite(yd, DCARC_THIRD_ORDER_INTEGRAL_NYD)) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    if (!dcarc_third_order_integral_plausible(x, yd)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
     dcarc_third_order_integral_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);

@@ -34,7 +34,8 @@ PARAMETERS = ['a', 'b', 'g']
 SPEC_SHA256 = "2b210bb89e386e41f0ed658a3650cf95ab2426302a3cb80feaf7dcc329185cc7"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_third_order_integral.c', 'dcarc_third_order_integral_kernel.c']
-STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE"}
+STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
+          5: "ERR_IMPLAUSIBLE"}
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double
