@@ -218,3 +218,39 @@ def test_output_independent_of_working_directory(tmp_path):
         folder = cwd / "out" / "linear_motor"
         outs.append({p.name: p.read_bytes() for p in sorted(folder.iterdir())})
     assert outs[0] == outs[1]
+
+
+def test_u_limit_saturates_and_is_reported(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from conftest import to_yaml
+    from dcarc_gen.cli import main
+    from dcarc_gen.codegen import CConfig, generate
+    from dcarc_gen.design import design
+    from dcarc_gen.spec import load_spec_text
+
+    text = (ROOT / "examples" / "linear_motor.yaml").read_text()
+    text = text.replace("  k_xi: 40", "  u_limit: 2.0\n  k_xi: 40", 1)
+    assert "u_limit" in text
+    spec_file = tmp_path / "lim.yaml"
+    spec_file.write_text(text)
+    d = design(load_spec_text(text))
+    js = json.loads(CliRunner().invoke(main, ["check", "--json", str(spec_file)]).output)
+    assert js["u_limit"] == 2.0
+    assert any("saturated at ±2" in line for line in js["certificate"])
+    # the reference needs more than 2 at times: the report warns
+    assert any("u_limit = 2 is below the feed-forward" in w for w in js["warnings"])
+    folder = generate(d, text.encode(), tmp_path / "gen", CConfig())
+    mod = import_wrapper(folder)
+    c = mod.Controller()
+    c.init([0.0, 0.0], c.reference(0.0))
+    rng = np.random.default_rng(0)
+    seen = set()
+    for _ in range(200):
+        x = rng.uniform([-0.2, -1.0], [0.2, 1.0])
+        u = c.step(0.5, x, c.reference(0.5))
+        assert -2.0 <= u <= 2.0
+        seen.add(round(abs(u), 12))
+    assert 2.0 in seen  # the limit is actually reached by large errors
