@@ -311,3 +311,13 @@ def _lower(node, symbols, funcs, number):
     if kind == "call":
         return funcs[node[1]](*[_lower(a, symbols, funcs, number) for a in node[2]])
     raise AssertionError(node)
+
+
+def evaluate_numpy(expr: Expr, env: Mapping):
+    """Evaluate a checked tree with numpy (values or arrays in ``env``); no Python eval."""
+    import numpy as np
+
+    funcs = {"sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log,
+             "sqrt": np.sqrt, "tanh": np.tanh, "atan": np.arctan, "abs": np.abs,
+             "sign": np.sign, "min": np.minimum, "max": np.maximum}
+    return _lower(expr.tree, env, funcs, float)

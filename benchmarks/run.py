@@ -1,0 +1,569 @@
+#!/usr/bin/env python3
+"""dcarc-gen benchmarks: one command for every number in BENCHMARKS.md.
+
+    python benchmarks/run.py            # full run; rewrites BENCHMARKS.md
+    python benchmarks/run.py --smoke    # small counts (CI), results only
+
+Writes ``results.json``, ``results.md`` and PNG plots into ``--out``
+(default ``benchmarks/results``). Timings are medians with min/max over
+repeated runs; comparisons are ratios from the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(HERE))
+
+from dcarc_gen import build, simulate  # noqa: E402
+from dcarc_gen.codegen import CConfig, generate, render  # noqa: E402
+from dcarc_gen.design import design  # noqa: E402
+from dcarc_gen.scenario import Scenario, resolve  # noqa: E402
+from dcarc_gen.spec import load_spec, load_spec_text  # noqa: E402
+from dcarc_gen.verify import monte_carlo  # noqa: E402
+
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+
+BENCH_MAIN = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "dcarc_NAME.h"
+static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec; }
+int main(int argc, char **argv) {
+  long N = atol(argv[1]), k; int R = atoi(argv[2]), r, i, mode = argc > 3 ? atoi(argv[3]) : 0;
+  dcarc_NAME_state s; dcarc_real x[DCARC_UNAME_NX], yd[DCARC_UNAME_NYD], u = 0; double acc = 0;
+  dcarc_NAME_reference(0.0, yd);
+  for (i = 0; i < DCARC_UNAME_NX; ++i) x[i] = 0.0;
+  for (i = 0; i < DCARC_UNAME_NX && i < DCARC_UNAME_NYD; ++i) x[i] = yd[i];
+  for (r = 0; r < R; ++r) {
+    double t0;
+    dcarc_NAME_init(&s, x, yd);
+    t0 = now();
+    for (k = 0; k < N; ++k) {
+      x[0] = yd[0] + 1e-6 * (double)(k & 1023);
+      STEPCALL
+      acc += u;
+    }
+    printf("%.3f\n", 1e9 * (now() - t0) / (double)N);
+  }
+  fprintf(stderr, "%g\n", acc);
+  (void)mode;
+  return 0;
+}
+"""
+
+HAND_MAIN = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+typedef struct { double theta_hat[3]; } hm_state;
+double hm_step(hm_state *s, const double x[2], const double yd[3]);
+static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec; }
+int main(int argc, char **argv) {
+  long N = atol(argv[1]), k; int R = atoi(argv[2]), r;
+  hm_state s; double x[2] = {0, 0}, yd[3] = {0.0, 0.05, 0.1}, u = 0, acc = 0;
+  if (argc > 3) { /* check mode: print u for fixed inputs */
+    s.theta_hat[0] = TH0B; s.theta_hat[1] = TH0FC; s.theta_hat[2] = TH0D;
+    for (k = 0; k < 100; ++k) { x[0] = 1e-3 * (double)(k % 7); x[1] = -2e-3 * (double)(k % 5);
+      u = hm_step(&s, x, yd); printf("%.17g\n", u); }
+    return 0;
+  }
+  for (r = 0; r < R; ++r) {
+    double t0;
+    s.theta_hat[0] = TH0B; s.theta_hat[1] = TH0FC; s.theta_hat[2] = TH0D;
+    t0 = now();
+    for (k = 0; k < N; ++k) { x[0] = 1e-6 * (double)(k & 1023); u = hm_step(&s, x, yd); acc += u; }
+    printf("%.3f\n", 1e9 * (now() - t0) / (double)N);
+  }
+  fprintf(stderr, "%g\n", acc);
+  return 0;
+}
+"""
+
+
+def stats(values) -> dict:
+    v = sorted(float(x) for x in values)
+    return {"median": statistics.median(v), "min": v[0], "max": v[-1], "n": len(v)}
+
+
+def run(cmd, **kw):
+    return subprocess.run([str(c) for c in cmd], capture_output=True, text=True, check=True, **kw)
+
+
+def machine() -> dict:
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    gcc = run(["gcc", "--version"]).stdout.splitlines()[0]
+    return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(),
+            "python": platform.python_version(), "platform": platform.platform(), "gcc": gcc,
+            "date": datetime.date.today().isoformat()}
+
+
+# ------------------------------------------------------------------ 1. step cost
+
+def c_step_ns(d, folder, work, N, R, step_k=False) -> dict:
+    name = d.name
+    call = ("dcarc_NAME_step_k(&s, k % DCARC_UNAME_TABLE_ROWS, x, &u);" if step_k else
+            "dcarc_NAME_step(&s, (dcarc_real)k * (dcarc_real)1e-4, x, yd, &u);")
+    src = BENCH_MAIN.replace("STEPCALL", call).replace("UNAME", name.upper()).replace("NAME", name)
+    main = work / f"bench_{name}{'_k' if step_k else ''}.c"
+    main.write_text(src)
+    exe = main.with_suffix("")
+    build.run(["gcc", "-O2", "-std=c99", f"-I{folder}", main, *build.sources(folder), "-lm",
+               "-o", exe])
+    out = run([exe, N, R]).stdout.split()
+    return stats(out)
+
+
+def python_call_us(fn, args, N, R) -> dict:
+    times = []
+    for _ in range(R):
+        t0 = time.perf_counter()
+        for _ in range(N):
+            fn(*args)
+        times.append(1e6 * (time.perf_counter() - t0) / N)
+    return stats(times)
+
+
+def hand_constants(d) -> list:
+    lin, c = d.lin, d.spec.controller
+    k_s1 = d.gains.k_s1[1]
+    tm = d.theta_max - d.theta_min
+    tg = c.sample_time * d.gamma
+    vals = {"HM_L1": lin.l[0], "HM_KS1": k_s1, "HM_BTP": (lin.B_xi.T @ lin.P_xi).item(),
+            "HM_THB": tm[0], "HM_THFC": tm[1], "HM_THD": tm[2],
+            "HM_DELTA": float(d.spec.plant.delta), "HM_EPS": c.epsilon,
+            "HM_TGB": tg[0], "HM_TGFC": tg[1], "HM_TGD": tg[2],
+            "HM_BMIN": d.theta_min[0], "HM_FCMIN": d.theta_min[1], "HM_DMIN": d.theta_min[2],
+            "HM_BMAX": d.theta_max[0], "HM_FCMAX": d.theta_max[1], "HM_DMAX": d.theta_max[2],
+            "TH0B": d.theta0[0], "TH0FC": d.theta0[1], "TH0D": d.theta0[2]}
+    return [f"-D{k}={float(v)!r}" for k, v in vals.items()]
+
+
+def bench_step_cost(work, N, R, NP) -> dict:
+    from numpy_law import NumpyLaw
+
+    out = {}
+    for p in EXAMPLES:
+        d = design(load_spec(p))
+        folder = generate(d, p.read_bytes(), work / "gen", CConfig())
+        row = {"c_ns": c_step_ns(d, folder, work, N, R)}
+        f = d.functions["control"]
+        rng = np.random.default_rng(0)
+        x = np.array(d.functions["reference"](0.3)).ravel()[: d.nx] if d.nx == d.n else \
+            np.r_[np.array(d.functions["reference"](0.3)).ravel()[: d.n], 0.0]
+        args = (0.3, x + 1e-3, np.zeros(d.n_c), d.theta0, np.array(
+            d.functions["reference"](0.3)).ravel())
+        row["casadi_python_us"] = python_call_us(f, args, NP, R)
+        try:
+            law = NumpyLaw(d)
+            u_np = law.step(*args)[0]
+            u_ca = float(f(*args)[0])
+            assert abs(u_np - u_ca) <= 1e-9 * max(1.0, abs(u_ca)), (p.stem, u_np, u_ca)
+            row["numpy_us"] = python_call_us(law.step, args, NP, R)
+        except ValueError as exc:
+            row["numpy_us"] = None
+            row["numpy_note"] = str(exc)
+        del rng
+        row["ratio_casadi_over_c"] = row["casadi_python_us"]["median"] * 1e3 / row["c_ns"]["median"]
+        if row["numpy_us"]:
+            row["ratio_numpy_over_c"] = row["numpy_us"]["median"] * 1e3 / row["c_ns"]["median"]
+        if p.stem == "linear_motor":
+            hand = work / "hand"
+            hand.mkdir(exist_ok=True)
+            (hand / "main.c").write_text(HAND_MAIN)
+            exe = hand / "hand"
+            build.run(["gcc", "-O2", "-std=c99", *hand_constants(d), hand / "main.c",
+                       HERE / "hand_linear_motor.c", "-lm", "-o", exe])
+            # the hand-written law computes the same u as the generated one
+            check = [float(v) for v in run([exe, 1, 1, "check"]).stdout.split()]
+            mod = _wrapper(folder)
+            cc = mod.Controller()
+            cc.init([0.0, 0.0], [0.0, 0.05, 0.1])
+            for k, want in enumerate(check):
+                got = cc.step(0.0, [1e-3 * (k % 7), -2e-3 * (k % 5)], [0.0, 0.05, 0.1])
+                assert abs(got - want) <= 1e-9 * max(1.0, abs(got)), (k, got, want)
+            row["hand_c_ns"] = stats(run([exe, N, R]).stdout.split())
+            row["ratio_generated_over_hand"] = row["c_ns"]["median"] / row["hand_c_ns"]["median"]
+        out[p.stem] = row
+    return out
+
+
+def _wrapper(folder):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"bench_{folder.name}", folder / f"{folder.name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# ------------------------------------------------------------------ 2. callgrind
+
+def bench_callgrind(work, N) -> dict:
+    if shutil.which("valgrind") is None:
+        return {"skipped": "valgrind not installed"}
+    base = (HERE / "expensive_regressor.yaml").read_text()
+    out = {}
+    for label, law, table in (("ARC", "arc", None), ("DCARC", "dcarc", None),
+                              ("DCARC + table (step_k)", "dcarc", 1.0)):
+        text = base.replace("law: dcarc", f"law: {law}")
+        d = design(load_spec_text(text))
+        folder = generate(d, text.encode(), work / f"cg_{law}_{bool(table)}",
+                          CConfig(table_end=table))
+        counts = []
+        for steps in (N, 2 * N):
+            call = ("dcarc_NAME_step_k(&s, k % DCARC_UNAME_TABLE_ROWS, x, &u);" if table else
+                    "dcarc_NAME_step(&s, (dcarc_real)k * (dcarc_real)1e-4, x, yd, &u);")
+            src = BENCH_MAIN.replace("STEPCALL", call).replace("UNAME", d.name.upper()).replace(
+                "NAME", d.name)
+            main = folder.parent / f"bench_{steps}.c"
+            main.write_text(src)
+            exe = folder.parent / f"bench_{steps}"
+            build.run(["gcc", "-O2", "-g", "-std=c99", f"-I{folder}", main,
+                       *build.sources(folder), "-lm", "-o", exe])
+            cgout = folder.parent / f"cg.{steps}"
+            run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cgout}", exe, steps, 1])
+            m = re.search(r"^(?:summary|totals):\s*(\d+)", cgout.read_text(), re.M)
+            counts.append(int(m.group(1)))
+        out[label] = {"instructions_per_step": (counts[1] - counts[0]) / N}
+    ref = out["DCARC"]["instructions_per_step"]
+    for v in out.values():
+        v["relative_to_dcarc"] = v["instructions_per_step"] / ref
+    return out
+
+
+# ------------------------------------------------------------------ 3. scaling
+
+def chain_spec(n: int, backstepping: bool) -> str:
+    states = [f"x{i + 1}" for i in range(n)]
+    poles = ", ".join(str(-10.0 - 3.0 * i) for i in range(n - 1))
+    text = f"""name: chain{n}
+plant:
+  states: [{', '.join(states)}]
+  parameters:
+    a: {{min: 0.5, max: 2.0}}
+    b: {{min: -1.0, max: 1.0}}
+    c: {{min: -0.5, max: 0.5}}
+"""
+    if backstepping:
+        text += "    r: {min: 5.0, max: 15.0}\n"
+    text += f"""  dynamics: "-a*{states[-1]} - b*sin(x1) - c"
+  delta: 0.1
+"""
+    if backstepping:
+        text += """  input_dynamics: {input: v, regressor: {r: "-u"}, delta: 0.05}
+"""
+    text += "reference: \"0.3*sin(t)\"\ndomain:\n"
+    for s in states:
+        text += f"  {s}: [-1.0, 1.0]\n"
+    if backstepping:
+        text += "  u: [-1000.0, 1000.0]\n"
+    text += f"""controller:
+  sample_time: {1e-6 if backstepping else 1e-4}
+  {'poles: [' + poles + ']' if n > 1 else ''}
+  k_xi: 10
+  epsilon: 0.01
+  gamma: 0.1
+  limits: {{enforce: false}}
+"""
+    if backstepping:
+        text += "  backstepping: {k_su: 100.0}\n"
+    return text
+
+
+def bench_scaling(orders, bs_orders, R) -> dict:
+    out = {"normal_form": {}, "backstepping": {}}
+    for key, ords, bs in (("normal_form", orders, False), ("backstepping", bs_orders, True)):
+        for n in ords:
+            text = chain_spec(n, bs)
+            times = []
+            files = None
+            for _ in range(R):
+                t0 = time.perf_counter()
+                d = design(load_spec_text(text))
+                files = render(d, text.encode(), CConfig())
+                times.append(time.perf_counter() - t0)
+            kernel = files[f"dcarc_chain{n}_kernel.c"].decode()
+            out[key][n] = {"generate_s": stats(times),
+                           "sx_instructions": int(d.functions["control"].n_instructions()),
+                           "kernel_c_lines": kernel.count("\n")}
+    for key in ("normal_form", "backstepping"):
+        ns = sorted(out[key])
+        if len(ns) >= 2:
+            y = np.log([out[key][n]["sx_instructions"] for n in ns])
+            slope_exp = float(np.polyfit(ns, y, 1)[0])
+            slope_pow = float(np.polyfit(np.log(ns), y, 1)[0])
+            out[key + "_growth"] = {"per_order_factor": float(np.exp(slope_exp)),
+                                    "power_law_exponent": slope_pow}
+    return out
+
+
+# ------------------------------------------------------------------ 4. harness
+
+def bench_harness(c_duration, py_duration, mc_runs, R) -> dict:
+    d = design(load_spec(ROOT / "examples" / "linear_motor.yaml"))
+    lib = simulate.build_simulator(d, None)
+    sc = Scenario(name="bench", theta="random", delta="random", duration=c_duration, seed=1)
+    rs = resolve(sc, d)
+    c_rates = []
+    for _ in range(R):
+        t0 = time.perf_counter()
+        simulate.run_c(d, rs, lib)
+        c_rates.append(rs.duration / d.sample_time / (time.perf_counter() - t0))
+    rs_py = resolve(sc.model_copy(update={"duration": py_duration}), d)
+    py_rates = []
+    for _ in range(max(1, R // 2)):
+        t0 = time.perf_counter()
+        simulate.run_python(d, rs_py)
+        py_rates.append(rs_py.duration / d.sample_time / (time.perf_counter() - t0))
+    t0 = time.perf_counter()
+    monte_carlo(d, mc_runs, duration=1.0, jobs=os.cpu_count(), progress=False)
+    mc = mc_runs / (time.perf_counter() - t0)
+    return {"c_steps_per_s": stats(c_rates), "python_steps_per_s": stats(py_rates),
+            "ratio_c_over_python": statistics.median(c_rates) / statistics.median(py_rates),
+            "monte_carlo_runs_per_s_1s_runs": mc, "cores": os.cpu_count()}
+
+
+# ------------------------------------------------------------------ 5. footprint
+
+M4 = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-Os", "-std=c99",
+      "-fstack-usage"]
+
+
+def bench_footprint(work) -> dict:
+    if shutil.which("arm-none-eabi-gcc") is None:
+        return {"skipped": "arm-none-eabi-gcc not installed"}
+    out = {}
+    for p in EXAMPLES:
+        d = design(load_spec(p))
+        for prec in ("double", "single"):
+            folder = generate(d, p.read_bytes(), work / f"fp_{prec}", CConfig(precision=prec))
+            obj = work / f"fp_{prec}" / "obj" / d.name
+            obj.mkdir(parents=True, exist_ok=True)
+            objs = []
+            for src in build.sources(folder):
+                o = obj / (src.stem + ".o")
+                run(["arm-none-eabi-gcc", *M4, "-c", src, "-o", o], cwd=obj)
+                objs.append(o)
+            sizes = run(["arm-none-eabi-size", "-t", *objs]).stdout.splitlines()[-1].split()
+            su = {}
+            for f in obj.glob("*.su"):
+                for line in f.read_text().splitlines():
+                    parts = line.split()
+                    su[parts[0].split(":")[-1]] = int(parts[1])
+            step = su.get(f"dcarc_{d.name}_step", 0)
+            callees = [v for k, v in su.items() if k.startswith(f"dcarc_{d.name}_kernel_control")]
+            helpers = [v for k, v in su.items() if k.endswith(("_commit", "_finite", "_plausible"))]
+            nm = run(["arm-none-eabi-nm", "-u", *objs]).stdout
+            out[f"{p.stem}/{prec}"] = {
+                "text": int(sizes[0]), "data": int(sizes[1]), "bss": int(sizes[2]),
+                "stack_step_bytes": step + max(callees + [0]) + max(helpers + [0]),
+                "double_helpers_used": sorted(set(re.findall(r"__aeabi_d\w+", nm)))}
+    return out
+
+
+# ------------------------------------------------------------------ output
+
+def markdown(res: dict) -> str:
+    m = res["machine"]
+    L = [f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, {m['gcc']}; "
+         f"{m['date']}; mode {res['mode']}.", ""]
+    L += ["### Controller step cost", "",
+          "| example | generated C [ns] | CasADi from Python [µs] | numpy [µs] | hand C [ns] | "
+          "CasADi/C | numpy/C | generated/hand |", "|---|---|---|---|---|---|---|---|"]
+    for k, r in res["step_cost"].items():
+        f = lambda s, unit="": (f"{s['median']:.4g} ({s['min']:.4g}–{s['max']:.4g})"  # noqa
+                                if s else "n/a")
+        L.append(f"| {k} | {f(r['c_ns'])} | {f(r['casadi_python_us'])} | {f(r['numpy_us'])} | "
+                 f"{f(r.get('hand_c_ns'))} | {r['ratio_casadi_over_c']:.0f}× | "
+                 f"{r.get('ratio_numpy_over_c', float('nan')):.0f}× | "
+                 f"{r.get('ratio_generated_over_hand', float('nan')):.2f} |")
+    cg = res["callgrind"]
+    L += ["", "### Instructions per step (callgrind), expensive regressor", ""]
+    if "skipped" in cg:
+        L.append(cg["skipped"])
+    else:
+        L += ["| law | instructions/step | relative to DCARC |", "|---|---|---|"]
+        for k, v in cg.items():
+            L.append(f"| {k} | {v['instructions_per_step']:.0f} | {v['relative_to_dcarc']:.2f} |")
+    sc = res["scaling"]
+    L += ["", "### Tool scaling", "", "| design | n | generate [s] | SX instructions | kernel C lines |",
+          "|---|---|---|---|---|"]
+    for key in ("normal_form", "backstepping"):
+        for n, v in sc[key].items():
+            L.append(f"| {key} | {n} | {v['generate_s']['median']:.3g} | {v['sx_instructions']} | "
+                     f"{v['kernel_c_lines']} |")
+    for key in ("normal_form_growth", "backstepping_growth"):
+        if key in sc:
+            g = sc[key]
+            L.append(f"\n{key.replace('_growth', '')}: SX size grows ×{g['per_order_factor']:.2f} "
+                     f"per order (power-law exponent {g['power_law_exponent']:.2f}).")
+    h = res["harness"]
+    L += ["", "### Harness throughput", "",
+          f"- closed loop, C backend: {h['c_steps_per_s']['median']:.3g} steps/s "
+          f"(min {h['c_steps_per_s']['min']:.3g}, max {h['c_steps_per_s']['max']:.3g})",
+          f"- plain Python loop calling the CasADi law: {h['python_steps_per_s']['median']:.3g} "
+          f"steps/s; ratio {h['ratio_c_over_python']:.0f}×",
+          f"- Monte Carlo: {h['monte_carlo_runs_per_s_1s_runs']:.3g} runs/s (1 s runs, "
+          f"{h['cores']} cores)"]
+    fp = res["footprint"]
+    L += ["", "### Footprint on Cortex-M4 (-Os, hard float)", ""]
+    if "skipped" in fp:
+        L.append(fp["skipped"])
+    else:
+        L += ["| controller | text | data | bss | stack of step [B] | soft-double helpers |",
+              "|---|---|---|---|---|---|"]
+        for k, v in fp.items():
+            L.append(f"| {k} | {v['text']} | {v['data']} | {v['bss']} | {v['stack_step_bytes']} | "
+                     f"{', '.join(v['double_helpers_used']) or 'none'} |")
+    return "\n".join(L) + "\n"
+
+
+def plots(res: dict, out: Path) -> list:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+    fig, ax = plt.subplots(figsize=(8, 4))
+    names = list(res["step_cost"])
+    c = [res["step_cost"][k]["c_ns"]["median"] for k in names]
+    ca_ = [res["step_cost"][k]["casadi_python_us"]["median"] * 1e3 for k in names]
+    xs = np.arange(len(names))
+    ax.bar(xs - 0.2, c, 0.4, label="generated C")
+    ax.bar(xs + 0.2, ca_, 0.4, label="CasADi from Python")
+    ax.set_yscale("log")
+    ax.set_xticks(xs, names, rotation=20, fontsize=8)
+    ax.set_ylabel("ns per step")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "step_cost.png", dpi=100)
+    plt.close(fig)
+    files.append(out / "step_cost.png")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for key in ("normal_form", "backstepping"):
+        ns = sorted(res["scaling"][key])
+        ax.plot(ns, [res["scaling"][key][n]["sx_instructions"] for n in ns], "o-", label=key)
+        ax2.plot(ns, [res["scaling"][key][n]["generate_s"]["median"] for n in ns], "o-",
+                 label=key)
+    for a, lab in ((ax, "SX instructions of the control law"), (ax2, "design + render [s]")):
+        a.set_yscale("log")
+        a.set_xlabel("order n")
+        a.set_ylabel(lab)
+        a.legend()
+        a.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "scaling.png", dpi=100)
+    plt.close(fig)
+    files.append(out / "scaling.png")
+    return files
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--smoke", action="store_true", help="small counts (CI)")
+    ap.add_argument("--out", type=Path, default=HERE / "results")
+    a = ap.parse_args(argv)
+    smoke = a.smoke
+    out = a.out
+    out.mkdir(parents=True, exist_ok=True)
+    os.environ.setdefault("DCARC_GEN_CACHE", str(out / "cache"))
+    work = Path(tempfile.mkdtemp(prefix="dcarc-bench-"))
+    res = {"mode": "smoke" if smoke else "full", "machine": machine()}
+    print("step cost ...", flush=True)
+    res["step_cost"] = bench_step_cost(work, 20_000 if smoke else 1_000_000, 3 if smoke else 7,
+                                       200 if smoke else 3000)
+    print("callgrind ...", flush=True)
+    res["callgrind"] = bench_callgrind(work, 200 if smoke else 5000)
+    print("scaling ...", flush=True)
+    res["scaling"] = bench_scaling(range(1, 4) if smoke else range(1, 9),
+                                   range(2, 4) if smoke else range(2, 6), 1 if smoke else 3)
+    print("harness ...", flush=True)
+    res["harness"] = bench_harness(0.2 if smoke else 5.0, 0.01 if smoke else 0.2,
+                                   2 if smoke else 20, 2 if smoke else 5)
+    print("footprint ...", flush=True)
+    res["footprint"] = bench_footprint(work)
+    (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
+    md = markdown(res)
+    (out / "results.md").write_text(md)
+    plots(res, out)
+    if not smoke:
+        write_benchmarks_md(md)
+    print(md)
+    shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+EXPLAIN = """# Benchmarks
+
+Regenerate everything with `python benchmarks/run.py` (after `pip install '.[test]'`;
+valgrind and arm-none-eabi-gcc for the instruction counts and the footprint).
+CI runs `python benchmarks/run.py --smoke` (small counts) through the test suite so
+the script cannot rot; no number here is asserted by a test.
+
+What each figure means:
+
+- **Controller step cost**: median ns per `step` over 10⁶ calls in a C loop
+  (`-O2`), with min–max over 7 repetitions, against the same law called as a
+  CasADi `Function` from Python, a straightforward numpy implementation
+  (`benchmarks/numpy_law.py`, checked against the generated code first), and
+  for the linear motor a hand-written C law (`benchmarks/hand_linear_motor.c`,
+  also checked to give the same u). The generated step also checks every
+  input for NaN/Inf and plausibility and every output for finiteness, which
+  the hand-written one does not.
+- **Instructions per step** (valgrind callgrind, deterministic): ARC vs DCARC
+  vs DCARC with the off-line table (`step_k`) on a plant with trigonometric
+  and exponential regressor terms (`benchmarks/expensive_regressor.yaml`):
+  the paper's claim that desired compensation reduces on-line computation.
+- **Tool scaling**: wall time of design + rendering, and the size of the
+  control law (CasADi SX instructions, lines of the printed kernel) for
+  normal-form chains of order n and for the backstepping design.
+- **Harness throughput**: closed-loop controller steps per second with the
+  C backend against a plain Python loop calling the same CasADi law, and
+  Monte Carlo runs per second on all cores.
+- **Footprint**: text/data/bss of each generated controller for Cortex-M4
+  (`-Os`, hard float), double and single precision, the stack of `step`
+  (its frame plus the kernel's and the largest helper's, from
+  `-fstack-usage`), and any soft-double helpers the object needs.
+
+## Latest results
+
+"""
+
+
+def write_benchmarks_md(md: str) -> None:
+    (ROOT / "BENCHMARKS.md").write_text(EXPLAIN + md)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
