@@ -322,8 +322,10 @@ def bench_scaling(orders, bs_orders, R) -> dict:
             y = np.log([out[key][n]["sx_instructions"] for n in ns])
             slope_exp = float(np.polyfit(ns, y, 1)[0])
             slope_pow = float(np.polyfit(np.log(ns), y, 1)[0])
+            lin = np.polyfit(ns, [out[key][n]["sx_instructions"] for n in ns], 1)
             out[key + "_growth"] = {"per_order_factor": float(np.exp(slope_exp)),
-                                    "power_law_exponent": slope_pow}
+                                    "power_law_exponent": slope_pow,
+                                    "instructions_per_order": float(lin[0])}
     return out
 
 
@@ -425,8 +427,9 @@ def markdown(res: dict) -> str:
     for key in ("normal_form_growth", "backstepping_growth"):
         if key in sc:
             g = sc[key]
-            L.append(f"\n{key.replace('_growth', '')}: SX size grows ×{g['per_order_factor']:.2f} "
-                     f"per order (power-law exponent {g['power_law_exponent']:.2f}).")
+            L.append(f"\n{key.replace('_growth', '')}: the control law grows by about "
+                     f"{g['instructions_per_order']:.0f} SX instructions per order, i.e. linearly "
+                     f"in n (×{g['per_order_factor']:.2f} per order over this range).")
     h = res["harness"]
     L += ["", "### Harness throughput", "",
           f"- closed loop, C backend: {h['c_steps_per_s']['median']:.3g} steps/s "

@@ -150,8 +150,13 @@ def build_simulator(design: Design, delta_expr=None) -> Path:
     for k, v in files.items():
         (tmp / k).write_bytes(v)
     out = tmp / "libsim.so"
-    build.compile_shared(tmp, out)
-    os.replace(out, lib)
+    try:
+        build.compile_shared(tmp, out)
+        os.replace(out, lib)
+    finally:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
     return lib
 
 
