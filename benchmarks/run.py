@@ -393,6 +393,46 @@ def bench_footprint(work) -> dict:
     return out
 
 
+def bench_float_printer(work) -> dict:
+    """Issue 7: CasADi's casadi_real=float vs dcarc-gen's float printer on Cortex-M4."""
+    if shutil.which("arm-none-eabi-gcc") is None:
+        return {"skipped": "arm-none-eabi-gcc not installed"}
+    import casadi as ca
+
+    from dcarc_gen.codegen import kernel_functions
+    from dcarc_gen.cprinter import SINGLE
+
+    out = {}
+    for p in EXAMPLES:
+        d = design(load_spec(p))
+        f = d.functions["control"]
+        sym = [f.sx_in(i) for i in range(f.n_in())]
+        outs = dict(zip(f.name_out(), f.call(sym)))
+        g = ca.Function("ctrl", sym, [outs["u"], outs["theta_next"], outs["xc_next"]])
+        folder = work / f"float_{p.stem}"
+        folder.mkdir(parents=True, exist_ok=True)
+        cg = ca.CodeGenerator("casadi_float.c", {"casadi_real": "float", "with_header": False})
+        cg.add(g)
+        cg.generate(str(folder) + "/")
+        k = kernel_functions(d, SINGLE, False)[0]
+        (folder / "ours.c").write_text("#include <math.h>\n" + k.signature("float") + "\n{\n"
+                                       + "\n".join("    " + ln for ln in k.body) + "\n}\n")
+        row = {}
+        for label, src in (("casadi_float_typedef", "casadi_float.c"),
+                           ("dcarc_gen_single", "ours.c")):
+            obj = folder / (src + ".o")
+            run(["arm-none-eabi-gcc", *M4[:5], "-std=c99", "-c", folder / src, "-o", obj])
+            text = int(run(["arm-none-eabi-size", obj]).stdout.splitlines()[-1].split()[0])
+            und = run(["arm-none-eabi-nm", "-u", obj]).stdout.split()
+            row[label] = {"text": text, "soft_double_helpers": sorted(
+                {u for u in und if u.startswith("__aeabi_d") or u == "__aeabi_f2d"}),
+                "double_libm": sorted({u for u in und if u in
+                                       ("sin", "cos", "tanh", "exp", "sqrt", "atan", "log",
+                                        "tan", "fabs", "fmin", "fmax", "pow")})}
+        out[p.stem] = row
+    return out
+
+
 # ------------------------------------------------------------------ output
 
 def markdown(res: dict) -> str:
@@ -448,6 +488,19 @@ def markdown(res: dict) -> str:
         for k, v in fp.items():
             L.append(f"| {k} | {v['text']} | {v['data']} | {v['bss']} | {v['stack_step_bytes']} | "
                      f"{', '.join(v['double_helpers_used']) or 'none'} |")
+    fpp = res.get("float_printer", {})
+    L += ["", "### Single precision: CasADi's float typedef vs dcarc-gen's printer (Cortex-M4)",
+          ""]
+    if "skipped" in fpp:
+        L.append(fpp["skipped"])
+    elif fpp:
+        L += ["| example | CasADi text [B] | soft-double calls | dcarc-gen text [B] | "
+              "soft-double calls |", "|---|---|---|---|---|"]
+        for k, v in fpp.items():
+            a, b = v["casadi_float_typedef"], v["dcarc_gen_single"]
+            fa = ", ".join(a["soft_double_helpers"] + a["double_libm"]) or "none"
+            fb = ", ".join(b["soft_double_helpers"] + b["double_libm"]) or "none"
+            L.append(f"| {k} | {a['text']} | {fa} | {b['text']} | {fb} |")
     return "\n".join(L) + "\n"
 
 
@@ -516,6 +569,7 @@ def main(argv=None) -> int:
                                    2 if smoke else 20, 2 if smoke else 5)
     print("footprint ...", flush=True)
     res["footprint"] = bench_footprint(work)
+    res["float_printer"] = bench_float_printer(work)
     (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
     md = markdown(res)
     (out / "results.md").write_text(md)
@@ -554,6 +608,11 @@ What each figure means:
 - **Harness throughput**: closed-loop controller steps per second with the
   C backend against a plain Python loop calling the same CasADi law, and
   Monte Carlo runs per second on all cores.
+- **Single precision**: the control law printed by CasADi with `casadi_real=float`
+  against dcarc-gen's own printer, compiled for Cortex-M4: CasADi keeps double
+  literals and double maths (software double on an M4's single-precision FPU);
+  the printer does not (CASADI text also holds its API helpers). No cycle counts:
+  this machine has no Cortex-M.
 - **Footprint**: text/data/bss of each generated controller for Cortex-M4
   (`-Os`, hard float), double and single precision, the stack of `step`
   (its frame plus the kernel's and the largest helper's, from

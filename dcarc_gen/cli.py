@@ -93,9 +93,12 @@ def check(spec: str, as_json: bool) -> None:
               show_default=True, help="dcarc_real type, literals and math functions.")
 @click.option("--table", "table_end", type=float, default=None, metavar="T_END",
               help="Also emit an off-line table of y_d and φ_d for t = 0..T_END and step_k().")
-def generate(spec: str, out_dir: Path, precision: str, table_end: float | None) -> None:
+@click.option("--footprint", is_flag=True,
+              help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc) into the README.")
+def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
+             footprint: bool) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/."""
-    from .codegen import CConfig, generate as gen
+    from .codegen import CConfig, float32_notes, generate as gen
     from .design import design
     from .spec import load_spec
 
@@ -103,8 +106,12 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None) 
     d = design(load_spec(path))
     for line in d.warnings:
         click.echo(f"warning: {line}", err=True)
+    if precision == "single":
+        for line in float32_notes(d):
+            click.echo(f"note: {line}", err=True)
     folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
-                                                         table_end=table_end))
+                                                         table_end=table_end,
+                                                         footprint=footprint))
     click.echo(str(folder))
 
 

@@ -47,10 +47,14 @@ class CConfig:
         ``"double"`` or ``"single"`` (float literals and float math functions).
     table_end : float or None
         Emit an off-line table of y_d and φ_d for t = 0 .. table_end (Remark 2).
+    footprint : bool
+        Measure text/data/bss and the stack of ``step`` for Cortex-M4 with
+        arm-none-eabi-gcc and write them into the folder's README.
     """
 
     precision: str = "double"
     table_end: float | None = None
+    footprint: bool = False
 
 
 def _env() -> jinja2.Environment:
@@ -117,6 +121,69 @@ def table_rows(d: Design, prec: CPrecision, t_end: float) -> tuple[list[str], in
     return lines, rows
 
 
+CORTEX_M4 = ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-Os",
+             "-std=c99", "-fstack-usage")
+
+
+def float32_notes(d: Design) -> list[str]:
+    """Where float32 would lose the accuracy the design asks for (math: ulp(t) ≈ t·2⁻²³)."""
+    t0, t1 = d.spec.time_window()
+    ts = np.linspace(t0, t1, 2001)
+    Y = np.abs(np.array(d.functions["reference"].map(ts.size)(ca.DM(ts).T), dtype=float))
+    rate = float(np.max(Y[1])) if Y.shape[0] > 1 else 0.0
+    target = d.e1_final_bound
+    notes = []
+    if rate > 0:
+        t_lim = 0.01 * target * 2.0 ** 23 / rate
+        notes.append(f"a float32 time stamp t makes y_d(t) err by |ẏ_d|·ulp(t); that exceeds 1 % "
+                     f"of the guaranteed accuracy ({target:.3g}) after t ≈ {t_lim:.4g} s: in "
+                     "firmware, pass a wrapped t (if the reference is periodic), or use step_k "
+                     "with a step counter (--table)")
+    names = list(d.model.state_names) + ([d.spec.plant.input] if d.backstepping else [])
+    mag = max(max(abs(v) for v in d.spec.domain[s]) for s in names[:1])
+    res = mag * 2.0 ** -24
+    if res > 0.01 * target:
+        notes.append(f"float32 resolves x1 only to {res:.3g} over the domain, more than 1 % of "
+                     f"the guaranteed accuracy {target:.3g}: use double precision")
+    return notes
+
+
+def measure_footprint(files: dict, name: str) -> dict:
+    """text/data/bss (arm-none-eabi-size) and the stack of step (-fstack-usage), Cortex-M4."""
+    import shutil as _sh
+    import subprocess
+
+    if _sh.which("arm-none-eabi-gcc") is None:
+        raise CodegenError("--footprint needs arm-none-eabi-gcc (Debian: gcc-arm-none-eabi)")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for k, v in files.items():
+            if k.endswith((".c", ".h")):
+                (tmp / k).write_bytes(v)
+        objs = []
+        for src in sorted(tmp.glob("*.c")):
+            obj = tmp / (src.stem + ".o")
+            subprocess.run(["arm-none-eabi-gcc", *CORTEX_M4, "-c", src.name, "-o", obj.name],
+                           cwd=tmp, check=True, capture_output=True)
+            objs.append(obj.name)
+        size = subprocess.run(["arm-none-eabi-size", "-t", *objs], cwd=tmp, check=True,
+                              capture_output=True, text=True).stdout.splitlines()[-1].split()
+        su = {}
+        for f in tmp.glob("*.su"):
+            for line in f.read_text().splitlines():
+                parts = line.split()
+                su[parts[0].split(":")[-1]] = int(parts[1])
+        undefined = subprocess.run(["arm-none-eabi-nm", "-u", *objs], cwd=tmp, check=True,
+                                   capture_output=True, text=True).stdout
+    step = su.get(f"dcarc_{name}_step", 0)
+    kernel = su.get(f"dcarc_{name}_kernel_control", 0)
+    helpers = max([v for k, v in su.items()
+                   if k.endswith(("_commit", "_finite", "_plausible"))] + [0])
+    return {"text": int(size[0]), "data": int(size[1]), "bss": int(size[2]),
+            "stack": step + max(kernel, helpers),
+            "soft_double": sorted({w for w in undefined.split() if w.startswith("__aeabi_d")})}
+
+
 def plausibility_limits(d: Design):
     """Sensor plausibility limits: the domain widened by ``sensor_margin`` widths, and
     |y_d^(k)| ≤ margin·max over the window + 1 (float-representable)."""
@@ -174,10 +241,11 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     rbytes = 8 if real == "double" else 4
     state_bytes = -(-(d.n_p + nc_alloc) * rbytes // 8) * 8 + 8
     js = design_json(d)
+    notes32 = float32_notes(d) if config.precision == "single" else []
     x_lo, x_hi, yd_abs = plausibility_limits(d)
     margin = d.spec.controller.limits.sensor_margin
     ctx = dict(
-        margin=f"{margin:g}", fsuffix=prec.suffix,
+        margin=f"{margin:g}", fsuffix=prec.suffix, float32_notes=notes32, footprint=None,
         x_lo=", ".join(prec.literal(v) for v in x_lo),
         x_hi=", ".join(prec.literal(v) for v in x_hi),
         yd_abs=", ".join(prec.literal(v) for v in yd_abs),
@@ -205,6 +273,9 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
                      "**Theorem guarantee: NOT CERTIFIED.** ") + " ".join(d.certificate)
         + ("\n\nWarnings: " + " ".join(d.warnings) if d.warnings else ""),
     )
+    if config.footprint:
+        first = render(d, spec_bytes, CConfig(config.precision, config.table_end, False))
+        ctx["footprint"] = measure_footprint(first, name)
     env = _env()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
             ("kernel.h.j2", f"dcarc_{name}_kernel.h", "c"),

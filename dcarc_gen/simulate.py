@@ -121,9 +121,10 @@ def _delta_pair(delta_expr):
     return delta_expr, None
 
 
-def simulator_sources(design: Design, delta_expr=None) -> dict[str, bytes]:
-    """The C sources of controller + simulation loop (``dcarc_<name>_sim_run``)."""
-    files = render(design, design.spec.model_dump_json().encode(), CConfig("double"))
+def simulator_sources(design: Design, delta_expr=None, precision: str = "double"
+                      ) -> dict[str, bytes]:
+    """The C sources of controller (in ``precision``) + simulation loop (double)."""
+    files = render(design, design.spec.model_dump_json().encode(), CConfig(precision))
     plant = print_function(plant_function(design, *_delta_pair(delta_expr)),
                            f"dcarc_{design.name}_sim_plant", DOUBLE)
     plant.signature = "static " + plant.signature("double")  # type: ignore[assignment]
@@ -135,9 +136,9 @@ def simulator_sources(design: Design, delta_expr=None) -> dict[str, bytes]:
     return {k: v for k, v in files.items() if k.endswith((".c", ".h"))}
 
 
-def build_simulator(design: Design, delta_expr=None) -> Path:
+def build_simulator(design: Design, delta_expr=None, precision: str = "double") -> Path:
     """Compile controller + simulation loop into a shared library (cached by content)."""
-    files = simulator_sources(design, delta_expr)
+    files = simulator_sources(design, delta_expr, precision)
     digest = hashlib.sha256()
     for k in sorted(files):
         digest.update(k.encode() + b"\0" + files[k] + b"\0")
