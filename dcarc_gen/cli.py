@@ -202,6 +202,43 @@ def compare(spec, gammas, noise_items, duration, out_dir) -> None:
 
 
 @main.command()
+@click.argument("spec")
+@click.option("--accuracy", type=float, required=True, metavar="E",
+              help="Wanted guaranteed final |e_1| (Theorem 3/4, through P_ξ).")
+@click.option("--rate", type=float, default=None, metavar="R", help="Minimum λ_V.")
+@click.option("--u-max", "u_max", type=float, default=None, metavar="U",
+              help="Limit on |u| along the reference for every θ in the box.")
+@click.option("-o", "--out", "out", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Write the tuned spec here (and a trade-off plot beside it).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--maxiter", type=click.IntRange(1, 1000), default=25, show_default=True,
+              help="Generations of the differential evolution.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
+    """Search poles, k_ξ and ε for a design certified to |e_1| ≤ E that the sampled loop bears.
+
+    Exit status 1 when no design exists: the binding constraint, the best accuracy
+    reachable at this sample time and the longest sample time that reaches E are printed.
+    """
+    from .spec import load_spec
+    from .tune import report_text, tradeoff_plot, tune as run_tune, tuned_yaml
+
+    path = _resolve_spec(spec)
+    result = run_tune(load_spec(path), accuracy, rate, u_max, seed=seed, maxiter=maxiter,
+                      progress=not quiet)
+    click.echo(report_text(result, accuracy, rate, u_max), nl=False)
+    if not result.feasible:
+        click.echo(f"error: no design reaches |e_1| ≤ {accuracy:g} at T = "
+                   f"{result.spec.controller.sample_time:g} s (binding: {result.binding})",
+                   err=True)
+        raise SystemExit(1)
+    if out is not None:
+        out.write_text(tuned_yaml(path.read_text(), result))
+        tradeoff_plot(result, out.with_suffix(".png"))
+        click.echo(f"tuned spec: {out}")
+
+
+@main.command()
 def schema() -> None:
     """Print the JSON Schema of the spec format (for editor completion)."""
     from .spec import json_schema
