@@ -362,34 +362,19 @@ M4 = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-O
 
 
 def bench_footprint(work) -> dict:
+    """Cortex-M4 text/data/bss, stack of step and soft-double calls (codegen.measure_footprint)."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return {"skipped": "arm-none-eabi-gcc not installed"}
+    from dcarc_gen.codegen import measure_footprint
+
     out = {}
     for p in EXAMPLES:
         d = design(load_spec(p))
         for prec in ("double", "single"):
-            folder = generate(d, p.read_bytes(), work / f"fp_{prec}", CConfig(precision=prec))
-            obj = work / f"fp_{prec}" / "obj" / d.name
-            obj.mkdir(parents=True, exist_ok=True)
-            objs = []
-            for src in build.sources(folder):
-                o = obj / (src.stem + ".o")
-                run(["arm-none-eabi-gcc", *M4, "-c", src, "-o", o], cwd=obj)
-                objs.append(o)
-            sizes = run(["arm-none-eabi-size", "-t", *objs]).stdout.splitlines()[-1].split()
-            su = {}
-            for f in obj.glob("*.su"):
-                for line in f.read_text().splitlines():
-                    parts = line.split()
-                    su[parts[0].split(":")[-1]] = int(parts[1])
-            step = su.get(f"dcarc_{d.name}_step", 0)
-            callees = [v for k, v in su.items() if k.startswith(f"dcarc_{d.name}_kernel_control")]
-            helpers = [v for k, v in su.items() if k.endswith(("_commit", "_finite", "_plausible"))]
-            nm = run(["arm-none-eabi-nm", "-u", *objs]).stdout
-            out[f"{p.stem}/{prec}"] = {
-                "text": int(sizes[0]), "data": int(sizes[1]), "bss": int(sizes[2]),
-                "stack_step_bytes": step + max(callees + [0]) + max(helpers + [0]),
-                "double_helpers_used": sorted(set(re.findall(r"__aeabi_d\w+", nm)))}
+            fp = measure_footprint(render(d, p.read_bytes(), CConfig(precision=prec)), d.name)
+            out[f"{p.stem}/{prec}"] = {"text": fp["text"], "data": fp["data"], "bss": fp["bss"],
+                                       "stack_step_bytes": fp["stack"],
+                                       "double_helpers_used": fp["soft_double"]}
     return out
 
 
