@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ast
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -159,7 +160,9 @@ def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
         if depth > MAX_EXPR_DEPTH:
             raise ExpressionError(_pre(what) + f"parentheses nested deeper than {MAX_EXPR_DEPTH}")
     try:
-        tree = ast.parse(src, mode="eval")
+        with warnings.catch_warnings():  # e.g. "invalid decimal literal": ours to report
+            warnings.simplefilter("ignore")
+            tree = ast.parse(src, mode="eval")
     except SyntaxError as exc:
         raise ExpressionError(_pre(what) + f"syntax error in {src!r} at column "
                               f"{exc.offset or '?'}") from None

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime
 import io
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -117,7 +118,9 @@ def load_yaml_text(text: str, source: str = "spec") -> tuple[dict, SourceMap]:
     yaml = YAML(typ="rt", pure=True)
     yaml.allow_duplicate_keys = False
     try:
-        doc = yaml.load(io.StringIO(text))
+        with warnings.catch_warnings():  # ruamel warns on reused anchors: not the user's concern
+            warnings.simplefilter("ignore")
+            doc = yaml.load(io.StringIO(text))
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
