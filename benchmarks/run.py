@@ -430,10 +430,11 @@ def markdown(res: dict) -> str:
     for k, r in res["step_cost"].items():
         f = lambda s, unit="": (f"{s['median']:.4g} ({s['min']:.4g}–{s['max']:.4g})"  # noqa
                                 if s else "n/a")
+        rn = r.get("ratio_numpy_over_c")
+        rh = r.get("ratio_generated_over_hand")
         L.append(f"| {k} | {f(r['c_ns'])} | {f(r['casadi_python_us'])} | {f(r['numpy_us'])} | "
                  f"{f(r.get('hand_c_ns'))} | {r['ratio_casadi_over_c']:.0f}× | "
-                 f"{r.get('ratio_numpy_over_c', float('nan')):.0f}× | "
-                 f"{r.get('ratio_generated_over_hand', float('nan')):.2f} |")
+                 f"{f'{rn:.0f}×' if rn else 'n/a'} | {f'{rh:.2f}' if rh else 'n/a'} |")
     cg = res["callgrind"]
     L += ["", "### Instructions per step (callgrind), expensive regressor", ""]
     if "skipped" in cg:
@@ -534,7 +535,17 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="small counts (CI)")
     ap.add_argument("--out", type=Path, default=HERE / "results")
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite results.md and BENCHMARKS.md from OUT/results.json")
     a = ap.parse_args(argv)
+    if a.report_only:
+        res = json.loads((a.out / "results.json").read_text())
+        md = markdown(res)
+        (a.out / "results.md").write_text(md)
+        if res["mode"] == "full":
+            write_benchmarks_md(md)
+        print(md)
+        return 0
     smoke = a.smoke
     out = a.out
     out.mkdir(parents=True, exist_ok=True)
