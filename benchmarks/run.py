@@ -444,12 +444,14 @@ def markdown(res: dict) -> str:
         for k, v in cg.items():
             L.append(f"| {k} | {v['instructions_per_step']:.0f} | {v['relative_to_dcarc']:.2f} |")
     sc = res["scaling"]
-    L += ["", "### Tool scaling", "", "| design | n | generate [s] | SX instructions | kernel C lines |",
-          "|---|---|---|---|---|"]
+    L += ["", "### Tool scaling", "",
+          "| design | n | design + render [s], median (min–max) | SX instructions | "
+          "kernel C lines |", "|---|---|---|---|---|"]
     for key in ("normal_form", "backstepping"):
         for n, v in sc[key].items():
-            L.append(f"| {key} | {n} | {v['generate_s']['median']:.3g} | {v['sx_instructions']} | "
-                     f"{v['kernel_c_lines']} |")
+            g = v["generate_s"]
+            L.append(f"| {key} | {n} | {g['median']:.3g} ({g['min']:.3g}–{g['max']:.3g}) | "
+                     f"{v['sx_instructions']} | {v['kernel_c_lines']} |")
     for key in ("normal_form_growth", "backstepping_growth"):
         if key in sc:
             g = sc[key]
