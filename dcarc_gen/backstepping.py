@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .bounds import AutoBound
+from .bounds import AutoBound, interval_box
 from .expressions import ExpressionError, parse_expression, to_casadi
 from .intervals import NotLipschitz, Unsupported, sup_abs
 from .robust import regressor_bound, robust_term
@@ -84,11 +84,7 @@ def auto_delta_phi_u(model, spec) -> list[AutoBound]:
     import sympy as sp
 
     g = sum((th * ph for th, ph in zip(model.sym_theta, model.sym_phi_u)), sp.Integer(0))
-    box = {sym: tuple(spec.domain[name]) for sym, name in zip(model.sym_x, model.state_names)}
-    box[model.sym_u] = tuple(spec.domain[spec.plant.input])
-    box.update({th: (par.min, par.max) for th, par in
-                zip(model.sym_theta, spec.plant.parameters.values())})
-    box[model.sym_t] = spec.time_window()
+    box = interval_box(model, spec, u=True)
     sq = 0.0
     samp = 0.0
     boxes = 0
@@ -120,7 +116,7 @@ def _sup(expr, box, wrt):
     return res
 
 
-def build(spec, model, lin, funcs, parts, delta_x_sx, delta_xi_sx):
+def build(spec, model, lin, funcs, delta_x_sx, delta_xi_sx):
     """CasADi functions of the backstepping law and the Theorem 4 numbers."""
     smap = source_map(spec)
     c = spec.controller
@@ -185,7 +181,7 @@ def build(spec, model, lin, funcs, parts, delta_x_sx, delta_xi_sx):
     robust = c.backstepping.robust_term or c.robust_term
 
     # k_su of [55]
-    k_req = _k_su_required(spec, model, lin, parts, at(delta_x_sx, x), at(delta_xi_sx, x),
+    k_req, dphiu_auto = _k_su_required(spec, model, lin, at(delta_x_sx, x), at(delta_xi_sx, x),
                            da_dxi, k_s1, nf["gain_total"] - k_s1, g_u, d2, d_xi, x, u, t)
     k_su = k_req if c.backstepping.k_su == "auto" else ca.SX(float(c.backstepping.k_su))
     v_s2, g_rob = robust_term(h_u, z_u, eps_u, robust)
@@ -230,25 +226,25 @@ def build(spec, model, lin, funcs, parts, delta_x_sx, delta_xi_sx):
         lam_parts.append((lin.lambda_min_Q - lin.k0 - 2 * d2) / lin.lambda_max_P)
     info = BacksteppingInfo(epsilon_u=eps_u, g_u=g_u, d2=d2, d_xi=d_xi,
                             lambda_V=float(min(lam_parts)), epsilon_V=c.epsilon + eps_u,
-                            delta_phi_u_auto=None, nodes=nodes)
-    info.delta_phi_u_auto = parts.get("_dphiu_auto")
+                            delta_phi_u_auto=dphiu_auto, nodes=nodes)
     gains = {"k_su": k_su, "k_req": k_req, "h_u": h_u, "total": k_su + g_rob + g_adapt}
     return {"control": control, "alpha": alpha_f, "xc0": xc0_f}, info, gains, \
         (t, xf, xc, th, yd)
 
 
-def _k_su_required(spec, model, lin, parts, delta_x_sx, delta_xi_sx, da_dxi, k_s1, g_robust,
+def _k_su_required(spec, model, lin, delta_x_sx, delta_xi_sx, da_dxi, k_s1, g_robust,
                    g_u, d2, d_xi, x, u, t):
-    """The right-hand side of [55] as an SX expression of the measured state."""
+    """The right-hand side of [55] as an SX expression of the measured state, and the
+    auto bounds δ_φu of [44] it used (None when they were given)."""
     smap = source_map(spec)
     b = spec.controller.backstepping
     n, nc, m = spec.n, lin.n_c, lin.m
+    auto = None
     if b.delta_phi_u == "auto":
         try:
             auto = auto_delta_phi_u(model, spec)
         except ValueError as exc:
             raise smap.error(("controller", "backstepping", "delta_phi_u"), str(exc)) from None
-        parts["_dphiu_auto"] = auto
         d1, d2u = ca.SX(auto[0].upper), ca.SX(auto[1].upper)
     else:
         if len(b.delta_phi_u) != 2:
@@ -288,14 +284,13 @@ def _k_su_required(spec, model, lin, parts, delta_x_sx, delta_xi_sx, da_dxi, k_s
     k = g_u + d4 + (d3 + ca.fabs(da_dxi) * delta_xi_sx) ** 2 / (4 * d_xi)
     if m:
         k = k + (d3 + ca.fabs(da_dxi) * delta_x_sx) ** 2 / (4 * d2)
-    return k
+    return k, auto
 
 
 def _f0_lipschitz(model, spec) -> float:
     import sympy as sp
 
-    box = {sym: tuple(spec.domain[name]) for sym, name in zip(model.sym_x, model.state_names)}
-    box[model.sym_t] = spec.time_window()
+    box = interval_box(model, spec, theta=False)
     sq = 0.0
     for xs in model.sym_x:
         g = sp.diff(model.sym_f0, xs)
@@ -333,7 +328,7 @@ def check_smooth(spec, model) -> None:
 def gain_report(spec, model, lin, design_funcs, gains, syms, theta0) -> dict:
     """k_su, h_u and the total gain on z_u over the domain, and the sampled-loop check."""
     t, xf, xc, th, yd = syms
-    n, nc = spec.n, lin.n_c
+    nc = lin.n_c
     ref = ca.substitute(ca.vertcat(*model.yd), model.t, t)
     fixed = lambda e: ca.substitute(ca.substitute(ca.substitute(  # noqa: E731
         e, yd, ref), xc, ca.DM.zeros(nc)), th, ca.DM(theta0))

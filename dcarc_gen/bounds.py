@@ -27,6 +27,19 @@ class AutoBound:
     boxes: int
 
 
+def interval_box(model: SymbolicModel, spec, theta: bool = True, u: bool = False) -> dict:
+    """The box the interval bounds range over: states (and u) in the domain, θ in Ω_θ
+    (when ``theta``), t in the time window (sympy symbol -> (low, high))."""
+    box = {sym: tuple(spec.domain[name]) for sym, name in zip(model.sym_x, model.state_names)}
+    if u:
+        box[model.sym_u] = tuple(spec.domain[spec.plant.input])
+    if theta:
+        box.update({th: (par.min, par.max) for th, par in
+                    zip(model.sym_theta, spec.plant.parameters.values())})
+    box[model.sym_t] = spec.time_window()
+    return box
+
+
 def auto_delta_phi(model: SymbolicModel, spec, include_f0: bool) -> list[AutoBound]:
     """Sound constant bounds δ_φ,i for each state (see module docstring).
 
@@ -39,10 +52,7 @@ def auto_delta_phi(model: SymbolicModel, spec, include_f0: bool) -> list[AutoBou
     g_total = sum((th * ph for th, ph in zip(model.sym_theta, model.sym_phi)), sp.Integer(0))
     if include_f0:
         g_total = g_total + model.sym_f0
-    box = {sym: tuple(spec.domain[name]) for sym, name in zip(model.sym_x, model.state_names)}
-    box.update({th: (par.min, par.max) for th, par in
-                zip(model.sym_theta, spec.plant.parameters.values())})
-    box[model.sym_t] = spec.time_window()
+    box = interval_box(model, spec)
     out = []
     for xs, name in zip(model.sym_x, model.state_names):
         grad = sp.diff(g_total, xs)

@@ -20,8 +20,7 @@ import casadi as ca
 import numpy as np
 
 from . import backstepping, sampled, sliding
-from .bounds import AutoBound, auto_delta_phi, transformed
-from .errors import SpecError
+from .bounds import auto_delta_phi, transformed
 from .expressions import ExpressionError, parse_expression, to_casadi
 from .model import SymbolicModel, build_model
 from .robust import KAPPA, regressor_bound, robust_term  # noqa: F401  (KAPPA re-exported)
@@ -363,7 +362,7 @@ def design(spec: Spec) -> Design:
     theta0_vec = np.array([p.theta0 for p in spec.plant.parameters.values()])
     if spec.has_input_dynamics:
         backstepping.check_smooth(spec, model)
-        bs_funcs, bs, bs_gains, bs_syms = backstepping.build(spec, model, lin, funcs, parts,
+        bs_funcs, bs, bs_gains, bs_syms = backstepping.build(spec, model, lin, funcs,
                                                             delta_x_sx, delta_xi_sx)
         funcs = {"normal_control": funcs["control"], "reference": funcs["reference"],
                  **bs_funcs}

@@ -147,12 +147,12 @@ def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
         raise ExpressionError(_pre(what) + f"expected an expression string, got {type(text).__name__}")
     src = text.strip()
     if not src:
-        raise ExpressionError(_pre(what) + f"the expression is empty")
+        raise ExpressionError(_pre(what) + "the expression is empty")
     if len(src) > MAX_EXPR_CHARS:
         raise ExpressionError(_pre(what) + f"expression is {len(src)} characters long, "
                               f"the limit is {MAX_EXPR_CHARS}")
     if "^" in src:
-        raise ExpressionError(_pre(what) + f"'^' is not a power operator here; write x**2")
+        raise ExpressionError(_pre(what) + "'^' is not a power operator here; write x**2")
     depth = 0
     for ch in src:  # guard the Python parser itself against deep nesting
         depth += ch == "("
@@ -167,12 +167,12 @@ def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
         raise ExpressionError(_pre(what) + f"syntax error in {src!r} at column "
                               f"{exc.offset or '?'}") from None
     except (RecursionError, MemoryError, ValueError):
-        raise ExpressionError(_pre(what) + f"expression too complex to parse") from None
+        raise ExpressionError(_pre(what) + "expression too complex to parse") from None
     counter = [0]
     try:
         node = _convert(tree.body, frozenset(allowed), what, src, counter, 0)
     except RecursionError:
-        raise ExpressionError(_pre(what) + f"expression nested too deeply") from None
+        raise ExpressionError(_pre(what) + "expression nested too deeply") from None
     return Expr(src, node)
 
 

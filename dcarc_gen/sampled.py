@@ -22,7 +22,6 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
-from .errors import SpecError
 from .spec import source_map
 
 GRID_POINTS = 4096   # state-grid size (all states together)
@@ -202,8 +201,7 @@ def gain_report(spec, model, lin, parts, funcs) -> GainReport:
     return GainReport(k_s1=rng(ks), k_required=rng(kr), h=rng(hh), gain_total=(g_lo, g_hi),
                       cross_gain=cross, gain_T=g_hi * T, rho_at_max=rhos[-1],
                       rho_at_min=rhos[0] if rhos else float("nan"),
-                      gain_bearable=_bearable(lin, n, g_lo, T) if max(rhos) < 1 else
-                      (_bearable(lin, n, 1e-9, T)),
+                      gain_bearable=_bearable(lin, n, g_lo if max(rhos) < 1 else 1e-9, T),
                       fastest_pole_T=fast * T, samples=N)
 
 

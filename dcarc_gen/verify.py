@@ -88,13 +88,12 @@ def save_signals(path: Path, log, r: RunResult) -> Path:
 def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
                        out_dir: Path | None = None, plot: bool = True) -> Outcome:
     """Run each scenario once; write signals, plots and report.md into ``out_dir``."""
-    lib = None
     results, files, lines = [], [], [f"# dcarc-gen verification: {d.name}", "",
                                      f"law {d.law}, T = {d.sample_time:g} s, backend {backend}, "
                                      f"λ_V = {d.lambda_V:.4g}, guaranteed final |e₁| ≤ "
                                      f"{d.e1_final_bound:.4g}", ""]
     for sc in scenarios:
-        rs, log, r = run_one(d, sc, 0, backend, lib)
+        rs, log, r = run_one(d, sc, 0, backend)  # the simulator is built and cached per Δ
         results.append(r)
         lines += [f"## {rs.name}: {'PASS' if r.passed else 'FAIL'}", "",
                   f"true θ = {np.array2string(rs.theta, precision=4)}, Δ = "
@@ -241,11 +240,10 @@ def compare(spec: Spec, base: Scenario, gamma_scales=(0.1, 1.0, 10.0),
         [("drc", 1.0)]
     for law, scale in variants:
         d = law_design(spec, law, scale)
-        lib = None  # built (and cached) for the scenario's Δ on the first run
         for noisy in (False, True):
             sc = base.model_copy(update={"noise": noise if noisy else None,
                                          "name": f"{law}-g{scale:g}{'-noise' if noisy else ''}"})
-            _, _, r = run_one(d, sc, 0, "c", lib)
+            _, _, r = run_one(d, sc, 0, "c")
             r.signals = {}
             results.append(r)
             row = {"law": law, "gamma_scale": scale if law != "drc" else 0.0, "noise": noisy}

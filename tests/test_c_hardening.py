@@ -225,7 +225,6 @@ def test_u_limit_saturates_and_is_reported(tmp_path):
 
     from click.testing import CliRunner
 
-    from conftest import to_yaml
     from dcarc_gen.cli import main
     from dcarc_gen.codegen import CConfig, generate
     from dcarc_gen.design import design

@@ -55,7 +55,7 @@ def test_agrees_with_python_design(generated, stem, prec, rtol):
     d, folder, mod = _wrapper(generated, stem, prec)
     c = mod.Controller()
     rng = np.random.default_rng(3)
-    n, nc = d.nx, d.n_c
+    nc = d.n_c
     lo, hi = d.theta_min, d.theta_max
     dom = np.array([d.spec.domain[s] for s in c.STATES])
     worst = {"u": 0.0, "theta": 0.0, "xc": 0.0}

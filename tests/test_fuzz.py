@@ -12,7 +12,6 @@ import io
 import math
 import os
 
-import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 from ruamel.yaml import YAML
 

@@ -12,9 +12,8 @@ from scipy.integrate import solve_ivp
 from codegen_helpers import ROOT, design_for
 from dcarc_gen import simulate
 from dcarc_gen.cli import main
-from dcarc_gen.metrics import evaluate
 from dcarc_gen.scenario import Scenario, resolve
-from dcarc_gen.verify import compare, monte_carlo, run_one, simulate_scenarios
+from dcarc_gen.verify import compare, monte_carlo, run_one
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 IDS = [p.stem for p in EXAMPLES]
