@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dcarc_gen.expressions import evaluate_numpy, parse_expression
+from dcarc_gen.spec.expressions import evaluate_numpy, parse_expression
 
 
 class NumpyLaw:

@@ -32,10 +32,12 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
-from dcarc_gen import build, simulate  # noqa: E402
+from dcarc_gen.codegen import build
+from dcarc_gen.verify import simulate  # noqa: E402
 from dcarc_gen.codegen import CConfig, generate, render  # noqa: E402
 from dcarc_gen.design import design  # noqa: E402
-from dcarc_gen.scenario import Scenario, resolve  # noqa: E402
+from dcarc_gen.verify.scenarios import resolve
+from dcarc_gen.spec.scenario import Scenario  # noqa: E402
 from dcarc_gen.spec import load_spec, load_spec_text  # noqa: E402
 from dcarc_gen.verify import monte_carlo  # noqa: E402
 
@@ -365,7 +367,7 @@ def bench_footprint(work) -> dict:
     """Cortex-M4 text/data/bss, stack of step and soft-double calls (codegen.measure_footprint)."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return {"skipped": "arm-none-eabi-gcc not installed"}
-    from dcarc_gen.codegen import measure_footprint
+    from dcarc_gen.codegen.render import measure_footprint
 
     out = {}
     for p in EXAMPLES:
@@ -384,8 +386,8 @@ def bench_float_printer(work) -> dict:
         return {"skipped": "arm-none-eabi-gcc not installed"}
     import casadi as ca
 
-    from dcarc_gen.codegen import kernel_functions
-    from dcarc_gen.cprinter import SINGLE
+    from dcarc_gen.codegen.render import kernel_functions
+    from dcarc_gen.codegen.cprinter import SINGLE
 
     out = {}
     for p in EXAMPLES:

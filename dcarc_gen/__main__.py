@@ -1,5 +1,5 @@
 """``python -m dcarc_gen`` runs the CLI."""
 
-from .cli import run
+from dcarc_gen.cli import run
 
 run()

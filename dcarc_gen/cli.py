@@ -14,8 +14,8 @@ from pathlib import Path
 
 import click
 
-from . import __version__
-from .errors import DcarcError
+from dcarc_gen import __version__
+from dcarc_gen.errors import DcarcError
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL = 3
@@ -23,7 +23,7 @@ EXIT_INTERNAL = 3
 
 def _resolve_spec(spec: str) -> Path:
     """A spec path, or the name of a bundled example (``linear_motor``)."""
-    from .resources import example_names, example_path
+    from dcarc_gen.resources import example_names, example_path
 
     p = Path(spec)
     if p.is_file():
@@ -73,9 +73,9 @@ def check(spec: str, as_json: bool) -> None:
     Exit status 0: the design is valid (warnings may be printed); 2: the spec is
     invalid or the sampled loop cannot bear the gains the theory asks for.
     """
-    from .design import design
-    from .report import design_json, design_text
-    from .spec import load_spec
+    from dcarc_gen.design.pipeline import design
+    from dcarc_gen.design.report import design_json, design_text
+    from dcarc_gen.spec.schema import load_spec
 
     d = design(load_spec(_resolve_spec(spec)))
     if as_json:
@@ -98,9 +98,9 @@ def check(spec: str, as_json: bool) -> None:
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
              footprint: bool) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/."""
-    from .codegen import CConfig, float32_notes, generate as gen
-    from .design import design
-    from .spec import load_spec
+    from dcarc_gen.codegen.render import CConfig, float32_notes, generate as gen
+    from dcarc_gen.design.pipeline import design
+    from dcarc_gen.spec.schema import load_spec
 
     path = _resolve_spec(spec)
     d = design(load_spec(path))
@@ -116,8 +116,8 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
 
 
 def _scenarios(spec_obj, d, scenarios_file):
-    from .scenario import scenarios_from_file
-    from .verify import default_scenarios
+    from dcarc_gen.spec.scenario import scenarios_from_file
+    from dcarc_gen.verify.harness import default_scenarios
 
     if scenarios_file is not None:
         return scenarios_from_file(scenarios_file)
@@ -144,9 +144,9 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
 
     Exit status 1 when any check fails or a scenario breaks the spec's assumptions.
     """
-    from .design import design
-    from .spec import load_spec
-    from .verify import monte_carlo, simulate_scenarios
+    from dcarc_gen.design.pipeline import design
+    from dcarc_gen.spec.schema import load_spec
+    from dcarc_gen.verify.harness import monte_carlo, simulate_scenarios
 
     spec_obj = load_spec(_resolve_spec(spec))
     d = design(spec_obj)
@@ -174,9 +174,9 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
               default=None, help="Write comparison.csv, comparison.png and report.md here.")
 def compare(spec, gammas, noise_items, duration, out_dir) -> None:
     """DCARC vs ARC vs DRC on the same plant (math page §5, claims 3-4)."""
-    from .scenario import Scenario
-    from .spec import load_spec
-    from .verify import compare as run_compare
+    from dcarc_gen.spec.scenario import Scenario
+    from dcarc_gen.spec.schema import load_spec
+    from dcarc_gen.verify.harness import compare as run_compare
 
     spec_obj = load_spec(_resolve_spec(spec))
     try:
@@ -220,8 +220,8 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
     Exit status 1 when no design exists: the binding constraint, the best accuracy
     reachable at this sample time and the longest sample time that reaches E are printed.
     """
-    from .spec import load_spec
-    from .tune import report_text, tradeoff_plot, tune as run_tune, tuned_yaml
+    from dcarc_gen.spec.schema import load_spec
+    from dcarc_gen.tune import report_text, tradeoff_plot, tune as run_tune, tuned_yaml
 
     path = _resolve_spec(spec)
     result = run_tune(load_spec(path), accuracy, rate, u_max, seed=seed, maxiter=maxiter,
@@ -241,7 +241,7 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
 @main.command()
 def schema() -> None:
     """Print the JSON Schema of the spec format (for editor completion)."""
-    from .spec import json_schema
+    from dcarc_gen.spec.schema import json_schema
 
     click.echo(json.dumps(json_schema(), indent=2, sort_keys=True))
 
@@ -251,7 +251,7 @@ def schema() -> None:
               help="Copy the bundled examples into this folder.")
 def examples(dest: Path | None) -> None:
     """List the bundled example specs (or copy them with --copy DIR)."""
-    from .resources import example_names, example_path
+    from dcarc_gen.resources import example_names, example_path
 
     for name in example_names():
         if dest is not None:

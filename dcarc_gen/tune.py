@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from . import sampled
-from .design import design as make_design
-from .errors import DcarcError, SpecError
-from .spec import Spec, source_map
+from dcarc_gen.design import sampled_check as sampled
+from dcarc_gen.design.pipeline import design as make_design
+from dcarc_gen.errors import DcarcError, SpecError
+from dcarc_gen.spec.schema import Spec, source_map
 
 FAIL = -20.0  # margin of a design that cannot be built
 

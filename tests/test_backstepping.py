@@ -102,7 +102,7 @@ def test_identity_47(case):
 
 @pytest.mark.parametrize("n", [2, 3, 4])
 def test_orders_2_to_4_design_and_generate(n, tmp_path):
-    from dcarc_gen import build
+    from dcarc_gen.codegen import build
     from dcarc_gen.codegen import CConfig, generate
 
     data = bs_spec(n, "integral")

@@ -90,7 +90,7 @@ def test_schema_accepts_the_examples(example_path):
     """The examples validate against the printed JSON Schema (if jsonschema is present)."""
     jsonschema = pytest.importorskip("jsonschema")
     from dcarc_gen.spec import json_schema
-    from dcarc_gen.yaml_source import load_yaml_file
+    from dcarc_gen.spec.yaml_source import load_yaml_file
 
     data, _ = load_yaml_file(example_path)
     jsonschema.validate(data, json_schema())

@@ -11,7 +11,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
-from dcarc_gen import __version__, build
+from dcarc_gen import __version__
+from dcarc_gen.codegen import build
 from dcarc_gen.codegen import CodegenError
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -329,7 +330,7 @@ def test_generated_kernel_matches_casadi_codegen(generated, tmp_path):
 
 
 def test_atomic_write_leaves_nothing_on_error(tmp_path, monkeypatch):
-    from dcarc_gen import codegen
+    from dcarc_gen.codegen import render as codegen
 
     spec = EXAMPLES[0]
     out = tmp_path / "out"

@@ -9,8 +9,10 @@ import numpy as np
 import pytest
 
 from codegen_helpers import ROOT, design_for, generate_into
-from dcarc_gen import build, metrics, simulate
-from dcarc_gen.scenario import Scenario, resolve
+from dcarc_gen.codegen import build
+from dcarc_gen.verify import metrics, simulate
+from dcarc_gen.verify.scenarios import resolve
+from dcarc_gen.spec.scenario import Scenario
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 IDS = [p.stem for p in EXAMPLES]

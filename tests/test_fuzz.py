@@ -17,7 +17,7 @@ from ruamel.yaml import YAML
 
 from dcarc_gen.design import design
 from dcarc_gen.errors import DcarcError
-from dcarc_gen.expressions import (ExpressionError, parse_expression, theta_degree,
+from dcarc_gen.spec.expressions import (ExpressionError, parse_expression, theta_degree,
                                    to_casadi, to_sympy)
 from dcarc_gen.spec import load_spec_text, spec_from_data
 

@@ -100,7 +100,7 @@ def test_integral_realisation_raises_lambda_V():
     assert given.lin.B_c.item() == 1.0
     assert auto.lin.lambda_V_x > 20 * given.lin.lambda_V_x
     # and nothing else near the chosen scaling does better (a local optimum)
-    from dcarc_gen import sliding
+    from dcarc_gen.design import linear as sliding
 
     lin = auto.lin
     for f in (0.8, 1.25):
@@ -115,7 +115,7 @@ def test_compensator_zoh_matches_integration():
 
     d = design_of(base_spec(2, RESONANT))
     T = d.sample_time * 50
-    from dcarc_gen.sliding import zoh
+    from dcarc_gen.design.linear import zoh
 
     Ad, Bd = zoh(d.lin.A_c, d.lin.B_c, T)
     xc = np.array([0.3, -0.2])

@@ -6,8 +6,8 @@ import pytest
 
 from conftest import base_spec, to_yaml
 from dcarc_gen.design import design
-from dcarc_gen.expressions import ExpressionError, parse_expression, to_casadi
-from dcarc_gen.model import build_model
+from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
+from dcarc_gen.design.model import build_model
 from dcarc_gen.spec import load_spec_text
 
 

@@ -8,7 +8,7 @@ import pytest
 from conftest import design_of
 from dcarc_gen.design import design
 from dcarc_gen.errors import SpecError
-from dcarc_gen.sampled import sampled_loop_matrix, spectral_radius
+from dcarc_gen.design.sampled_check import sampled_loop_matrix, spectral_radius
 from dcarc_gen.spec import load_spec
 
 

@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from dcarc_gen.cli import main
 from dcarc_gen.design import design
-from dcarc_gen.scenario import Scenario
+from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.spec import load_spec, load_spec_text
 from dcarc_gen.tune import tune, tuned_yaml
 from dcarc_gen.verify import run_one

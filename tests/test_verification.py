@@ -10,9 +10,10 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from codegen_helpers import ROOT, design_for
-from dcarc_gen import simulate
+from dcarc_gen.verify import simulate
 from dcarc_gen.cli import main
-from dcarc_gen.scenario import Scenario, resolve
+from dcarc_gen.verify.scenarios import resolve
+from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.verify import compare, monte_carlo, run_one
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))

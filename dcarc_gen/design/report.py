@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from . import __version__
-from .design import Design
+from dcarc_gen import __version__
+from dcarc_gen.design.pipeline import Design
 
 
 def _num(v):

@@ -17,11 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plots, simulate
-from .design import Design, design as make_design
-from .metrics import RunResult, evaluate
-from .scenario import Scenario, resolve
-from .spec import Spec
+from dcarc_gen.verify import plots
+from dcarc_gen.verify import simulate
+from dcarc_gen.design.pipeline import Design, design as make_design
+from dcarc_gen.verify.metrics import RunResult, evaluate
+from dcarc_gen.spec.scenario import Scenario
+from dcarc_gen.verify.scenarios import resolve
+from dcarc_gen.spec.schema import Spec
 
 SUMMARY_KEYS = ["max_abs_e1", "max_abs_e1_after_transient", "max_abs_e1_first_second",
                 "iae_e1_first_second",

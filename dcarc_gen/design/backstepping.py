@@ -21,11 +21,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .bounds import AutoBound, interval_box
-from .expressions import ExpressionError, parse_expression, to_casadi
-from .intervals import NotLipschitz, Unsupported, sup_abs
-from .robust import regressor_bound, robust_term
-from .spec import source_map
+from dcarc_gen.design.bounds import AutoBound, interval_box
+from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
+from dcarc_gen.design.intervals import NotLipschitz, Unsupported, sup_abs
+from dcarc_gen.design.robust import regressor_bound, robust_term
+from dcarc_gen.spec.schema import source_map
 
 
 @dataclass
@@ -198,7 +198,7 @@ def build(spec, model, lin, funcs, delta_x_sx, delta_xi_sx):
     v = v_a + v_s1 + v_s2 + v_s3
     if c.u_limit is not None:
         v = ca.fmin(ca.fmax(v, -c.u_limit), c.u_limit)
-    from .sliding import zoh
+    from dcarc_gen.design.linear import zoh
 
     Ad, Bd = zoh(lin.A_c, lin.B_c, T)
     xc_next = ca.mtimes(ca.DM(Ad), xc) + ca.DM(Bd) * (x[0] - yd[0]) if nc else ca.SX(0, 1)
@@ -301,7 +301,7 @@ def _f0_lipschitz(model, spec) -> float:
 
 def check_smooth(spec, model) -> None:
     """α_s is differentiated, so it must be C¹: no abs/sign/min/max in what enters it."""
-    from .expressions import NONSMOOTH
+    from dcarc_gen.spec.expressions import NONSMOOTH
 
     smap = source_map(spec)
     where = {"dynamics": ("plant", "dynamics"), "known": ("plant", "known"),
@@ -364,7 +364,7 @@ def sampled_rho(spec, model, lin, control, theta0, points: int = 9) -> float:
     """
     import scipy.linalg as sla
 
-    from .sliding import zoh
+    from dcarc_gen.design.linear import zoh
 
     n, nc = spec.n, lin.n_c
     T = spec.controller.sample_time
@@ -421,7 +421,7 @@ def _alpha_at(control, t, x, nc, theta, yd):
 
 def check_input_domain(spec, model, funcs, theta_min, theta_max) -> None:
     """u_d = α_a(θ̂, t) must stay in the input's domain for every θ̂ in Ω_θ ([44] relies on it)."""
-    from .sampled import feedforward_range
+    from dcarc_gen.design.sampled_check import feedforward_range
 
     smap = source_map(spec)
     ud_lo, ud_hi = feedforward_range(spec, model, theta_min, theta_max)
@@ -447,7 +447,7 @@ def certify(spec, bs) -> tuple[bool, list]:
 
 
 def warnings_for(spec, lin, bs) -> list:
-    from .sampled import decay_rate, slowest_rate
+    from dcarc_gen.design.sampled_check import decay_rate, slowest_rate
 
     lim = spec.controller.limits
     T = spec.controller.sample_time

@@ -19,12 +19,14 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from . import backstepping, sampled, sliding
-from .bounds import auto_delta_phi, transformed
-from .expressions import ExpressionError, parse_expression, to_casadi
-from .model import SymbolicModel, build_model
-from .robust import KAPPA, regressor_bound, robust_term  # noqa: F401  (KAPPA re-exported)
-from .spec import Compensator, Spec, source_map
+from dcarc_gen.design import backstepping
+from dcarc_gen.design import sampled_check as sampled
+from dcarc_gen.design import linear as sliding
+from dcarc_gen.design.bounds import auto_delta_phi, transformed
+from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
+from dcarc_gen.design.model import SymbolicModel, build_model
+from dcarc_gen.design.robust import KAPPA, regressor_bound, robust_term  # noqa: F401  (KAPPA re-exported)
+from dcarc_gen.spec.schema import Compensator, Spec, source_map
 
 
 

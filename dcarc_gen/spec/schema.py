@@ -19,10 +19,10 @@ from typing import Annotated, Any, Literal, Optional, Union
 from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
                       field_validator, model_validator)
 
-from .errors import SpecError
-from .expressions import CONSTANTS, FUNCTIONS
-from .scenario import Scenario
-from .yaml_source import SourceMap, load_yaml_file, load_yaml_text
+from dcarc_gen.errors import SpecError
+from dcarc_gen.spec.expressions import CONSTANTS, FUNCTIONS
+from dcarc_gen.spec.scenario import Scenario
+from dcarc_gen.spec.yaml_source import SourceMap, load_yaml_file, load_yaml_text
 
 MAX_ORDER = 8
 MAX_PARAMETERS = 16

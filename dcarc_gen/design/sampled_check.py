@@ -22,7 +22,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sla
 
-from .spec import source_map
+from dcarc_gen.spec.schema import source_map
 
 GRID_POINTS = 4096   # state-grid size (all states together)
 TIME_POINTS = 64
@@ -143,7 +143,7 @@ def sampled_loop_matrix(lin, n: int, gain: float, T: float) -> np.ndarray:
     M = np.zeros((n + nc, n + nc))
     M[:n, :n] = Phi - Gam @ F_e.reshape(1, -1)
     if nc:
-        from .sliding import zoh
+        from dcarc_gen.design.linear import zoh
 
         Ad, Bd = zoh(lin.A_c, lin.B_c, T)
         M[:n, n:] = -Gam @ F_c.reshape(1, -1)

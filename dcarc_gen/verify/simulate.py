@@ -21,13 +21,13 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from . import build
-from .codegen import CConfig, _banner, _env, render
-from .cprinter import DOUBLE, print_function
-from .design import Design
-from .errors import SpecError
-from .expressions import ExpressionError, parse_expression, to_casadi
-from .scenario import N_DELTA_MODES, ResolvedScenario
+from dcarc_gen.codegen import build
+from dcarc_gen.codegen.render import CConfig, _banner, _env, render
+from dcarc_gen.codegen.cprinter import DOUBLE, print_function
+from dcarc_gen.design.pipeline import Design
+from dcarc_gen.errors import SpecError
+from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
+from dcarc_gen.verify.scenarios import N_DELTA_MODES, ResolvedScenario
 
 
 @dataclass

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .intervals import NotLipschitz, SupBound, Unsupported, sup_abs
-from .model import SymbolicModel
+from dcarc_gen.design.intervals import NotLipschitz, SupBound, Unsupported, sup_abs
+from dcarc_gen.design.model import SymbolicModel
 
 
 @dataclass

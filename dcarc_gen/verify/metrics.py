@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .design import Design
-from .scenario import ResolvedScenario, spec_violations
-from .simulate import RunLog
+from dcarc_gen.design.pipeline import Design
+from dcarc_gen.verify.scenarios import ResolvedScenario, spec_violations
+from dcarc_gen.verify.simulate import RunLog
 
 V_TOLERANCE = 1.05      # V may exceed the continuous-time bound by 5 % (sampling)
 ASYMPTOTIC_FACTOR = 1e-3

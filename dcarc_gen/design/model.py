@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import sympy as sp
 
-from .expressions import NONSMOOTH, Expr, ExpressionError, parse_expression, to_casadi, to_sympy
-from .spec import Spec, source_map
+from dcarc_gen.spec.expressions import NONSMOOTH, Expr, ExpressionError, parse_expression, to_casadi, to_sympy
+from dcarc_gen.spec.schema import Spec, source_map
 
 
 @dataclass
@@ -243,7 +243,7 @@ def _prove_linear(smap, path, e, f_sym, f_cas, sth, pnames, t, x, theta, samples
     then, for the suspicious pairs, the CasADi Hessian at sample points (a
     counter-example), and only when that finds nothing, a sympy expansion.
     """
-    from .expressions import theta_degree
+    from dcarc_gen.spec.expressions import theta_degree
 
     if theta_degree(e, pnames) <= 1:
         return

@@ -15,7 +15,7 @@ from pathlib import Path
 from ruamel.yaml import YAML
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
-from .errors import SpecError
+from dcarc_gen.errors import SpecError
 
 MAX_SPEC_BYTES = 1_000_000  # a spec is a small hand-written file
 _STD_TAGS = {"tag:yaml.org,2002:map", "tag:yaml.org,2002:seq", "tag:yaml.org,2002:omap"}

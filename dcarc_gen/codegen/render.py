@@ -21,12 +21,12 @@ import casadi as ca
 import jinja2
 import numpy as np
 
-from . import __version__
-from .cprinter import CFunction, CPrecision, precision as get_precision, print_function
-from .design import Design
-from .errors import DcarcError
-from .report import design_json
-from .resources import resource_dir
+from dcarc_gen import __version__
+from dcarc_gen.codegen.cprinter import CFunction, CPrecision, precision as get_precision, print_function
+from dcarc_gen.design.pipeline import Design
+from dcarc_gen.errors import DcarcError
+from dcarc_gen.design.report import design_json
+from dcarc_gen.resources import resource_dir
 
 MAX_TABLE_ROWS = 1_000_000
 MAX_TABLE_ENTRIES = 4_000_000
