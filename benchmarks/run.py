@@ -157,7 +157,7 @@ def python_call_us(fn, args, N, R) -> dict:
 
 def hand_constants(d) -> list:
     lin, c = d.lin, d.spec.controller
-    k_s1 = d.gains.k_s1[1]
+    k_s1 = d.gains.gain[1]
     tm = d.theta_max - d.theta_min
     tg = c.sample_time * d.gamma
     vals = {"HM_L1": lin.l[0], "HM_KS1": k_s1, "HM_BTP": (lin.B_xi.T @ lin.P_xi).item(),

@@ -20,7 +20,6 @@ maximises the smallest margin (each a log-ratio, ≥ 0 when met).
 
 from __future__ import annotations
 
-import contextlib
 import io
 import math
 from dataclasses import dataclass, field
@@ -29,11 +28,13 @@ import numpy as np
 from scipy.optimize import differential_evolution
 
 from dcarc_gen.design import sampled_check as sampled
+from dcarc_gen.design.options import DesignOptions
 from dcarc_gen.design.pipeline import design as make_design
 from dcarc_gen.errors import DcarcError, SpecError
 from dcarc_gen.spec.schema import Spec, source_map
 
 FAIL = -20.0  # margin of a design that cannot be built
+SEARCH_OPTIONS = DesignOptions.coarse()  # candidates are designed on coarse grids
 
 
 @dataclass
@@ -66,16 +67,6 @@ class TuneResult:
     longest_sample_time: float = math.nan
     tradeoff: list = field(default_factory=list)
     evaluations: int = 0
-
-
-@contextlib.contextmanager
-def _coarse_grid():
-    old = sampled.GRID_POINTS, sampled.TIME_POINTS
-    sampled.GRID_POINTS, sampled.TIME_POINTS = 256, 16
-    try:
-        yield
-    finally:
-        sampled.GRID_POINTS, sampled.TIME_POINTS = old
 
 
 def _m(spec: Spec) -> int:
@@ -126,19 +117,21 @@ def candidate_spec(spec: Spec, x) -> Spec:
     return new
 
 
-def evaluate(spec: Spec, x, accuracy, rate, u_max) -> Candidate:
+def evaluate(spec: Spec, x, accuracy, rate, u_max,
+             options: DesignOptions = SEARCH_OPTIONS) -> Candidate:
     try:
-        d = make_design(candidate_spec(spec, x))
+        d = make_design(candidate_spec(spec, x), options)
     except DcarcError:
         return Candidate(np.array(x), {"design": FAIL}, math.inf, math.inf, 0.0)
     T = spec.controller.sample_time
     gain = d.gains.gain_total[1]
     rho = d.gains.rho_at_max
     gT = d.gains.gain_T
-    if d.backstepping is not None:
-        gain = max(gain, d.backstepping.report["gain_total"][1])
-        gT = max(gT, d.backstepping.report["gain_T"])
-        rho = max(rho, d.backstepping.report["rho_max"])
+    for stage in d.stages[1:]:
+        assert stage.gains is not None
+        gain = max(gain, stage.gains.gain_total[1])
+        gT = max(gT, stage.gains.gain_T)
+        rho = max(rho, stage.gains.rho_at_max)
     margins = {"accuracy": math.log(accuracy / d.e1_final_bound),
                "gain_T": math.log(0.5 / max(gT, 1e-300))}
     slow = sampled.slowest_rate(d.spec, d.lin)
@@ -147,7 +140,8 @@ def evaluate(spec: Spec, x, accuracy, rate, u_max) -> Candidate:
     if rate is not None:
         margins["rate"] = math.log(d.lambda_V / rate)
     if u_max is not None:
-        lo, hi = sampled.feedforward_range(d.spec, d.model, d.theta_min, d.theta_max)
+        lo, hi = sampled.feedforward_range(d.spec, d.model, d.adaptation,
+                                           DesignOptions().feedforward_samples)
         margins["u_max"] = math.log(u_max / max(abs(lo), abs(hi), 1e-300))
     return Candidate(np.array(x), margins, d.e1_final_bound, gain, d.lambda_V)
 
@@ -209,40 +203,39 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
             cache[key] = evaluate(spec, x, accuracy, rate, u_max)
         return cache[key]
 
-    with _coarse_grid():
-        res, hist = _search(spec, lambda x: (-ev(x).worst, ev(x)), seed, maxiter, popsize,
-                            progress, "tune")
-        best = ev(res.x)
-        out = TuneResult(feasible=best.worst >= 0, best=best, spec=candidate_spec(spec, res.x),
-                         evaluations=len(cache))
-        out.tradeoff = _tradeoff(list(cache.values()), spec.controller.sample_time, accuracy)
-        if not out.feasible:
-            out.binding = best.binding
+    res, hist = _search(spec, lambda x: (-ev(x).worst, ev(x)), seed, maxiter, popsize,
+                        progress, "tune")
+    best = ev(res.x)
+    out = TuneResult(feasible=best.worst >= 0, best=best, spec=candidate_spec(spec, res.x),
+                     evaluations=len(cache))
+    out.tradeoff = _tradeoff(list(cache.values()), spec.controller.sample_time, accuracy)
+    if not out.feasible:
+        out.binding = best.binding
 
-            def others_ok(c, skip):
-                return all(v >= 0 for k, v in c.margins.items() if k not in skip)
+        def others_ok(c, skip):
+            return all(v >= 0 for k, v in c.margins.items() if k not in skip)
 
-            # the best accuracy reachable at this sample time: minimise e_1 subject to the rest
-            def acc_obj(x):
-                c = ev(x)
-                pen = sum(min(v, 0.0) for k, v in c.margins.items() if k != "accuracy")
-                return (math.log(c.e1) if math.isfinite(c.e1) else 50.0) - 10 * pen, c
+        # the best accuracy reachable at this sample time: minimise e_1 subject to the rest
+        def acc_obj(x):
+            c = ev(x)
+            pen = sum(min(v, 0.0) for k, v in c.margins.items() if k != "accuracy")
+            return (math.log(c.e1) if math.isfinite(c.e1) else 50.0) - 10 * pen, c
 
-            r2, _ = _search(spec, acc_obj, seed + 1, maxiter, popsize, progress, "accuracy")
-            c2 = ev(r2.x)
-            out.best_accuracy = c2.e1 if others_ok(c2, {"accuracy"}) else math.nan
+        r2, _ = _search(spec, acc_obj, seed + 1, maxiter, popsize, progress, "accuracy")
+        c2 = ev(r2.x)
+        out.best_accuracy = c2.e1 if others_ok(c2, {"accuracy"}) else math.nan
 
-            # the longest T at which E is reachable: the smallest total gain meeting E
-            def gain_obj(x):
-                c = ev(x)
-                pen = sum(min(v, 0.0) for k, v in c.margins.items()
-                          if k not in ("gain_T", "sampled"))
-                return (math.log(c.gain) if math.isfinite(c.gain) else 50.0) - 10 * pen, c
+        # the longest T at which E is reachable: the smallest total gain meeting E
+        def gain_obj(x):
+            c = ev(x)
+            pen = sum(min(v, 0.0) for k, v in c.margins.items()
+                      if k not in ("gain_T", "sampled"))
+            return (math.log(c.gain) if math.isfinite(c.gain) else 50.0) - 10 * pen, c
 
-            r3, _ = _search(spec, gain_obj, seed + 2, maxiter, popsize, progress, "sample time")
-            c3 = ev(r3.x)
-            if others_ok(c3, {"gain_T", "sampled"}) and math.isfinite(c3.gain):
-                out.longest_sample_time = 0.5 / c3.gain * 0.9
+        r3, _ = _search(spec, gain_obj, seed + 2, maxiter, popsize, progress, "sample time")
+        c3 = ev(r3.x)
+        if others_ok(c3, {"gain_T", "sampled"}) and math.isfinite(c3.gain):
+            out.longest_sample_time = 0.5 / c3.gain * 0.9
     if out.feasible:
         final = candidate_spec(spec, res.x)
         final_ctrl = final.controller.model_copy(update={"limits": spec.controller.limits})

@@ -107,7 +107,7 @@ def test_orders_2_to_4_design_and_generate(n, tmp_path):
 
     data = bs_spec(n, "integral")
     d = design_of(data)
-    nodes = d.backstepping.nodes
+    nodes = d.backstepping.info["nodes"]
     assert nodes["v (control law)"] > nodes["normal-form law"] > 0
     folder = generate(d, b"spec", tmp_path, CConfig())
     build.compile_objects(folder, tmp_path / "obj")
@@ -131,15 +131,15 @@ def _write(tmp_path, data):
 
 def test_theorem4_numbers():
     d = design_of(bs_spec(2, "integral"))
-    b, lin, c = d.backstepping, d.lin, d.spec.controller
-    lam = min((lin.lambda_min_Q - lin.k0 - 2 * b.d2) / lin.lambda_max_P, 2 * (c.k_xi - b.d_xi),
-              2 * b.g_u)
+    b, lin, c = d.backstepping.info, d.lin, d.spec.controller
+    lam = min((lin.lambda_min_Q - lin.k0 - 2 * b["d2"]) / lin.lambda_max_P, 2 * (c.k_xi - b["d_xi"]),
+              2 * b["g_u"])
     assert d.lambda_V == pytest.approx(lam)
-    assert d.epsilon_V == pytest.approx(c.epsilon + b.epsilon_u)
+    assert d.epsilon_V == pytest.approx(c.epsilon + b["epsilon_u"])
     assert d.final_bound == pytest.approx(d.epsilon_V / lam)
     # defaults satisfy the conditions of [55]
-    assert 0 < 2 * b.d2 < lin.lambda_min_Q - lin.k0
-    assert 0 < b.d_xi < c.k_xi
+    assert 0 < 2 * b["d2"] < lin.lambda_min_Q - lin.k0
+    assert 0 < b["d_xi"] < c.k_xi
 
 
 def test_auto_k_su_is_refused_by_the_sampled_loop():

@@ -8,7 +8,8 @@ import pytest
 from conftest import design_of
 from dcarc_gen.design import design
 from dcarc_gen.errors import SpecError
-from dcarc_gen.design.sampled_check import sampled_loop_matrix, spectral_radius
+from dcarc_gen.design.linear import sampled_loop
+from dcarc_gen.design.report import fastest_pole_T
 from dcarc_gen.spec import load_spec
 
 
@@ -60,7 +61,7 @@ def test_constant_gain_checked_against_34():
     assert any("NOT certified" in line for line in low.certificate)
     high = design_of(motor(0.5, k_s1=100.0))
     assert high.certified
-    need = high.gains.k_required[1]
+    need = high.gains.required[1]
     # [34] by hand: δ_φ = [0, 2 + 1/0.5] = [0, 4]; δ_ξ = 4; δ_x = 4·‖l‖ = 160
     q = high.lin.Q_xi[0, 0]
     assert need == pytest.approx(40 + 4 + 160 ** 2 / (2 * high.lin.k0), rel=1e-9)
@@ -78,8 +79,8 @@ def test_spectral_radius_matches_simulation():
     d = design_of(motor(0.5))
     n, T = 2, d.sample_time
     for gain in (100.0, 19000.0, 21000.0):
-        M = sampled_loop_matrix(d.lin, n, gain, T)
-        rho = spectral_radius(d.lin, n, gain, T)
+        M = sampled_loop(d.lin, T).matrix(gain)
+        rho = sampled_loop(d.lin, T).spectral_radius(gain)
         # simulate the continuous chain with ZOH by fine RK4 and compare one sample
         z = np.array([1e-3, -2e-3])
         lin = d.lin
@@ -103,8 +104,8 @@ def test_examples_pass_with_margin(example_path):
     assert g.gain_T < 0.25, g.gain_T
     assert g.rho_at_max < 1 and g.rho_at_min < 1
     assert math.isfinite(g.gain_bearable) and g.gain_bearable > 4 * g.gain_total[1]
-    assert g.fastest_pole_T < d.spec.controller.limits.warn_pole_T
+    assert fastest_pole_T(d) < d.spec.controller.limits.warn_pole_T
     if d.backstepping is not None:
-        r = d.backstepping.report
-        assert r["gain_T"] < 0.25, r["gain_T"]
-        assert r["rho_max"] < 1
+        r = d.backstepping.gains
+        assert r.gain_T < 0.25, r.gain_T
+        assert r.rho_at_max < 1

@@ -1,4 +1,4 @@
-"""DCARC backstepping for plants with first-order input dynamics (math page §4, paper §5).
+"""The backstepping stage: DCARC with first-order input dynamics (theory §4, paper §5).
 
 The normal-form design gives α = α_a(θ̂,t) + α_s(x_e,t) [33]; here u is a
 measured state with u̇ = f_u0 + φ_uᵀθ + Δ_u + v [42], and the new input v
@@ -16,38 +16,19 @@ with CasADi, for any order n and any compensator:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from dcarc_gen.design.adaptation import alpha_a, saturate
 from dcarc_gen.design.bounds import AutoBound, interval_box
-from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.design.intervals import NotLipschitz, Unsupported, sup_abs
+from dcarc_gen.design.normal_form import compensator_update
 from dcarc_gen.design.robust import regressor_bound, robust_term
+from dcarc_gen.design.sampled_check import feedforward_range
+from dcarc_gen.design.stage import LawStage, LoopCheck
+from dcarc_gen.spec.expressions import NONSMOOTH, ExpressionError, parse_expression, to_casadi
 from dcarc_gen.spec.schema import source_map
-
-
-@dataclass
-class BacksteppingInfo:
-    """Numbers of the backstepping step (Theorem 4 [56], gain [55])."""
-
-    epsilon_u: float
-    g_u: float
-    d2: float
-    d_xi: float
-    lambda_V: float
-    epsilon_V: float
-    delta_phi_u_auto: list | None
-    k_su: tuple = (0.0, 0.0)
-    k_su_required: tuple = (0.0, 0.0)
-    h_u: tuple = (0.0, 0.0)
-    gain_total: tuple = (0.0, 0.0)
-    gain_T: float = 0.0
-    rho_max: float = float("nan")
-    nodes: dict = None
-    certified: bool = False
-    report: dict = None
 
 
 def _dt(expr, t, yd, nyd_used):
@@ -116,14 +97,13 @@ def _sup(expr, box, wrt):
     return res
 
 
-def build(spec, model, lin, funcs, delta_x_sx, delta_xi_sx):
-    """CasADi functions of the backstepping law and the Theorem 4 numbers."""
+def backstepping_stage(spec, model, lin, adapt, xi_stage, bounds, loop, options) -> LawStage:
+    """The z_u stage: CasADi functions of the law [46]–[54], its gain [55] and Theorem 4."""
     smap = source_map(spec)
     c = spec.controller
-    law = c.law
-    if law == "arc":
+    if c.law == "arc":
         raise smap.error(("controller", "law"), "input dynamics need the DCARC backstepping of "
-                         "§5 (law dcarc or drc): ARC's α_a depends on the measured state")
+                         "paper §5 (law dcarc or drc): ARC's α_a depends on the measured state")
     eps_u, g_u, d2, d_xi = design_values(spec, lin)
     n, nc, p, m = spec.n, lin.n_c, model.p, lin.m
     T = c.sample_time
@@ -133,23 +113,18 @@ def build(spec, model, lin, funcs, delta_x_sx, delta_xi_sx):
     xc = ca.SX.sym("xc", nc)
     th = ca.SX.sym("theta_hat", p)
     yd = ca.SX.sym("yd", n + 2)
-    nf = funcs["control"].call({"t": t, "x": x, "xc": xc, "theta_hat": th, "yd": yd[:n + 1]})
+    normal = xi_stage.functions["control"]
+    nf = normal.call({"t": t, "x": x, "xc": xc, "theta_hat": th, "yd": yd[:n + 1]})
     xi, x_xi, k_s1 = nf["xi"], nf["x_xi"], nf["k_s1"]
     alpha_s2, phi_d = nf["alpha_s2"], nf["phi_d"]
 
-    def at(expr, xv, uv=None):
-        out = ca.substitute(ca.substitute(expr, model.x, xv), model.t, t)
-        if uv is not None and model.u is not None:
-            out = ca.substitute(out, model.u, uv)
-        return out
-
     xd = yd[:n]
-    f0_d = at(model.f0, xd)
-    alpha_a = yd[n] - ca.dot(phi_d, th) - f0_d
+    f0_d = model.at(model.f0, xd, t)
+    a_a = alpha_a(yd[n], phi_d, th, f0_d)
     alpha_s = nf["alpha_s1"] + alpha_s2
     if c.known_term == "measured":
-        alpha_s = alpha_s - (at(model.f0, x) - f0_d)
-    alpha = alpha_a + alpha_s
+        alpha_s = alpha_s - (model.at(model.f0, x, t) - f0_d)
+    alpha = a_a + alpha_s
 
     # α_s in the coordinates x_e = [x_c, e_1..e_{n−1}, ξ] (x = x_d + C_e x_e)
     xe = ca.SX.sym("xe", m + 1)
@@ -163,7 +138,7 @@ def build(spec, model, lin, funcs, delta_x_sx, delta_xi_sx):
     da_dxxi = back(J[:, :m]) if m else ca.SX(1, 0)
     da_dxi = back(J[:, m])
     da_dt = back(dts_e)
-    dta = _dt(alpha_a, t, yd, n + 1)   # ∂α_a/∂t needs y_d^(n+1)
+    dta = _dt(a_a, t, yd, n + 1)   # ∂α_a/∂t needs y_d^(n+1)
 
     z_u = u - alpha
     A_xi, B_xi = ca.DM(lin.A_xi), ca.DM(lin.B_xi)
@@ -171,65 +146,73 @@ def build(spec, model, lin, funcs, delta_x_sx, delta_xi_sx):
     xi_known = z_u - k_s1 * xi - cross + alpha_s2
     move = ca.mtimes(da_dxxi, ca.mtimes(A_xi, x_xi) + B_xi * xi) if m else 0
 
-    u_d = alpha_a
-    phi_ud = at(model.phi_u, xd, u_d)
-    phi_alpha = phi_ud - da_dxi * phi_d
-    theta_M = np.array([q.max - q.min for q in spec.plant.parameters.values()])
-    delta = at(model.delta, x)
-    h_u = regressor_bound(theta_M, phi_alpha) + at(model.delta_u, x, u) + \
-        ca.fabs(da_dxi) * delta
+    phi_ud = model.at(model.phi_u, xd, t, a_a)   # φ_u at x_d and u_d = α_a [44]
+    phi_alpha = phi_ud - da_dxi * phi_d          # [48]
+    delta = model.at(model.delta, x, t)
+    h_u = regressor_bound(adapt.theta_M, phi_alpha) + model.at(model.delta_u, x, t, u) + \
+        ca.fabs(da_dxi) * delta                  # h_u of [52]
     robust = c.backstepping.robust_term or c.robust_term
 
-    # k_su of [55]
-    k_req, dphiu_auto = _k_su_required(spec, model, lin, at(delta_x_sx, x), at(delta_xi_sx, x),
-                           da_dxi, k_s1, nf["gain_total"] - k_s1, g_u, d2, d_xi, x, u, t)
+    k_req, dphiu_auto = _k_su_required(spec, model, lin, model.at(bounds.delta_x, x, t),
+                                       model.at(bounds.delta_xi, x, t), da_dxi, k_s1,
+                                       nf["gain_total"] - k_s1, g_u, d2, d_xi, x, u, t)
     k_su = k_req if c.backstepping.k_su == "auto" else ca.SX(float(c.backstepping.k_su))
     v_s2, g_rob = robust_term(h_u, z_u, eps_u, robust)
     v_s1 = -k_su * z_u - xi + da_dt + move + da_dxi * xi_known
-    tau = phi_d * xi + phi_alpha * z_u
-    gamma = np.zeros(p) if law == "drc" else np.array(spec.gamma_vector())
-    lo = ca.DM([q.min for q in spec.plant.parameters.values()])
-    hi = ca.DM([q.max for q in spec.plant.parameters.values()])
-    theta_next = ca.fmin(ca.fmax(th + T * ca.DM(gamma) * tau, lo), hi)
-    v_s3 = -ca.dot(phi_d, theta_next - th) / T          # [54] with the sampled update
-    # the gain on z_u that v_s3 adds through θ̂̇ = Γτ, τ ∋ φ_α z_u (math page §6)
-    g_adapt = ca.fabs(ca.dot(phi_d, ca.DM(gamma) * phi_alpha))
-    v_a = dta - ca.dot(phi_ud, th) - at(model.fu0, x, u)
-    v = v_a + v_s1 + v_s2 + v_s3
-    if c.u_limit is not None:
-        v = ca.fmin(ca.fmax(v, -c.u_limit), c.u_limit)
-    from dcarc_gen.design.linear import zoh
+    tau = phi_d * xi + phi_alpha * z_u           # [53]
+    theta_next = adapt.update(th, tau, T)
+    v_s3 = -ca.dot(phi_d, theta_next - th) / T   # [54] with the sampled update
+    # the gain on z_u that v_s3 adds through θ̂̇ = Γτ, τ ∋ φ_α z_u (theory §6)
+    g_adapt = ca.fabs(ca.dot(phi_d, ca.DM(adapt.gamma) * phi_alpha))
+    v_a = dta - ca.dot(phi_ud, th) - model.at(model.fu0, x, t, u)
+    v = saturate(v_a + v_s1 + v_s2 + v_s3, c.u_limit)
+    xc_next = compensator_update(loop, xc, x[0] - yd[0])
+    total = k_su + g_rob + g_adapt
 
-    Ad, Bd = zoh(lin.A_c, lin.B_c, T)
-    xc_next = ca.mtimes(ca.DM(Ad), xc) + ca.DM(Bd) * (x[0] - yd[0]) if nc else ca.SX(0, 1)
-
-    names_in = ["t", "x", "xc", "theta_hat", "yd"]
     out = {"u": v, "theta_next": theta_next, "xc_next": xc_next, "tau": tau, "xi": xi,
-           "x_xi": x_xi, "z_u": z_u, "alpha": alpha, "alpha_a": alpha_a, "alpha_s": alpha_s,
+           "x_xi": x_xi, "z_u": z_u, "alpha": alpha, "alpha_a": a_a, "alpha_s": alpha_s,
            "alpha_s2": alpha_s2, "k_s1": k_s1, "k_su": k_su, "k_su_required": k_req,
-           "h_u": h_u, "gain_total_u": k_su + g_rob + g_adapt, "dalpha_dxi": da_dxi,
+           "h_u": h_u, "gain_total_u": total, "dalpha_dxi": da_dxi,
            "dalpha_dxxi": da_dxxi, "dalpha_dt": da_dt, "v_a": v_a, "v_s1": v_s1, "v_s2": v_s2,
            "v_s3": v_s3, "phi_alpha": phi_alpha, "phi_d": phi_d, "phi_ud": phi_ud}
+    names_in = ["t", "x", "xc", "theta_hat", "yd"]
     control = ca.Function("control", [t, xf, xc, th, yd], list(out.values()), names_in,
                           list(out))
-    alpha_f = ca.Function("alpha", [t, x, xc, th, yd[:n + 1]], [alpha],
-                          ["t", "x", "xc", "theta_hat", "yd"], ["alpha"])
+    alpha_f = ca.Function("alpha", [t, x, xc, th, yd[:n + 1]], [alpha], names_in, ["alpha"])
     x0 = ca.SX.sym("x0", n + 1)
     yd0 = ca.SX.sym("yd0", n + 2)
-    xc0 = funcs["xc0"](x0[:n], yd0[:n + 1])
+    xc0 = xi_stage.functions["xc0"](x0[:n], yd0[:n + 1])
     xc0_f = ca.Function("xc0", [x0, yd0], [xc0], ["x0", "yd0"], ["xc0"])
     nodes = {"v (control law)": int(control.n_instructions()),
              "alpha": int(alpha_f.n_instructions()),
-             "normal-form law": int(funcs["control"].n_instructions())}
+             "normal-form law": int(normal.n_instructions())}
     lam_parts = [2 * (c.k_xi - d_xi), 2 * g_u]
     if m:
         lam_parts.append((lin.lambda_min_Q - lin.k0 - 2 * d2) / lin.lambda_max_P)
-    info = BacksteppingInfo(epsilon_u=eps_u, g_u=g_u, d2=d2, d_xi=d_xi,
-                            lambda_V=float(min(lam_parts)), epsilon_V=c.epsilon + eps_u,
-                            delta_phi_u_auto=dphiu_auto, nodes=nodes)
-    gains = {"k_su": k_su, "k_req": k_req, "h_u": h_u, "total": k_su + g_rob + g_adapt}
-    return {"control": control, "alpha": alpha_f, "xc0": xc0_f}, info, gains, \
-        (t, xf, xc, th, yd)
+    lam = float(min(lam_parts))
+    if not lam > 0:
+        raise smap.error(("controller", "backstepping"), f"λ_V of Theorem 4 is {lam:.4g} ≤ 0")
+
+    # the gains on the reference at x_c = 0, θ̂ = θ̂(0), over (t, x, u)
+    ref = ca.substitute(ca.vertcat(*model.yd), model.t, t)
+    fixed = [ca.substitute(ca.substitute(ca.substitute(e, yd, ref), xc, ca.DM.zeros(nc)),
+                           th, ca.DM(adapt.theta0)) for e in (k_su, k_req, h_u, total)]
+    grid_function = ca.Function("gains_zu", [t, xf], fixed)
+    given = None if c.backstepping.k_su == "auto" else float(c.backstepping.k_su)
+    return LawStage(
+        error="z_u", gain_name="k_su", condition="[55]", theorem="Theorem 4",
+        auto_rule="the right-hand side of [55]", gain_path=("controller", "backstepping", "k_su"),
+        gain_given=given, functions={"control": control, "alpha": alpha_f, "xc0": xc0_f},
+        grid_function=grid_function,
+        grid_axes=tuple(model.state_names) + (spec.plant.input,),
+        lambda_V=lam, epsilon_V=float(c.epsilon + eps_u),
+        loop_check=lambda g_lo, g_hi: frozen_time_check(spec, model, control, adapt.theta0,
+                                                        loop, options.frozen_time_points),
+        hint_auto="give an explicit k_su that the sampled loop bears (Theorem 4 is then not "
+                  "certified), a shorter sample time, or a smaller domain",
+        hint_given="lower k_su or shorten the sample time", show_required=True,
+        info={"epsilon_u": eps_u, "g_u": g_u, "d2": d2, "d_xi": d_xi,
+              "delta_phi_u_auto": dphiu_auto, "nodes": nodes})
 
 
 def _k_su_required(spec, model, lin, delta_x_sx, delta_xi_sx, da_dxi, k_s1, g_robust,
@@ -301,8 +284,6 @@ def _f0_lipschitz(model, spec) -> float:
 
 def check_smooth(spec, model) -> None:
     """α_s is differentiated, so it must be C¹: no abs/sign/min/max in what enters it."""
-    from dcarc_gen.spec.expressions import NONSMOOTH
-
     smap = source_map(spec)
     where = {"dynamics": ("plant", "dynamics"), "known": ("plant", "known"),
              "delta": ("plant", "delta")}
@@ -325,80 +306,49 @@ def check_smooth(spec, model) -> None:
                                  "dynamics (k_s1 is differentiated)")
 
 
-def gain_report(spec, model, lin, design_funcs, gains, syms, theta0) -> dict:
-    """k_su, h_u and the total gain on z_u over the domain, and the sampled-loop check."""
-    t, xf, xc, th, yd = syms
-    nc = lin.n_c
-    ref = ca.substitute(ca.vertcat(*model.yd), model.t, t)
-    fixed = lambda e: ca.substitute(ca.substitute(ca.substitute(  # noqa: E731
-        e, yd, ref), xc, ca.DM.zeros(nc)), th, ca.DM(theta0))
-    exprs = [fixed(gains[k]) for k in ("k_su", "k_req", "h_u", "total")]
-    f = ca.Function("gu", [t, xf], exprs)
-    tt, XX = _grid_with_u(spec, model)
-    vals = [np.array(v, dtype=float).ravel() for v in f.map(tt.size)(ca.DM(tt).T, ca.DM(XX))]
-    rng = lambda v: (float(np.min(v)), float(np.max(v)))  # noqa: E731
-    T = spec.controller.sample_time
-    rho = sampled_rho(spec, model, lin, design_funcs["control"], theta0)
-    return {"k_su": rng(vals[0]), "k_su_required": rng(vals[1]), "h_u": rng(vals[2]),
-            "gain_total": rng(vals[3]), "gain_T": float(np.max(vals[3])) * T, "rho_max": rho,
-            "samples": int(tt.size)}
-
-
-def _grid_with_u(spec, model):
-    states = list(model.state_names) + [spec.plant.input]
-    per = int(min(25, max(3, round(4096 ** (1.0 / len(states))))))
-    axes = [np.linspace(*spec.domain[s], per) for s in states]
-    mesh = np.meshgrid(*axes, indexing="ij")
-    X = np.vstack([g.ravel() for g in mesh])
-    t0, t1 = spec.time_window()
-    Ts = np.linspace(t0, t1, 16)
-    return np.repeat(Ts, X.shape[1]), np.tile(X, (1, Ts.size))
-
-
-def sampled_rho(spec, model, lin, control, theta0, points: int = 9) -> float:
+def frozen_time_check(spec, model, control, theta0, loop, points: int) -> LoopCheck:
     """Largest spectral radius of the frozen-time linearised loop sampled at T.
 
     At times t_j along the window: x = x_d(t_j), u = u_d, x_c = 0, θ̂ = θ̂(0); the
     plant (with u as a state) and the law v are linearised there (CasADi Jacobians),
-    the plant is discretised with zero-order hold on v, x_c by its exact ZOH.
+    the plant is discretised with zero-order hold on v (its Jacobian changes with
+    t_j, so this is one matrix exponential per time), x_c by its exact ZOH.
     """
     import scipy.linalg as sla
 
-    from dcarc_gen.design.linear import zoh
-
-    n, nc = spec.n, lin.n_c
+    n, nc = spec.n, loop.Ad.shape[0]
     T = spec.controller.sample_time
     t = control.sx_in(0)
     xf = control.sx_in(1)
     xcs = control.sx_in(2)
     out = control.call([t, xf, xcs, control.sx_in(3), control.sx_in(4)])
-    v = out[control.name_out().index("u")]
-    jac = ca.Function("jv", control.sx_in(), [ca.jacobian(v, xf), ca.jacobian(v, xcs)])
+    names = control.name_out()
+    v = out[names.index("u")]
+    jac = ca.Function("jv", control.sx_in(), [ca.jacobian(v, xf), ca.jacobian(v, xcs),
+                                              out[names.index("alpha")]])
     f_last = model.f0 + ca.dot(model.phi, ca.DM(theta0))
     f_u = model.fu0 + ca.dot(model.phi_u, ca.DM(theta0))
     xu = ca.vertcat(model.x, model.u)
     plant_jac = ca.Function("jp", [model.t, xu], [ca.jacobian(f_last, xu), ca.jacobian(f_u, xu)])
     t0, t1 = spec.time_window()
     yd_f = ca.Function("yd", [model.t], [ca.vertcat(*model.yd)])
-    Ad, Bd = zoh(lin.A_c, lin.B_c, T)
+    N = n + 1
     worst = 0.0
     for tj in np.linspace(t0, t1, points):
         ydv = np.array(yd_f(tj), dtype=float).ravel()
         x0 = ydv[:n]
-        # u_d = α_a(θ̂(0), t): evaluate the law's α at x_e = 0
-        ud = float(_alpha_at(control, tj, x0, nc, theta0, ydv))
+        # u_d = α_a(θ̂(0), t): the law's α at x_e = 0 (α does not depend on u)
+        ud = float(jac(tj, np.concatenate([x0, [0.0]]), np.zeros(nc), theta0, ydv)[2])
         xfull = np.concatenate([x0, [ud]])
-        Kx, Kc = (np.array(m_, dtype=float) for m_ in jac(tj, xfull, np.zeros(nc), theta0, ydv))
+        Kx, Kc, _ = (np.array(m_, dtype=float) for m_ in jac(tj, xfull, np.zeros(nc), theta0,
+                                                            ydv))
         Jl, Ju = (np.array(m_, dtype=float) for m_ in plant_jac(tj, xfull))
-        N = n + 1
-        A = np.zeros((N, N))
-        for i in range(n - 1):
-            A[i, i + 1] = 1.0
-        A[n - 1] = Jl.ravel()
-        A[n - 1, n] += 1.0
-        A[n] = Ju.ravel()
         M = np.zeros((N + 1, N + 1))
-        M[:N, :N] = A
+        for i in range(n - 1):
+            M[i, i + 1] = 1.0
+        M[n - 1, :N] = Jl.ravel()
+        M[n - 1, n] += 1.0
+        M[n, :N] = Ju.ravel()
         M[n, N] = 1.0
         E = sla.expm(M * T)
         Phi, Gam = E[:N, :N], E[:N, N:]
@@ -406,83 +356,18 @@ def sampled_rho(spec, model, lin, control, theta0, points: int = 9) -> float:
         C[:N, :N] = Phi + Gam @ Kx.reshape(1, -1)
         if nc:
             C[:N, N:] = Gam @ Kc.reshape(1, -1)
-            C[N:, 0] = Bd.ravel()
-            C[N:, N:] = Ad
+            C[N:, 0] = loop.Bd.ravel()
+            C[N:, N:] = loop.Ad
         worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(C)))))
-    return worst
+    return LoopCheck(rho_at_min=float("nan"), rho_at_max=worst)
 
 
-def _alpha_at(control, t, x, nc, theta, yd):
-    names = control.name_out()
-    xf = np.concatenate([x, [0.0]])
-    out = control(t, xf, np.zeros(nc), theta, yd)
-    return float(out[names.index("alpha")])
-
-
-def check_input_domain(spec, model, funcs, theta_min, theta_max) -> None:
+def check_input_domain(spec, model, adapt, samples: int) -> None:
     """u_d = α_a(θ̂, t) must stay in the input's domain for every θ̂ in Ω_θ ([44] relies on it)."""
-    from dcarc_gen.design.sampled_check import feedforward_range
-
     smap = source_map(spec)
-    ud_lo, ud_hi = feedforward_range(spec, model, theta_min, theta_max)
+    ud_lo, ud_hi = feedforward_range(spec, model, adapt, samples)
     lo, hi = spec.domain[spec.plant.input]
     if ud_lo < lo or ud_hi > hi:
         raise smap.error(("domain", spec.plant.input), f"the desired input u_d = α_a(θ̂, t) "
                          f"ranges over [{ud_lo:.4g}, {ud_hi:.4g}] for θ̂ in Ω_θ, outside the "
                          f"domain [{lo:g}, {hi:g}]; widen the input's domain")
-
-
-def certify(spec, bs) -> tuple[bool, list]:
-    r = bs.report
-    if spec.controller.backstepping.k_su == "auto":
-        return True, ["k_su = the right-hand side of [55]: Theorem 4 holds by construction."]
-    k = float(spec.controller.backstepping.k_su)
-    need = r["k_su_required"][1]
-    if k >= need:
-        return True, [f"k_su = {k:g} ≥ max required {need:.6g} over the domain grid: [55] "
-                      "holds."]
-    return False, [f"k_su = {k:g} is below the {need:.6g} that [55] requires over the domain "
-                   f"(range {r['k_su_required'][0]:.4g} .. {need:.4g}): Theorem 4 is NOT "
-                   "certified."]
-
-
-def warnings_for(spec, lin, bs) -> list:
-    from dcarc_gen.design.sampled_check import decay_rate, slowest_rate
-
-    lim = spec.controller.limits
-    T = spec.controller.sample_time
-    r = bs.report
-    out = []
-    if r["gain_T"] > lim.warn_gain_T:
-        out.append(f"total gain on z_u × T = {r['gain_T']:.3g} exceeds {lim.warn_gain_T:g}")
-    slow = slowest_rate(spec, lin)
-    if r["rho_max"] < 1 and decay_rate(r["rho_max"], T) < 0.25 * slow:
-        out.append(f"the linearised sampled loop is close to instability (spectral radius "
-                   f"{r['rho_max']:.6f}: decay {decay_rate(r['rho_max'], T):.3g}/s against "
-                   f"the designed {slow:.3g}/s)")
-    return out
-
-
-def refuse_if_unbearable(spec, bs):
-    r = bs.report
-    lim = spec.controller.limits
-    problem = None
-    if r["gain_T"] > lim.max_gain_T:
-        problem = (f"the total gain on z_u reaches {r['gain_total'][1]:.4g} (k_su up to "
-                   f"{r['k_su'][1]:.4g}, [55] asks for {r['k_su_required'][0]:.4g} .. "
-                   f"{r['k_su_required'][1]:.4g}); × T = {r['gain_T']:.3g} > "
-                   f"{lim.max_gain_T:g}")
-    elif r["rho_max"] >= 1:
-        problem = (f"the linearised loop sampled at T is unstable (spectral radius "
-                   f"{r['rho_max']:.4f})")
-    if problem:
-        if not lim.enforce:
-            return f"NOT BEARABLE (limits.enforce is false): {problem}"
-        auto = spec.controller.backstepping.k_su == "auto"
-        path = ("controller", "backstepping", "k_su") if not auto else \
-            ("controller", "sample_time")
-        hint = ("give an explicit k_su that the sampled loop bears (Theorem 4 is then not "
-                "certified), a shorter sample time, or a smaller domain" if auto else
-                "lower k_su or shorten the sample time")
-        raise source_map(spec).error(path, f"{problem}: the loop sampled at T = "
-                                     f"{spec.controller.sample_time:g} s cannot work; {hint}")

@@ -1,10 +1,15 @@
-"""Linear part of the design: sliding dynamics G_ξ, compensator, A_ξ, P_ξ (§3).
+"""Linear part of the design: sliding dynamics G_ξ, compensator, A_ξ, P_ξ (theory §3).
 
 With K = [C_c, l_1 … l_{n−1}] the state matrix of [29] is A_ξ = A_0 − B_ξ K,
 where A_0 and B_ξ depend only on n and (A_c, B_c): so placing the poles of
 G_ξ [26] is a single-input pole placement for K (the characteristic-
-polynomial identity of the math page, solved by Ackermann's formula in
-python-control). For n = 1 the same holds with x_ξ = x_c, A_0 = A_c, B_ξ = B_c.
+polynomial identity of theory §3, solved by Ackermann's formula; a test
+checks it against python-control's ``acker``). For n = 1 the same holds with
+x_ξ = x_c, A_0 = A_c, B_ξ = B_c.
+
+The sampled-data check (theory §6) needs the loop sampled at T with
+zero-order hold; :class:`SampledLoop` holds everything of it that does not
+depend on the feedback gain, computed once per design.
 """
 
 from __future__ import annotations
@@ -14,7 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.optimize import minimize_scalar, minimize
 
 
 class SlidingError(ValueError):
@@ -26,7 +30,7 @@ class SlidingError(ValueError):
 
 
 def structure(n: int, A_c: np.ndarray, B_c: np.ndarray):
-    """A_0 and B_ξ with A_ξ = A_0 − B_ξ K, K = [C_c, l] (math page [29]).
+    """A_0 and B_ξ with A_ξ = A_0 − B_ξ K, K = [C_c, l] [29].
 
     x_ξ = [x_c, e_1, …, e_{n−1}]. For n ≥ 2: ẋ_c = A_c x_c + B_c e_1,
     ė_i = e_{i+1}, ė_{n−1} = e_n = ξ − K x_ξ. For n = 1: e_1 = ξ − C_c x_c.
@@ -54,20 +58,35 @@ def ctrb_rank(A: np.ndarray, B: np.ndarray) -> int:
     return int(np.linalg.matrix_rank(W, tol=1e-9 * max(1.0, np.abs(W).max())))
 
 
-def place(n: int, A_c: np.ndarray, B_c: np.ndarray, poles) -> np.ndarray:
-    """K = [C_c, l] placing eig(A_ξ) at ``poles`` (Ackermann, python-control)."""
-    import control
+def acker(A: np.ndarray, B: np.ndarray, poles) -> np.ndarray:
+    """Ackermann's formula: K with eig(A − B K) = ``poles`` (single input).
 
+    K = e_mᵀ W⁻¹ p(A), W = [B, AB, …, A^(m−1)B], p the monic polynomial with
+    roots ``poles`` (evaluated by Horner's scheme).
+    """
+    m = A.shape[0]
+    coeffs = np.real(np.poly(np.asarray(poles, dtype=complex)))
+    pA = np.zeros((m, m))
+    for c in coeffs:
+        pA = pA @ A + c * np.eye(m)
+    cols = [B.reshape(m, 1)]
+    for _ in range(m - 1):
+        cols.append(A @ cols[-1])
+    W = np.hstack(cols)
+    e_m = np.zeros(m)
+    e_m[-1] = 1.0
+    return np.linalg.solve(W.T, e_m) @ pA
+
+
+def place(n: int, A_c: np.ndarray, B_c: np.ndarray, poles) -> np.ndarray:
+    """K = [C_c, l] placing eig(A_ξ) at ``poles`` (Ackermann's formula)."""
     A0, B = structure(n, A_c, B_c)
     if A0.shape[0] == 0:
         return np.zeros(0)
     if ctrb_rank(A0, B) < A0.shape[0]:
         raise SlidingError("compensator", "the compensator (A_c, B_c) is not controllable "
                            "from e_1, so the poles of G_ξ cannot be placed")
-    K = np.asarray(control.acker(A0, B, np.asarray(poles)), dtype=float).ravel()
-    if np.iscomplexobj(K):
-        K = K.real
-    return K
+    return acker(A0, B, poles)
 
 
 @dataclass
@@ -122,6 +141,40 @@ class SlidingDesign:
     def poles(self) -> np.ndarray:
         return np.linalg.eigvals(self.A_xi) if self.m else np.zeros(0, dtype=complex)
 
+    @property
+    def e1_gain(self) -> float:
+        """max e_1² / (2V) over x_e: C_e,1 W⁻¹ C_e,1ᵀ with W = blkdiag(P_ξ, 1).
+
+        V = ½ x_ξᵀP_ξ x_ξ + ½ ξ² [37] and e_1 = C_e,1 x_e [31], so
+        |e_1| ≤ √(2 V · e1_gain) (Cauchy–Schwarz in the W inner product).
+        """
+        m = self.m
+        W = np.zeros((m + 1, m + 1))
+        W[:m, :m] = self.P_xi
+        W[m, m] = 1.0
+        row = self.C_e[0]
+        return float(row @ np.linalg.solve(W, row))
+
+    @property
+    def feedback_row(self) -> tuple[np.ndarray, np.ndarray]:
+        """(F_e, F_c): the linear part of α_s1 without k_s1 ξ, as −F_e e − F_c x_c.
+
+        α_s1 + k_s1 ξ = −C_c(A_c x_c + B_c e_1) − lᵀ[e_2..e_n] − B_ξᵀP_ξ x_ξ [33].
+        """
+        n, nc = self.n, self.n_c
+        F_e = np.zeros(n)
+        F_c = np.zeros(nc)
+        if nc:
+            F_c += (self.C_c @ self.A_c).ravel()
+            F_e[0] += float((self.C_c @ self.B_c).item())
+        if n >= 2:
+            F_e[1:] += self.l
+        if self.m:
+            r = (self.B_xi.T @ self.P_xi).ravel()
+            F_c += r[:nc]
+            F_e[: n - 1] += r[nc:]
+        return F_e, F_c
+
 
 def lyapunov(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
     """P with AᵀP + PA = −Q [30] (scipy), symmetrised."""
@@ -163,10 +216,12 @@ def rescale(A_c, B_c, C_c, s):
 def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
     """Diagonal state scaling of the compensator that maximises λ_V (Q = I, k_0 = ½).
 
-    Math page §6: the realisation of the same G_c(s) changes P_ξ, hence λ_V
+    Theory §6: the realisation of the same G_c(s) changes P_ξ, hence λ_V
     and the gain [34] asks for, by orders of magnitude. The search is in
     log-space, deterministic (a grid, then a bounded refinement).
     """
+    from scipy.optimize import minimize, minimize_scalar
+
     nc = A_c.shape[0]
     if nc == 0:
         return np.ones(0)
@@ -225,3 +280,60 @@ def zoh(A_c: np.ndarray, B_c: np.ndarray, T: float):
 
 def is_observable(A: np.ndarray, C: np.ndarray) -> bool:
     return ctrb_rank(A.T, C.reshape(1, -1).T) == A.shape[0]
+
+
+def integrator_chain_zoh(n: int, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Φ, Γ) of the chain of n integrators ė_i = e_{i+1}, ė_n = w, sampled at T
+    with zero-order hold on w: Φ_ij = T^(j−i)/(j−i)! (j ≥ i), Γ_i = T^(n−i)/(n−i)!
+    (closed form of expm)."""
+    Phi = np.zeros((n, n))
+    fact = [1.0]
+    for k in range(1, n + 1):
+        fact.append(fact[-1] * k)
+    for i in range(n):
+        for j in range(i, n):
+            Phi[i, j] = T ** (j - i) / fact[j - i]
+    Gam = np.array([[T ** (n - i) / fact[n - i]] for i in range(n)])
+    return Phi, Gam
+
+
+@dataclass(frozen=True)
+class SampledLoop:
+    """The linear error loop sampled at T, M(G) = M_0 + G·M_1 (theory §6).
+
+    State z = [e_1..e_n, x_c]; the input of the chain is the linear part of
+    α_s1 + α_s2 with the total gain G on ξ: w = −G ξ − F_e e − F_c x_c; x_c
+    advances by the exact ZOH (A_d, B_d) of [24]. Nothing here depends on G,
+    so the spectral radius at any gain is one eigenvalue problem.
+    """
+
+    T: float
+    Ad: np.ndarray
+    Bd: np.ndarray
+    M0: np.ndarray
+    M1: np.ndarray
+
+    def matrix(self, gain: float) -> np.ndarray:
+        """Closed-loop transition matrix at total gain G on ξ."""
+        return self.M0 + gain * self.M1
+
+    def spectral_radius(self, gain: float) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(self.matrix(gain)))))
+
+
+def sampled_loop(lin: SlidingDesign, T: float) -> SampledLoop:
+    """The gain-independent matrices of the loop sampled at T (computed once)."""
+    n, nc = lin.n, lin.n_c
+    Phi, Gam = integrator_chain_zoh(n, T)
+    Ad, Bd = zoh(lin.A_c, lin.B_c, T)
+    F_e, F_c = lin.feedback_row
+    M0 = np.zeros((n + nc, n + nc))
+    M1 = np.zeros((n + nc, n + nc))
+    M0[:n, :n] = Phi - Gam @ F_e.reshape(1, -1)
+    M1[:n, :n] = -Gam @ lin.L_xi.reshape(1, -1)
+    if nc:
+        M0[:n, n:] = -Gam @ F_c.reshape(1, -1)
+        M1[:n, n:] = -Gam @ lin.C_c.reshape(1, -1)
+        M0[n:, 0] = Bd.ravel()
+        M0[n:, n:] = Ad
+    return SampledLoop(T=float(T), Ad=Ad, Bd=Bd, M0=M0, M1=M1)

@@ -61,6 +61,13 @@ class SymbolicModel:
     sym_u: sp.Symbol | None = None
     sym_phi_u: list | None = None
 
+    def at(self, expr, x, t, u=None):
+        """``expr`` (in the model's x, t and u) with x, t (and u) replaced."""
+        out = ca.substitute(ca.substitute(expr, self.x, x), self.t, t)
+        if u is not None and self.u is not None:
+            out = ca.substitute(out, self.u, u)
+        return out
+
     def uses_time(self) -> bool:
         """True when φ or f_0 depends on t explicitly."""
         return any(sp.Symbol("t", real=True) in e.free_symbols

@@ -22,6 +22,18 @@ def _mat(a) -> list:
     return [[_num(v) for v in row] for row in a]
 
 
+def cross_gain(d: Design) -> float:
+    """‖B_ξᵀ P_ξ‖, the gain on x_ξ in α_s1 [33]."""
+    return float(np.linalg.norm(d.lin.B_xi.T @ d.lin.P_xi)) if d.lin.m else 0.0
+
+
+def fastest_pole_T(d: Design) -> float:
+    """max(|eig A_ξ|, k_ξ) × T."""
+    lin = d.lin
+    fast = float(np.max(np.abs(lin.poles))) if lin.m else 0.0
+    return max(fast, d.k_xi) * d.sample_time
+
+
 def design_json(d: Design) -> dict:
     """The design as JSON-ready data (matrices as nested lists, ∞ as null)."""
     lin, g = d.lin, d.gains
@@ -70,12 +82,12 @@ def design_json(d: Design) -> dict:
             {"state": b.state, "bound": b.upper, "sampled_sup": b.sampled, "boxes": b.boxes}
             for b in d.delta_phi_auto],
         "gains": {
-            "k_s1": list(g.k_s1), "k_s1_required": list(g.k_required), "h": list(g.h),
-            "total_gain_on_xi": list(g.gain_total), "cross_gain_BtP": g.cross_gain,
+            "k_s1": list(g.gain), "k_s1_required": list(g.required), "h": list(g.h),
+            "total_gain_on_xi": list(g.gain_total), "cross_gain_BtP": cross_gain(d),
             "total_gain_times_T": g.gain_T, "spectral_radius_at_max_gain": g.rho_at_max,
             "spectral_radius_at_min_gain": g.rho_at_min,
             "largest_bearable_total_gain": _num(g.gain_bearable),
-            "fastest_pole_times_T": g.fastest_pole_T, "grid_points": g.samples,
+            "fastest_pole_times_T": fastest_pole_T(d), "grid_points": g.samples,
         },
         "certified": d.certified,
         "certificate": list(d.certificate),
@@ -92,16 +104,17 @@ def _backstepping_json(d: Design):
     b = d.backstepping
     if b is None:
         return None
-    r = b.report
-    return {"epsilon_u": b.epsilon_u, "g_u": b.g_u, "d2": b.d2, "d_xi": b.d_xi,
+    r, i = b.gains, b.info
+    assert r is not None
+    return {"epsilon_u": i["epsilon_u"], "g_u": i["g_u"], "d2": i["d2"], "d_xi": i["d_xi"],
             "lambda_V": b.lambda_V, "epsilon_V": b.epsilon_V,
-            "delta_phi_u": None if b.delta_phi_u_auto is None else
+            "delta_phi_u": None if i["delta_phi_u_auto"] is None else
             [{"with_respect_to": a.state, "bound": a.upper, "sampled": a.sampled}
-             for a in b.delta_phi_u_auto],
-            "k_su": list(r["k_su"]), "k_su_required": list(r["k_su_required"]),
-            "h_u": list(r["h_u"]), "total_gain_on_z_u": list(r["gain_total"]),
-            "total_gain_times_T": r["gain_T"], "spectral_radius_linearised": r["rho_max"],
-            "expression_nodes": dict(b.nodes)}
+             for a in i["delta_phi_u_auto"]],
+            "k_su": list(r.gain), "k_su_required": list(r.required),
+            "h_u": list(r.h), "total_gain_on_z_u": list(r.gain_total),
+            "total_gain_times_T": r.gain_T, "spectral_radius_linearised": r.rho_at_max,
+            "expression_nodes": dict(i["nodes"])}
 
 
 def _fmt_mat(a, indent="    ") -> str:
@@ -141,7 +154,7 @@ def design_text(d: Design) -> str:
     w(f"dcarc-gen {__version__} design report: {d.name}")
     w("=" * len(out[0]))
     law = {"dcarc": "DCARC, desired compensation [33]",
-           "arc": "ARC, regressor of the measured state (§1)",
+           "arc": "ARC, regressor of the measured state (theory §1)",
            "drc": "DRC, no adaptation (Γ = 0)"}[d.law]
     w(f"law: {law}; n = {d.n}, n_c = {d.n_c}, {d.n_p} parameter(s); T = {d.sample_time:g} s")
     w("")
@@ -186,25 +199,27 @@ def design_text(d: Design) -> str:
         w("  δ_φ = " + ", ".join(map(str, c.delta_phi)) + "  (explicit)")
     w(f"  k_ξ = {d.k_xi:g}, ε = {d.epsilon:g}, robust term: {c.robust_term}" +
       (f", output limited to ±{c.u_limit:g}" if c.u_limit is not None else ""))
-    w(f"  k_s1 over the domain: {_rng(g.k_s1)}   (required by [34]: {_rng(g.k_required)})")
+    w(f"  k_s1 over the domain: {_rng(g.gain)}   (required by [34]: {_rng(g.required)})")
     w(f"  h [14] over the domain: {_rng(g.h)}")
-    w(f"  total gain on ξ: {_rng(g.gain_total)};  cross gain ‖B_ξᵀP_ξ‖ = {g.cross_gain:.6g}")
+    w(f"  total gain on ξ: {_rng(g.gain_total)};  cross gain ‖B_ξᵀP_ξ‖ = {cross_gain(d):.6g}")
     b = d.backstepping
     if b is not None:
-        r = b.report
+        r, i = b.gains, b.info
+        assert r is not None
         w("")
-        w("Backstepping with input dynamics (§5)")
-        if b.delta_phi_u_auto is not None:
-            a1, a2 = b.delta_phi_u_auto
+        w("Backstepping with input dynamics (paper §5, theory §4)")
+        if i["delta_phi_u_auto"] is not None:
+            a1, a2 = i["delta_phi_u_auto"]
             w(f"  δ_φu1 = {a1.upper:.6g} (‖∂(φ_uᵀθ)/∂x‖), δ_φu2 = {a2.upper:.6g} "
               f"(|∂(φ_uᵀθ)/∂u|)  [44], interval bounds")
-        w(f"  ε_u = {b.epsilon_u:g}, g_u = {b.g_u:g}, d_2 = {b.d2:.6g}, d_ξ = {b.d_xi:g}")
-        w(f"  k_su used: {_rng(r['k_su'])};  required by [55]: {_rng(r['k_su_required'])}")
-        w(f"  h_u [52]: {_rng(r['h_u'])};  total gain on z_u: {_rng(r['gain_total'])}")
-        w(f"  (total gain on z_u)·T = {r['gain_T']:.4g};  spectral radius of the "
-          f"linearised sampled loop: {r['rho_max']:.6f}")
+        w(f"  ε_u = {i['epsilon_u']:g}, g_u = {i['g_u']:g}, d_2 = {i['d2']:.6g}, "
+          f"d_ξ = {i['d_xi']:g}")
+        w(f"  k_su used: {_rng(r.gain)};  required by [55]: {_rng(r.required)}")
+        w(f"  h_u [52]: {_rng(r.h)};  total gain on z_u: {_rng(r.gain_total)}")
+        w(f"  (total gain on z_u)·T = {r.gain_T:.4g};  spectral radius of the "
+          f"linearised sampled loop: {r.rho_at_max:.6f}")
         w("  expression size (CasADi instructions): " +
-          ", ".join(f"{k} {v}" for k, v in b.nodes.items()))
+          ", ".join(f"{k} {v}" for k, v in i["nodes"].items()))
     w("")
     if b is not None:
         w("Theorem 4 [56]")
@@ -221,7 +236,7 @@ def design_text(d: Design) -> str:
       f"bears up to {bear:.6g}" if math.isfinite(bear) else
       f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; sampled loop bound: n/a")
     w(f"  (total gain)·T = {g.gain_T:.4g}  (warn > {c.limits.warn_gain_T:g}, refuse > "
-      f"{c.limits.max_gain_T:g});  fastest |pole|·T = {g.fastest_pole_T:.4g}")
+      f"{c.limits.max_gain_T:g});  fastest |pole|·T = {fastest_pole_T(d):.4g}")
     w(f"  spectral radius of the sampled error loop: {g.rho_at_min:.6f} (min gain) .. "
       f"{g.rho_at_max:.6f} (max gain)")
     w("")

@@ -73,12 +73,8 @@ def lyapunov_signals(design: Design, log: RunLog) -> dict:
     lam, eps = design.lambda_V, design.epsilon_V
     decay = np.exp(-lam * (log.t - log.t[0]))
     bound = decay * V[0] + (eps / lam) * (1.0 - decay)
-    W = np.zeros((lin.m + 1, lin.m + 1))
-    W[: lin.m, : lin.m] = lin.P_xi
-    W[lin.m, lin.m] = 1.0
-    row = lin.C_e[0]
-    gain = float(row @ np.linalg.solve(W, row))
-    return {"e": e, "xi": xi, "V": V, "bound": bound, "e1_bound": np.sqrt(2 * bound * gain),
+    return {"e": e, "xi": xi, "V": V, "bound": bound,
+            "e1_bound": np.sqrt(2 * bound * lin.e1_gain),
             "yd": yd, "z_u": z_u}
 
 

@@ -1,0 +1,182 @@
+"""The normal-form stage: DCARC law [33] for plants [22] (theory §3; ARC of theory §1
+with ``law: arc``, DRC with Γ = 0).
+
+α = α_a + α_s1 + α_s2 with
+α_a = y_d^(n) − φ_dᵀθ̂ − f_0,
+α_s1 = −k_s1 ξ − C_c(A_c x_c + B_c e_1) − lᵀ[e_2..e_n] − B_ξᵀP_ξ x_ξ,
+α_s2 the robust term of [36] (or the tanh form [15]) with the bound h of [14],
+τ = φ_d ξ, and the gain k_s1 of [34].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from dcarc_gen.design.adaptation import Adaptation, alpha_a, saturate
+from dcarc_gen.design.bounds import AutoBound, auto_delta_phi, transformed
+from dcarc_gen.design.linear import SampledLoop, SlidingDesign
+from dcarc_gen.design.model import SymbolicModel
+from dcarc_gen.design.robust import regressor_bound, robust_term
+from dcarc_gen.design.sampled_check import linear_loop_check
+from dcarc_gen.design.stage import LawStage
+from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
+from dcarc_gen.spec.schema import Spec, source_map
+
+H_SMOOTHING_INPUT_DYNAMICS = 1e-3  # η of the smooth h when α_s is differentiated (theory §4)
+
+OUTPUTS = ("u", "tau", "theta_next", "xc_next", "xi", "x_xi", "alpha_a", "alpha_s1",
+           "alpha_s2", "k_s1", "k_s1_required", "h", "gain_total", "phi_d", "phi_x")
+INPUTS = ("t", "x", "xc", "theta_hat", "yd")
+
+
+@dataclass(frozen=True)
+class RegressorBounds:
+    """δ_φ of [23] and its transformed form δ_ξ, δ_x of [32] (SX in the model's x, t).
+
+    ``auto`` holds the interval bounds when δ_φ is ``auto``; ``const`` the
+    numbers when δ_φ is constant (auto, or ARC's zero).
+    """
+
+    delta_phi: list
+    delta_xi: ca.SX
+    delta_x: ca.SX
+    auto: list[AutoBound] | None
+    const: np.ndarray | None
+
+
+def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
+                     m: int) -> RegressorBounds:
+    """δ_φ [23] (auto by interval bounds, explicit, or 0 for ARC) and [32]."""
+    smap = source_map(spec)
+    c = spec.controller
+    n = spec.n
+    auto = None
+    const = None
+    if law == "arc":
+        dphi = [ca.SX(0)] * n
+        const = np.zeros(n)
+    elif c.delta_phi == "auto":
+        try:
+            auto = auto_delta_phi(model, spec, c.known_term == "desired")
+        except ValueError as exc:
+            raise smap.error(("controller", "delta_phi"), str(exc)) from None
+        const = np.array([b.upper for b in auto])
+        dphi = [ca.SX(v) for v in const]
+    else:
+        names = set(model.state_names) | {"t"}
+        cas = {"t": model.t, **{s: model.x[i] for i, s in enumerate(model.state_names)}}
+        dphi = []
+        for i, txt in enumerate(c.delta_phi):
+            try:
+                e = parse_expression(txt, names)
+            except ExpressionError as exc:
+                raise smap.error(("controller", "delta_phi", i), str(exc)) from None
+            dphi.append(to_casadi(e, cas))
+    d_xi, d_x = transformed(dphi, K_norm)
+    if m == 0:
+        d_x = ca.SX(0)
+    return RegressorBounds(dphi, ca.SX(d_xi), ca.SX(d_x), auto, const)
+
+
+def _xc0_function(lin: SlidingDesign, n: int) -> ca.Function:
+    """[27]: x_c(0) = −C_cᵀ(C_c C_cᵀ)⁻¹ L_ξᵀ e(0) (minimum norm, ξ(0) = 0)."""
+    x0 = ca.SX.sym("x0", n)
+    yd0 = ca.SX.sym("yd0", n + 1)
+    if lin.n_c:
+        Ccn = lin.C_c.ravel()
+        gain = -Ccn / float(Ccn @ Ccn)
+        xc0 = ca.DM(gain) * ca.dot(ca.DM(lin.L_xi), x0 - yd0[:n])
+    else:
+        xc0 = ca.SX(0, 1)
+    return ca.Function("xc0", [x0, yd0], [xc0], ["x0", "yd0"], ["xc0"])
+
+
+def compensator_update(loop: SampledLoop, xc, e1):
+    """x_c[k+1] = A_d x_c[k] + B_d e_1[k], the exact ZOH of [24]."""
+    if loop.Ad.shape[0] == 0:
+        return ca.SX(0, 1)
+    return ca.mtimes(ca.DM(loop.Ad), xc) + ca.DM(loop.Bd) * e1
+
+
+def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
+                      adapt: Adaptation, bounds: RegressorBounds, loop: SampledLoop,
+                      gain_sweep: int) -> LawStage:
+    """The ξ stage: CasADi functions of [33] (or ARC), its gains and Theorem 3 [38]."""
+    c = spec.controller
+    law = c.law
+    n, nc, p = spec.n, lin.n_c, model.p
+    t = ca.SX.sym("t")
+    x = ca.SX.sym("x", n)
+    xc = ca.SX.sym("xc", nc)
+    th = ca.SX.sym("theta_hat", p)
+    yd = ca.SX.sym("yd", n + 1)
+    xd = yd[:n]
+    e = x - xd
+    e1 = e[0]
+
+    phi_x = model.at(model.phi, x, t)
+    phi_d_expr = ca.densify(model.at(model.phi, xd, t))
+    pd = ca.SX.sym("phi_d", p)
+    phi_r = phi_x if law == "arc" else pd
+    f0 = model.at(model.f0, xd if (c.known_term == "desired" and law != "arc") else x, t)
+    delta = model.at(model.delta, x, t)
+    Cc = ca.DM(lin.C_c)
+    xi = ca.dot(ca.DM(lin.L_xi), e) + (ca.mtimes(Cc, xc) if nc else 0)
+    x_xi = ca.vertcat(xc, e[: n - 1]) if n > 1 else xc
+
+    k_req = c.k_xi + bounds.delta_xi + (bounds.delta_x ** 2 / (2 * lin.k0) if lin.m else 0)
+    k_req = model.at(k_req, x, t)
+    k_s1 = k_req if c.k_s1 == "auto" else ca.SX(float(c.k_s1))
+    eta = c.h_smoothing if c.h_smoothing is not None else (
+        H_SMOOTHING_INPUT_DYNAMICS if spec.has_input_dynamics else 0.0)
+    h = regressor_bound(adapt.theta_M, phi_r, eta) + delta  # h of [14]/[36]
+
+    a_a = alpha_a(yd[n], phi_r, th, f0)
+    alpha_s1 = -k_s1 * xi
+    if nc:
+        alpha_s1 -= ca.mtimes(Cc, ca.mtimes(ca.DM(lin.A_c), xc) + ca.DM(lin.B_c) * e1)
+    if n >= 2:
+        alpha_s1 -= ca.dot(ca.DM(lin.l), e[1:n])
+    if lin.m:
+        alpha_s1 -= ca.mtimes(ca.DM(lin.B_xi.T @ lin.P_xi), x_xi)
+    alpha_s2, g_robust = robust_term(h, xi, c.epsilon, c.robust_term)
+    u = saturate(a_a + alpha_s1 + alpha_s2, c.u_limit)
+    tau = phi_r * xi
+    theta_next = adapt.update(th, tau, c.sample_time)
+    xc_next = compensator_update(loop, xc, e1)
+
+    out = {"u": u, "tau": tau, "theta_next": theta_next, "xc_next": xc_next, "xi": xi,
+           "x_xi": x_xi, "alpha_a": a_a, "alpha_s1": alpha_s1, "alpha_s2": alpha_s2,
+           "k_s1": k_s1, "k_s1_required": k_req, "h": h, "gain_total": k_s1 + g_robust,
+           "phi_d": pd, "phi_x": phi_x}
+    # everything above uses the symbol pd for φ_d; the on-line law substitutes
+    # φ_d = φ(x_d, t), the table law (Remark 2) takes φ_d as an input
+    online = [ca.substitute(out[k], pd, phi_d_expr) for k in OUTPUTS]
+    control = ca.Function("control", [t, x, xc, th, yd], online, list(INPUTS), list(OUTPUTS))
+    table_outs = ["u", "theta_next", "xc_next"]
+    control_tab = ca.Function("control_tab", [t, x, xc, th, yd, pd],
+                              [out[k] for k in table_outs], list(INPUTS) + ["phi_d"],
+                              table_outs)
+
+    # the gains on the reference, over (t, x)
+    ref_t = ca.substitute(ca.vertcat(*model.yd[: n + 1]), model.t, t)
+    on_ref = [ca.substitute(ca.substitute(v, pd, phi_d_expr), yd, ref_t)
+              for v in (k_s1, k_req, h, k_s1 + g_robust)]
+    grid_function = ca.Function("gains_xi", [t, x], on_ref)
+    given = None if c.k_s1 == "auto" else float(c.k_s1)
+    return LawStage(
+        error="ξ", gain_name="k_s1", condition="[34]", theorem="Theorem 3",
+        auto_rule="k_ξ + δ_ξ + δ_x²/(2k_0)", gain_path=("controller", "k_s1"),
+        gain_given=given,
+        functions={"control": control, "control_tab": control_tab,
+                   "xc0": _xc0_function(lin, n)},
+        grid_function=grid_function, grid_axes=tuple(model.state_names),
+        lambda_V=float(min(lin.lambda_V_x, 2.0 * c.k_xi)), epsilon_V=float(c.epsilon),
+        loop_check=linear_loop_check(loop, gain_sweep),
+        hint_auto="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
+                  "sample time, or an explicit gain k_s1",
+        hint_given="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
+                   "sample time, or an explicit gain k_s1")

@@ -1,0 +1,129 @@
+"""The typed shape every stage of the law has (theory §3 and §4).
+
+A DCARC design is a chain of stages: the normal-form stage drives ξ [25] to
+zero with the gain k_s1 of [34]; with input dynamics a backstepping stage
+drives z_u = u − α [46] to zero with k_su of [55]. Each stage is a
+:class:`LawStage`: the CasADi functions of the controller up to it, the
+expressions of its gains over the domain, λ_V and ε_V of its theorem, and a
+sampled-loop check. The gain report, certificate, warnings and refusal of
+:mod:`dcarc_gen.design.sampled_check` are written once and applied to any
+stage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import casadi as ca
+
+
+@dataclass(frozen=True)
+class LoopCheck:
+    """Spectral radii of the sampled loop over the stage's gain range.
+
+    ``gain_bearable`` is the largest total gain the sampled linear loop bears
+    (nan when the check does not sweep the gain, as the frozen-time
+    linearisation of the backstepping stage does not).
+    """
+
+    rho_at_min: float
+    rho_at_max: float
+    gain_bearable: float = float("nan")
+    swept: bool = False
+
+
+@dataclass(frozen=True)
+class GainReport:
+    """Ranges over the domain grid of one stage's gains, and the sampled-loop numbers.
+
+    Attributes
+    ----------
+    gain, required : (min, max)
+        The gain the law uses (k_s1 or k_su) and the right-hand side of its
+        condition ([34] or [55]).
+    h : (min, max)
+        The robust bound (h of [14]/[36] or h_u of [52]).
+    gain_total : (min, max)
+        Total feedback gain on the stage's error: gain + slope of the robust term
+        (+ the adaptation's gain through v_s3 for z_u).
+    gain_T : float
+        max gain_total × T.
+    """
+
+    gain: tuple[float, float]
+    required: tuple[float, float]
+    h: tuple[float, float]
+    gain_total: tuple[float, float]
+    gain_T: float
+    loop: LoopCheck
+    samples: int
+
+    @property
+    def rho_at_max(self) -> float:
+        return self.loop.rho_at_max
+
+    @property
+    def rho_at_min(self) -> float:
+        return self.loop.rho_at_min
+
+    @property
+    def gain_bearable(self) -> float:
+        return self.loop.gain_bearable
+
+
+@dataclass
+class LawStage:
+    """One stage of the law (the ξ stage of [33] or the z_u stage of [46]).
+
+    Attributes
+    ----------
+    error : str
+        The error this stage drives to zero: ``"ξ"`` or ``"z_u"``.
+    gain_name, condition, theorem : str
+        ``"k_s1", "[34]", "Theorem 3"`` or ``"k_su", "[55]", "Theorem 4"``.
+    auto_rule : str
+        What an automatic gain is set to (the right-hand side of the condition).
+    gain_path : tuple
+        Spec field of an explicit gain.
+    gain_given : float or None
+        The explicit gain, None when ``auto``.
+    functions : dict of casadi.Function
+        ``control`` (the controller up to this stage), ``xc0`` and the
+        stage's extras (``control_tab`` for ξ, ``alpha`` for z_u).
+    grid_function : casadi.Function
+        ``(t, z) -> (gain, required, h, gain_total)`` on the reference, z the
+        measured state (x, or x and u).
+    grid_axes : tuple of str
+        Domain names of the entries of z.
+    lambda_V, epsilon_V : float
+        Decay rate and ε of the stage's theorem ([38] or [56]).
+    loop_check : callable
+        ``(g_lo, g_hi) -> LoopCheck`` for the sampled loop.
+    show_required : bool
+        Name the condition's range in a refusal even for an automatic gain (the
+        right-hand side of [55] is what makes a backstepping design impractical).
+    info : dict
+        Stage-specific numbers for the report (ε_u, g_u, d_2, d_ξ, δ_φu, nodes).
+    gains : GainReport or None
+        Filled in by :func:`dcarc_gen.design.sampled_check.gain_report`.
+    """
+
+    error: str
+    gain_name: str
+    condition: str
+    theorem: str
+    auto_rule: str
+    gain_path: tuple
+    gain_given: float | None
+    functions: dict[str, ca.Function]
+    grid_function: ca.Function
+    grid_axes: tuple[str, ...]
+    lambda_V: float
+    epsilon_V: float
+    loop_check: Callable[[float, float], LoopCheck]
+    hint_auto: str
+    hint_given: str
+    show_required: bool = False
+    info: dict[str, Any] = field(default_factory=dict)
+    gains: GainReport | None = None
