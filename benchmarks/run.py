@@ -363,15 +363,23 @@ M4 = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-O
       "-fstack-usage"]
 
 
+def designed_examples():
+    """(spec path, design) of every bundled example."""
+    for p in EXAMPLES:
+        yield p, design(load_spec(p))
+
+
+ARM_MISSING = {"skipped": "arm-none-eabi-gcc not installed"}
+
+
 def bench_footprint(work) -> dict:
     """Cortex-M4 text/data/bss, stack of step and soft-double calls (codegen.measure_footprint)."""
     if shutil.which("arm-none-eabi-gcc") is None:
-        return {"skipped": "arm-none-eabi-gcc not installed"}
+        return ARM_MISSING
     from dcarc_gen.codegen.render import measure_footprint
 
     out = {}
-    for p in EXAMPLES:
-        d = design(load_spec(p))
+    for p, d in designed_examples():
         for prec in ("double", "single"):
             fp = measure_footprint(render(d, p.read_bytes(), CConfig(precision=prec)), d.name)
             out[f"{p.stem}/{prec}"] = {"text": fp["text"], "data": fp["data"], "bss": fp["bss"],
@@ -383,15 +391,14 @@ def bench_footprint(work) -> dict:
 def bench_float_printer(work) -> dict:
     """Issue 7: CasADi's casadi_real=float vs dcarc-gen's float printer on Cortex-M4."""
     if shutil.which("arm-none-eabi-gcc") is None:
-        return {"skipped": "arm-none-eabi-gcc not installed"}
+        return ARM_MISSING
     import casadi as ca
 
-    from dcarc_gen.codegen.render import kernel_functions
     from dcarc_gen.codegen.cprinter import SINGLE
+    from dcarc_gen.codegen.render import kernel_functions
 
     out = {}
-    for p in EXAMPLES:
-        d = design(load_spec(p))
+    for p, d in designed_examples():
         f = d.functions["control"]
         sym = [f.sx_in(i) for i in range(f.n_in())]
         outs = dict(zip(f.name_out(), f.call(sym)))

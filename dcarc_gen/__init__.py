@@ -6,6 +6,6 @@ Pipeline: spec (:mod:`dcarc_gen.spec`) -> symbolic model (:mod:`dcarc_gen.model`
 
 __version__ = "0.1.0"
 
-from dcarc_gen.errors import DcarcError, SpecError  # noqa: E402
+from dcarc_gen.errors import DcarcError, SpecError
 
 __all__ = ["__version__", "DcarcError", "SpecError"]

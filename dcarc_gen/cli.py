@@ -8,6 +8,7 @@ status 2; nothing prints a traceback unless ``--debug`` is given.
 from __future__ import annotations
 
 import json
+import math
 import sys
 import traceback
 from pathlib import Path
@@ -19,6 +20,7 @@ from dcarc_gen.errors import DcarcError
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL = 3
+POSITIVE = click.FloatRange(min=0, min_open=True)  # finite: click rejects nan; inf below
 
 
 def _resolve_spec(spec: str) -> Path:
@@ -73,9 +75,9 @@ def check(spec: str, as_json: bool) -> None:
     Exit status 0: the design is valid (warnings may be printed); 2: the spec is
     invalid or the sampled loop cannot bear the gains the theory asks for.
     """
-    from dcarc_gen.design.pipeline import design
+    from dcarc_gen.design import design
     from dcarc_gen.design.report import design_json, design_text
-    from dcarc_gen.spec.schema import load_spec
+    from dcarc_gen.spec import load_spec
 
     d = design(load_spec(_resolve_spec(spec)))
     if as_json:
@@ -98,9 +100,10 @@ def check(spec: str, as_json: bool) -> None:
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
              footprint: bool) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/."""
-    from dcarc_gen.codegen.render import CConfig, float32_notes, generate as gen
-    from dcarc_gen.design.pipeline import design
-    from dcarc_gen.spec.schema import load_spec
+    from dcarc_gen.codegen.render import CConfig, float32_notes
+    from dcarc_gen.codegen.render import generate as gen
+    from dcarc_gen.design import design
+    from dcarc_gen.spec import load_spec
 
     path = _resolve_spec(spec)
     d = design(load_spec(path))
@@ -144,8 +147,8 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
 
     Exit status 1 when any check fails or a scenario breaks the spec's assumptions.
     """
-    from dcarc_gen.design.pipeline import design
-    from dcarc_gen.spec.schema import load_spec
+    from dcarc_gen.design import design
+    from dcarc_gen.spec import load_spec
     from dcarc_gen.verify.harness import monte_carlo, simulate_scenarios
 
     spec_obj = load_spec(_resolve_spec(spec))
@@ -173,9 +176,9 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Write comparison.csv, comparison.png and report.md here.")
 def compare(spec, gammas, noise_items, duration, out_dir) -> None:
-    """DCARC vs ARC vs DRC on the same plant (math page §5, claims 3-4)."""
+    """DCARC vs ARC vs DRC on the same plant (theory §5, claims 3-4)."""
+    from dcarc_gen.spec import load_spec
     from dcarc_gen.spec.scenario import Scenario
-    from dcarc_gen.spec.schema import load_spec
     from dcarc_gen.verify.harness import compare as run_compare
 
     spec_obj = load_spec(_resolve_spec(spec))
@@ -203,10 +206,10 @@ def compare(spec, gammas, noise_items, duration, out_dir) -> None:
 
 @main.command()
 @click.argument("spec")
-@click.option("--accuracy", type=float, required=True, metavar="E",
+@click.option("--accuracy", type=POSITIVE, required=True, metavar="E",
               help="Wanted guaranteed final |e_1| (Theorem 3/4, through P_ξ).")
-@click.option("--rate", type=float, default=None, metavar="R", help="Minimum λ_V.")
-@click.option("--u-max", "u_max", type=float, default=None, metavar="U",
+@click.option("--rate", type=POSITIVE, default=None, metavar="R", help="Minimum λ_V.")
+@click.option("--u-max", "u_max", type=POSITIVE, default=None, metavar="U",
               help="Limit on |u| along the reference for every θ in the box.")
 @click.option("-o", "--out", "out", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Write the tuned spec here (and a trade-off plot beside it).")
@@ -220,9 +223,14 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
     Exit status 1 when no design exists: the binding constraint, the best accuracy
     reachable at this sample time and the longest sample time that reaches E are printed.
     """
-    from dcarc_gen.spec.schema import load_spec
-    from dcarc_gen.tune import report_text, tradeoff_plot, tune as run_tune, tuned_yaml
+    from dcarc_gen.spec import load_spec
+    from dcarc_gen.tune import report_text, tradeoff_plot, tuned_yaml
+    from dcarc_gen.tune import tune as run_tune
 
+    for name, value in (("--accuracy", accuracy), ("--rate", rate), ("--u-max", u_max)):
+        if value is not None and not math.isfinite(value):
+            raise click.BadParameter(f"must be a finite number, got {value!r}",
+                                     param_hint=name)
     path = _resolve_spec(spec)
     result = run_tune(load_spec(path), accuracy, rate, u_max, seed=seed, maxiter=maxiter,
                       progress=not quiet)

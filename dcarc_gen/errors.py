@@ -7,7 +7,7 @@ one line such as ``motor.yaml:12: plant.parameters.m.min: expected a number``.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 Path = tuple  # a field path: tuple of str keys and int indices
 

@@ -192,9 +192,8 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
     -------
     TuneResult
     """
-    smap = source_map(spec)
     if not (accuracy > 0 and math.isfinite(accuracy)):
-        raise smap.error((), f"--accuracy must be a positive number, got {accuracy!r}")
+        raise ValueError(f"accuracy must be a positive finite number, got {accuracy!r}")
     cache: dict = {}
 
     def ev(x):

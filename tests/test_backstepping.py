@@ -1,4 +1,4 @@
-"""Acceptance of DCARC backstepping with input dynamics (paper §5, math page §4).
+"""Acceptance of DCARC backstepping with input dynamics (paper §5, theory §4).
 
 ż_u is computed here by the chain rule from the plant [42] (written again in
 numpy) and the definition z_u = u − α(x, x_c, θ̂, y_d) (α differentiated by
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from conftest import base_spec, design_of
+from helpers import base_spec, design_of
 from dcarc_gen.cli import main
 
 
@@ -122,7 +122,7 @@ def test_orders_2_to_4_design_and_generate(n, tmp_path):
 
 
 def _write(tmp_path, data):
-    from conftest import to_yaml
+    from helpers import to_yaml
 
     p = tmp_path / "bs.yaml"
     p.write_text(to_yaml(data))

@@ -8,7 +8,7 @@ from the tool), and compared with the right-hand side of [39].
 import numpy as np
 import pytest
 
-from conftest import base_spec, design_of
+from helpers import base_spec, design_of
 
 COMP = {"none": "none", "integral": "integral",
         "resonant": {"type": "explicit", "A_c": [[0.0, 1.0], [-4.0, 0.0]], "B_c": [0.0, 1.0]}}

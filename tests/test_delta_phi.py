@@ -9,7 +9,7 @@ import itertools
 import numpy as np
 import pytest
 
-from conftest import design_of
+from helpers import design_of
 
 PLANTS = [
     # (dynamics, numpy f(x, θ, t), domain per state, parameter boxes)

@@ -2,7 +2,8 @@
 
 The only outcomes allowed are a valid result or the tool's own error type
 (:class:`dcarc_gen.errors.DcarcError`, or ExpressionError from the parser).
-The number of examples is set by the ``fuzz`` hypothesis profile (2000 in CI).
+Each property runs twice: a fast test with ``DCARC_FUZZ_FAST_EXAMPLES`` (100)
+examples and the full count (``DCARC_FUZZ_EXAMPLES``, 2000), marked ``slow``.
 """
 
 from __future__ import annotations
@@ -12,20 +13,34 @@ import io
 import math
 import os
 
-from hypothesis import HealthCheck, given, settings, strategies as st
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from ruamel.yaml import YAML
 
 from dcarc_gen.design import design
 from dcarc_gen.errors import DcarcError
-from dcarc_gen.spec.expressions import (ExpressionError, parse_expression, theta_degree,
-                                   to_casadi, to_sympy)
 from dcarc_gen.spec import load_spec_text, spec_from_data
+from dcarc_gen.spec.expressions import (
+    ExpressionError,
+    parse_expression,
+    theta_degree,
+    to_casadi,
+    to_sympy,
+)
 
 EXAMPLES = int(os.environ.get("DCARC_FUZZ_EXAMPLES", "2000"))
 DESIGN_EXAMPLES = int(os.environ.get("DCARC_FUZZ_DESIGN_EXAMPLES", "2000"))
 DERANDOMIZE = os.environ.get("DCARC_FUZZ_RANDOM") != "1"
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=DERANDOMIZE,
-                suppress_health_check=list(HealthCheck))
+FAST_EXAMPLES = int(os.environ.get("DCARC_FUZZ_FAST_EXAMPLES", "100"))
+
+
+def tiers(body, full: int, **strategies):
+    """A fast test of the property ``body`` and the full-count one, marked slow."""
+    def make(count):
+        return settings(max_examples=count, deadline=None, derandomize=DERANDOMIZE,
+                        suppress_health_check=list(HealthCheck))(given(**strategies)(body))
+    return make(min(FAST_EXAMPLES, full)), pytest.mark.slow(make(full))
 
 BASE = {
     "name": "motor",
@@ -64,33 +79,36 @@ def _yaml(data) -> str:
     return buf.getvalue()
 
 
-@FUZZ
-@given(text=st.one_of(st.text(max_size=400),
-                      st.lists(st.sampled_from(["name: a\n", "plant:\n", "  states: [x1]\n",
-                                                "- 1\n", "{", "}", ": ", "&a ", "*a ",
-                                                "!!python/object:os.system ", "? ", "---\n",
-                                                "\t", "controller: {}\n", "'", "\"", "%YAML 1.2\n",
-                                                "x: .nan\n", "y: 1e999\n"]),
-                               max_size=20).map("".join)))
-def test_random_yaml_text(text):
+YAML_PIECES = ["name: a\n", "plant:\n", "  states: [x1]\n", "- 1\n", "{", "}", ": ", "&a ",
+               "*a ", "!!python/object:os.system ", "? ", "---\n", "\t", "controller: {}\n",
+               "'", "\"", "%YAML 1.2\n", "x: .nan\n", "y: 1e999\n"]
+yaml_texts = st.one_of(st.text(max_size=400),
+                       st.lists(st.sampled_from(YAML_PIECES), max_size=20).map("".join))
+
+
+def random_yaml_text(text):
     try:
         load_spec_text(text)
     except DcarcError:
         pass
 
 
-@FUZZ
-@given(data=values)
-def test_random_documents(data):
+test_random_yaml_text, test_random_yaml_text_full = tiers(random_yaml_text, EXAMPLES,
+                                                          text=yaml_texts)
+
+
+def random_documents(data):
     try:
         spec_from_data(data if isinstance(data, dict) else {"x": data})
     except DcarcError:
         pass
 
 
-@FUZZ
-@given(text=expressions)
-def test_random_expressions(text):
+test_random_documents, test_random_documents_full = tiers(random_documents, EXAMPLES,
+                                                          data=values)
+
+
+def random_expressions(text):
     allowed = {"x1", "x2", "t", "b", "fc"}
     try:
         e = parse_expression(text, allowed)
@@ -104,6 +122,10 @@ def test_random_expressions(text):
     to_sympy(e, {n: sp.Symbol(n, real=True) for n in allowed})
     assert theta_degree(e, {"b", "fc"}) in (0, 1, 2)
     assert len(e.text) <= 4000
+
+
+test_random_expressions, test_random_expressions_full = tiers(random_expressions, EXAMPLES,
+                                                              text=expressions)
 
 
 LEAVES = [("name",), ("plant", "dynamics"), ("plant", "delta"), ("plant", "states"),
@@ -134,11 +156,7 @@ def _set(doc, path, value):
     node[path[-1]] = value
 
 
-@settings(max_examples=DESIGN_EXAMPLES, deadline=None, derandomize=DERANDOMIZE,
-          suppress_health_check=list(HealthCheck))
-@given(edits=st.lists(st.tuples(st.sampled_from(LEAVES), replacements), min_size=1,
-                      max_size=3))
-def test_random_specs_through_the_design(edits):
+def random_specs_through_the_design(edits):
     doc = copy.deepcopy(BASE)
     for path, value in edits:
         try:
@@ -155,3 +173,8 @@ def test_random_specs_through_the_design(edits):
         return
     assert math.isfinite(d.lambda_V) and d.lambda_V > 0
     assert d.gains.gain_T <= d.spec.controller.limits.max_gain_T
+
+
+test_random_specs_through_the_design, test_random_specs_through_the_design_full = tiers(
+    random_specs_through_the_design, DESIGN_EXAMPLES,
+    edits=st.lists(st.tuples(st.sampled_from(LEAVES), replacements), min_size=1, max_size=3))

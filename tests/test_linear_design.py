@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 import sympy as sp
-
-from conftest import base_spec, design_of
+from helpers import base_spec, design_of
 
 RESONANT = {"type": "explicit", "A_c": [[0.0, 1.0], [-4.0, 0.0]], "B_c": [0.0, 1.0]}
 CASES = [
@@ -89,7 +88,7 @@ def test_complex_and_repeated_poles():
 
 
 def test_integral_realisation_raises_lambda_V():
-    """§6: the auto realisation of the same G_c(s) gives a much larger λ_V."""
+    """Theory §6: the auto realisation of the same G_c(s) gives a much larger λ_V."""
     auto = design_of(base_spec(2, "integral", poles=[-20, -25]))
     given = design_of(base_spec(2, {"type": "integral", "realisation": "as_given"},
                                 poles=[-20, -25]))
@@ -123,3 +122,42 @@ def test_compensator_zoh_matches_integration():
     sol = solve_ivp(lambda t, z: d.lin.A_c @ z + d.lin.B_c.ravel() * e1, (0, T), xc,
                     rtol=1e-12, atol=1e-14)
     assert np.allclose(Ad @ xc + Bd.ravel() * e1, sol.y[:, -1], rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_ackermann_matches_python_control(seed):
+    """The own Ackermann formula against python-control's ``acker`` (an independent oracle)."""
+    import control
+
+    from dcarc_gen.design.linear import place, structure
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 5))
+    nc = int(rng.integers(0, 3))
+    A_c = rng.normal(size=(nc, nc))
+    B_c = rng.normal(size=(nc, 1))
+    m = nc + n - 1
+    poles = -np.sort(rng.uniform(1.0, 30.0, m))
+    K = place(n, A_c, B_c, poles)
+    A0, B = structure(n, A_c, B_c)
+    want = np.asarray(control.acker(A0, B, poles), dtype=float).ravel()
+    assert np.allclose(K, want, rtol=1e-8, atol=1e-10)
+    got = np.sort(np.linalg.eigvals(A0 - B @ K.reshape(1, -1)).real)
+    assert np.allclose(got, np.sort(poles), rtol=1e-6)
+
+
+def test_integrator_chain_zoh_is_the_matrix_exponential():
+    """The closed-form (Φ, Γ) of the sampled integrator chain is expm of the augmented matrix."""
+    import scipy.linalg as sla
+
+    from dcarc_gen.design.linear import integrator_chain_zoh
+
+    for n in range(1, 7):
+        T = 0.37
+        S = np.zeros((n + 1, n + 1))
+        for i in range(n):
+            S[i, i + 1] = 1.0
+        E = sla.expm(S * T)
+        Phi, Gam = integrator_chain_zoh(n, T)
+        assert np.allclose(Phi, E[:n, :n], rtol=1e-13, atol=1e-15)
+        assert np.allclose(Gam, E[:n, n:], rtol=1e-13, atol=1e-15)

@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from conftest import base_spec, to_yaml
+from helpers import base_spec, to_yaml
 from dcarc_gen.design import design
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.design.model import build_model

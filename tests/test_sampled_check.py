@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import design_of
+from helpers import design_of
 from dcarc_gen.design import design
 from dcarc_gen.errors import SpecError
 from dcarc_gen.design.linear import sampled_loop
@@ -40,7 +40,7 @@ def test_sharp_friction_is_refused_with_numbers_and_hint():
 
 
 def test_unit_q_makes_the_same_plant_unbearable():
-    """Math page §6: with Q_ξ = I, k_0 = ½ a tanh(v/0.01) friction asks for a huge k_s1."""
+    """Theory §6: with Q_ξ = I, k_0 = ½ a tanh(v/0.01) friction asks for a huge k_s1."""
     d = design_of(motor(0.01))  # the balanced default Q_ξ copes
     assert d.gains.gain_T < 0.5
     with pytest.raises(SpecError) as err:

@@ -5,22 +5,20 @@ import math
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from helpers import ROOT
 
 from dcarc_gen.cli import main
 from dcarc_gen.design import design
-from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.spec import load_spec, load_spec_text
+from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.tune import tune, tuned_yaml
 from dcarc_gen.verify import run_one
-
-from codegen_helpers import ROOT
 
 MOTOR = ROOT / "examples" / "linear_motor.yaml"
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("DCARC_GEN_CACHE", str(tmp_path_factory.getbasetemp() / "simcache"))
+# every test here runs a tuning search (minutes on 2 cores)
+pytestmark = [pytest.mark.usefixtures("shared_sim_cache"), pytest.mark.slow]
 
 
 def test_tighter_target_gives_a_certified_design_that_tracks(tmp_path):

@@ -7,22 +7,15 @@ import math
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from helpers import IDS, ROOT, design_for
 from scipy.integrate import solve_ivp
 
-from codegen_helpers import ROOT, design_for
-from dcarc_gen.verify import simulate
 from dcarc_gen.cli import main
-from dcarc_gen.verify.scenarios import resolve
 from dcarc_gen.spec.scenario import Scenario
-from dcarc_gen.verify import compare, monte_carlo, run_one
+from dcarc_gen.verify import compare, monte_carlo, run_one, simulate
+from dcarc_gen.verify.scenarios import resolve
 
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
-IDS = [p.stem for p in EXAMPLES]
-
-
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("DCARC_GEN_CACHE", str(tmp_path_factory.getbasetemp() / "simcache"))
+pytestmark = pytest.mark.usefixtures("shared_sim_cache")
 
 
 def _width(d):
@@ -101,8 +94,8 @@ def test_plant_integration_matches_scipy():
     for k in range(0, log.u.size, 97):  # spot-check many samples
         x = log.x[k]
         u = log.u[k]
-        f = lambda t, z: [z[1], -b * z[1] - fc * np.tanh(z[1] / 0.5) - dd  # noqa: E731
-                          + 0.1 * np.sin(3 * t) + u]
+        f = lambda t, z, u=u: [z[1], -b * z[1] - fc * np.tanh(z[1] / 0.5) - dd
+                               + 0.1 * np.sin(3 * t) + u]
         sol = solve_ivp(f, (k * T, (k + 1) * T), x, rtol=1e-12, atol=1e-14)
         assert np.allclose(sol.y[:, -1], log.x[k + 1], rtol=1e-10, atol=1e-13)
 

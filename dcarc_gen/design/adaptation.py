@@ -8,9 +8,15 @@ sampled form, and the model compensation α_a of [33].
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+
+from dcarc_gen.design.types import FloatArray
+
+if TYPE_CHECKING:
+    from dcarc_gen.spec.schema import Spec
 
 
 @dataclass(frozen=True)
@@ -18,13 +24,13 @@ class Adaptation:
     """Ω_θ, θ̂(0) and Γ of a design (numpy arrays in parameter order)."""
 
     names: tuple[str, ...]
-    theta_min: np.ndarray
-    theta_max: np.ndarray
-    theta0: np.ndarray
-    gamma: np.ndarray
+    theta_min: FloatArray
+    theta_max: FloatArray
+    theta0: FloatArray
+    gamma: FloatArray
 
     @classmethod
-    def from_spec(cls, spec, law: str) -> "Adaptation":
+    def from_spec(cls, spec: Spec, law: str) -> Adaptation:
         """The box and rates of ``spec``; ``law == "drc"`` means Γ = 0 (no adaptation)."""
         pars = spec.plant.parameters
         gamma = np.zeros(len(pars)) if law == "drc" else np.array(spec.gamma_vector(), float)
@@ -33,11 +39,11 @@ class Adaptation:
                    theta0=np.array([p.theta0 for p in pars.values()]), gamma=gamma)
 
     @property
-    def theta_M(self) -> np.ndarray:
+    def theta_M(self) -> FloatArray:
         """θ_M = θ_max − θ_min, the largest possible |θ̃_i| [14]."""
         return self.theta_max - self.theta_min
 
-    def update(self, theta_hat, tau, T: float):
+    def update(self, theta_hat: ca.SX, tau: ca.SX, T: float) -> ca.SX:
         """θ̂[k+1] = clamp(θ̂[k] + T Γ τ[k], θ_min, θ_max): the projection [3]–[4]
         sampled (Euler step, then the Euclidean = Γ⁻¹-weighted projection onto the box
         for diagonal Γ, so θ̂ never leaves Ω_θ; theory §0)."""
@@ -45,12 +51,12 @@ class Adaptation:
         return ca.fmin(ca.fmax(theta_hat + T * ca.DM(self.gamma) * tau, lo), hi)
 
 
-def alpha_a(yd_n, phi_d, theta_hat, f0_d):
+def alpha_a(yd_n: ca.SX, phi_d: ca.SX, theta_hat: ca.SX, f0_d: ca.SX) -> ca.SX:
     """Model compensation α_a = y_d^(n) − φ_dᵀθ̂ − f_0 [33] (φ_d = φ(x_d, t) for DCARC)."""
     return yd_n - ca.dot(phi_d, theta_hat) - f0_d
 
 
-def saturate(u, limit):
+def saturate(u: ca.SX, limit: float | None) -> ca.SX:
     """The output limit ±u_limit (None: no limit); the adaptation still uses ξ."""
     if limit is None:
         return u

@@ -16,29 +16,46 @@ with CasADi, for any order n and any compensator:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
 
 from dcarc_gen.design.adaptation import alpha_a, saturate
 from dcarc_gen.design.bounds import AutoBound, interval_box
-from dcarc_gen.design.intervals import NotLipschitz, Unsupported, sup_abs
+from dcarc_gen.design.intervals import Box, NotLipschitz, SupBound, Unsupported, sup_abs
 from dcarc_gen.design.normal_form import compensator_update
 from dcarc_gen.design.robust import regressor_bound, robust_term
 from dcarc_gen.design.sampled_check import feedforward_range
 from dcarc_gen.design.stage import LawStage, LoopCheck
+from dcarc_gen.design.types import FloatArray, SpecPath
 from dcarc_gen.spec.expressions import NONSMOOTH, ExpressionError, parse_expression, to_casadi
 from dcarc_gen.spec.schema import source_map
 
+if TYPE_CHECKING:
+    import sympy as sp
 
-def _dt(expr, t, yd, nyd_used):
+    from dcarc_gen.design.adaptation import Adaptation
+    from dcarc_gen.design.linear import SampledLoop, SlidingDesign
+    from dcarc_gen.design.model import SymbolicModel
+    from dcarc_gen.design.normal_form import RegressorBounds
+    from dcarc_gen.design.options import DesignOptions
+    from dcarc_gen.spec.schema import Spec
+
+# The input-dynamics members of SymbolicModel (u, phi_u, fu0, delta_u, sym_phi_u) are
+# Optional; build_model sets them whenever there are input dynamics, the only case in
+# which this module is used, so they are cast to their set types here.
+
+
+def _dt(expr: ca.SX, t: ca.SX, yd: ca.SX, nyd_used: int) -> ca.SX:
     """Time derivative along the reference at fixed x_e: ∂/∂t + Σ ∂/∂y_d^(i) · y_d^(i+1)."""
     d = ca.jacobian(expr, t)
     d += ca.mtimes(ca.jacobian(expr, yd[:nyd_used]), yd[1:nyd_used + 1])
     return d
 
 
-def design_values(spec, lin):
+def design_values(spec: Spec, lin: SlidingDesign) -> tuple[float, float, float, float]:
     """ε_u, g_u, d_2, d_ξ with defaults and the checks of [55]."""
     smap = source_map(spec)
     c = spec.controller
@@ -60,11 +77,12 @@ def design_values(spec, lin):
     return float(eps_u), float(g_u), float(d2), float(d_xi)
 
 
-def auto_delta_phi_u(model, spec) -> list[AutoBound]:
+def auto_delta_phi_u(model: SymbolicModel, spec: Spec) -> list[AutoBound]:
     """δ_φu1 ≥ sup‖∇_x(φ_uᵀθ)‖, δ_φu2 ≥ sup|∂(φ_uᵀθ)/∂u| over domain × Ω_θ [44]."""
     import sympy as sp
 
-    g = sum((th * ph for th, ph in zip(model.sym_theta, model.sym_phi_u)), sp.Integer(0))
+    sym_phi_u = cast("list[sp.Expr]", model.sym_phi_u)
+    g = sum((th * ph for th, ph in zip(model.sym_theta, sym_phi_u)), sp.Integer(0))
     box = interval_box(model, spec, u=True)
     sq = 0.0
     samp = 0.0
@@ -83,7 +101,7 @@ def auto_delta_phi_u(model, spec) -> list[AutoBound]:
                       r2.boxes if r2 else 0)]
 
 
-def _sup(expr, box, wrt):
+def _sup(expr: sp.Expr, box: Box, wrt: sp.Symbol) -> SupBound:
     try:
         res = sup_abs(expr, box)
     except NotLipschitz:
@@ -97,7 +115,9 @@ def _sup(expr, box, wrt):
     return res
 
 
-def backstepping_stage(spec, model, lin, adapt, xi_stage, bounds, loop, options) -> LawStage:
+def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, adapt: Adaptation,
+                       xi_stage: LawStage, bounds: RegressorBounds, loop: SampledLoop,
+                       options: DesignOptions) -> LawStage:
     """The z_u stage: CasADi functions of the law [46]–[54], its gain [55] and Theorem 4."""
     smap = source_map(spec)
     c = spec.controller
@@ -134,7 +154,7 @@ def backstepping_stage(spec, model, lin, adapt, xi_stage, bounds, loop, options)
     J = ca.jacobian(alpha_s_e, xe)
     dts_e = _dt(alpha_s_e, t, yd, n)
     xe_meas = ca.vertcat(x_xi, xi)
-    back = lambda e: ca.substitute(e, xe, xe_meas)  # noqa: E731
+    back: Callable[[ca.SX], ca.SX] = lambda e: ca.substitute(e, xe, xe_meas)
     da_dxxi = back(J[:, :m]) if m else ca.SX(1, 0)
     da_dxi = back(J[:, m])
     da_dt = back(dts_e)
@@ -146,10 +166,11 @@ def backstepping_stage(spec, model, lin, adapt, xi_stage, bounds, loop, options)
     xi_known = z_u - k_s1 * xi - cross + alpha_s2
     move = ca.mtimes(da_dxxi, ca.mtimes(A_xi, x_xi) + B_xi * xi) if m else 0
 
-    phi_ud = model.at(model.phi_u, xd, t, a_a)   # φ_u at x_d and u_d = α_a [44]
+    phi_ud = model.at(cast(ca.SX, model.phi_u), xd, t, a_a)   # φ_u at x_d and u_d = α_a [44]
     phi_alpha = phi_ud - da_dxi * phi_d          # [48]
     delta = model.at(model.delta, x, t)
-    h_u = regressor_bound(adapt.theta_M, phi_alpha) + model.at(model.delta_u, x, t, u) + \
+    h_u = regressor_bound(adapt.theta_M, phi_alpha) + \
+        model.at(cast(ca.SX, model.delta_u), x, t, u) + \
         ca.fabs(da_dxi) * delta                  # h_u of [52]
     robust = c.backstepping.robust_term or c.robust_term
 
@@ -164,7 +185,7 @@ def backstepping_stage(spec, model, lin, adapt, xi_stage, bounds, loop, options)
     v_s3 = -ca.dot(phi_d, theta_next - th) / T   # [54] with the sampled update
     # the gain on z_u that v_s3 adds through θ̂̇ = Γτ, τ ∋ φ_α z_u (theory §6)
     g_adapt = ca.fabs(ca.dot(phi_d, ca.DM(adapt.gamma) * phi_alpha))
-    v_a = dta - ca.dot(phi_ud, th) - model.at(model.fu0, x, t, u)
+    v_a = dta - ca.dot(phi_ud, th) - model.at(cast(ca.SX, model.fu0), x, t, u)
     v = saturate(v_a + v_s1 + v_s2 + v_s3, c.u_limit)
     xc_next = compensator_update(loop, xc, x[0] - yd[0])
     total = k_su + g_rob + g_adapt
@@ -215,14 +236,16 @@ def backstepping_stage(spec, model, lin, adapt, xi_stage, bounds, loop, options)
               "delta_phi_u_auto": dphiu_auto, "nodes": nodes})
 
 
-def _k_su_required(spec, model, lin, delta_x_sx, delta_xi_sx, da_dxi, k_s1, g_robust,
-                   g_u, d2, d_xi, x, u, t):
+def _k_su_required(spec: Spec, model: SymbolicModel, lin: SlidingDesign, delta_x_sx: ca.SX,
+                   delta_xi_sx: ca.SX, da_dxi: ca.SX, k_s1: ca.SX, g_robust: ca.SX,
+                   g_u: float, d2: float, d_xi: float, x: ca.SX, u: ca.SX,
+                   t: ca.SX) -> tuple[ca.SX, list[AutoBound] | None]:
     """The right-hand side of [55] as an SX expression of the measured state, and the
     auto bounds δ_φu of [44] it used (None when they were given)."""
     smap = source_map(spec)
     b = spec.controller.backstepping
     n, nc, m = spec.n, lin.n_c, lin.m
-    auto = None
+    auto: list[AutoBound] | None = None
     if b.delta_phi_u == "auto":
         try:
             auto = auto_delta_phi_u(model, spec)
@@ -270,7 +293,7 @@ def _k_su_required(spec, model, lin, delta_x_sx, delta_xi_sx, da_dxi, k_s1, g_ro
     return k, auto
 
 
-def _f0_lipschitz(model, spec) -> float:
+def _f0_lipschitz(model: SymbolicModel, spec: Spec) -> float:
     import sympy as sp
 
     box = interval_box(model, spec, theta=False)
@@ -282,11 +305,11 @@ def _f0_lipschitz(model, spec) -> float:
     return math.sqrt(sq)
 
 
-def check_smooth(spec, model) -> None:
+def check_smooth(spec: Spec, model: SymbolicModel) -> None:
     """α_s is differentiated, so it must be C¹: no abs/sign/min/max in what enters it."""
     smap = source_map(spec)
-    where = {"dynamics": ("plant", "dynamics"), "known": ("plant", "known"),
-             "delta": ("plant", "delta")}
+    where: dict[str, SpecPath] = {"dynamics": ("plant", "dynamics"),
+                                  "known": ("plant", "known"), "delta": ("plant", "delta")}
     for key, e in model.exprs.items():
         path = where.get(key)
         if key.startswith("regressor."):
@@ -306,7 +329,8 @@ def check_smooth(spec, model) -> None:
                                  "dynamics (k_s1 is differentiated)")
 
 
-def frozen_time_check(spec, model, control, theta0, loop, points: int) -> LoopCheck:
+def frozen_time_check(spec: Spec, model: SymbolicModel, control: ca.Function,
+                      theta0: FloatArray, loop: SampledLoop, points: int) -> LoopCheck:
     """Largest spectral radius of the frozen-time linearised loop sampled at T.
 
     At times t_j along the window: x = x_d(t_j), u = u_d, x_c = 0, θ̂ = θ̂(0); the
@@ -327,8 +351,8 @@ def frozen_time_check(spec, model, control, theta0, loop, points: int) -> LoopCh
     jac = ca.Function("jv", control.sx_in(), [ca.jacobian(v, xf), ca.jacobian(v, xcs),
                                               out[names.index("alpha")]])
     f_last = model.f0 + ca.dot(model.phi, ca.DM(theta0))
-    f_u = model.fu0 + ca.dot(model.phi_u, ca.DM(theta0))
-    xu = ca.vertcat(model.x, model.u)
+    f_u = cast(ca.SX, model.fu0) + ca.dot(cast(ca.SX, model.phi_u), ca.DM(theta0))
+    xu = ca.vertcat(model.x, cast(ca.SX, model.u))
     plant_jac = ca.Function("jp", [model.t, xu], [ca.jacobian(f_last, xu), ca.jacobian(f_u, xu)])
     t0, t1 = spec.time_window()
     yd_f = ca.Function("yd", [model.t], [ca.vertcat(*model.yd)])
@@ -362,7 +386,8 @@ def frozen_time_check(spec, model, control, theta0, loop, points: int) -> LoopCh
     return LoopCheck(rho_at_min=float("nan"), rho_at_max=worst)
 
 
-def check_input_domain(spec, model, adapt, samples: int) -> None:
+def check_input_domain(spec: Spec, model: SymbolicModel, adapt: Adaptation,
+                       samples: int) -> None:
     """u_d = α_a(θ̂, t) must stay in the input's domain for every θ̂ in Ω_θ ([44] relies on it)."""
     smap = source_map(spec)
     ud_lo, ud_hi = feedforward_range(spec, model, adapt, samples)

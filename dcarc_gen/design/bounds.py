@@ -9,12 +9,19 @@ desired compensation of the known term, ∂f_0/∂x_i is added.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, cast
 
 import sympy as sp
 
-from dcarc_gen.design.intervals import NotLipschitz, SupBound, Unsupported, sup_abs
+from dcarc_gen.design.intervals import Box, NotLipschitz, SupBound, Unsupported, sup_abs
 from dcarc_gen.design.model import SymbolicModel
+
+if TYPE_CHECKING:
+    import casadi as ca
+
+    from dcarc_gen.spec.schema import Spec
 
 
 @dataclass
@@ -27,12 +34,15 @@ class AutoBound:
     boxes: int
 
 
-def interval_box(model: SymbolicModel, spec, theta: bool = True, u: bool = False) -> dict:
+def interval_box(model: SymbolicModel, spec: Spec, theta: bool = True,
+                 u: bool = False) -> Box:
     """The box the interval bounds range over: states (and u) in the domain, θ in Ω_θ
     (when ``theta``), t in the time window (sympy symbol -> (low, high))."""
-    box = {sym: tuple(spec.domain[name]) for sym, name in zip(model.sym_x, model.state_names)}
+    # every domain entry is a validated [low, high] pair
+    box: Box = {sym: cast("tuple[float, float]", tuple(spec.domain[name]))
+                for sym, name in zip(model.sym_x, model.state_names)}
     if u:
-        box[model.sym_u] = tuple(spec.domain[spec.plant.input])
+        box[model.sym_u] = cast("tuple[float, float]", tuple(spec.domain[spec.plant.input]))
     if theta:
         box.update({th: (par.min, par.max) for th, par in
                     zip(model.sym_theta, spec.plant.parameters.values())})
@@ -40,7 +50,7 @@ def interval_box(model: SymbolicModel, spec, theta: bool = True, u: bool = False
     return box
 
 
-def auto_delta_phi(model: SymbolicModel, spec, include_f0: bool) -> list[AutoBound]:
+def auto_delta_phi(model: SymbolicModel, spec: Spec, include_f0: bool) -> list[AutoBound]:
     """Sound constant bounds δ_φ,i for each state (see module docstring).
 
     Raises
@@ -53,7 +63,7 @@ def auto_delta_phi(model: SymbolicModel, spec, include_f0: bool) -> list[AutoBou
     if include_f0:
         g_total = g_total + model.sym_f0
     box = interval_box(model, spec)
-    out = []
+    out: list[AutoBound] = []
     for xs, name in zip(model.sym_x, model.state_names):
         grad = sp.diff(g_total, xs)
         if grad == 0:
@@ -77,7 +87,8 @@ def auto_delta_phi(model: SymbolicModel, spec, include_f0: bool) -> list[AutoBou
     return out
 
 
-def transformed(delta_phi: list, K_norm: float):
+def transformed(delta_phi: Sequence[ca.SX | float],
+                K_norm: float) -> tuple[ca.SX | float, ca.SX | float]:
     """δ_ξ and δ_x of [32] from δ_φ (works on numbers or CasADi SX).
 
     δ_ξ = δ_φ,n,  δ_x = ‖δ_φ,1:n−1‖ + δ_φ,n ‖[C_c, L_{ξ,n−1}ᵀ]‖.

@@ -11,11 +11,19 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, SupportsFloat, TypeAlias
 
 import mpmath
 import sympy as sp
 from mpmath import iv
+
+IvValue: TypeAlias = Any
+"""An ``mpmath.iv.mpf`` interval (mpmath has no type information)."""
+
+Box: TypeAlias = dict[sp.Symbol, tuple[float, float]]
+"""sympy Symbol -> (low, high)."""
 
 
 class NotLipschitz(ValueError):
@@ -26,29 +34,29 @@ class Unsupported(ValueError):
     """A sympy node this evaluator does not know."""
 
 
-def _widen(lo, hi):
+def _widen(lo: SupportsFloat, hi: SupportsFloat) -> IvValue:
     """Outward widening of endpoint values computed in floating point."""
     lo, hi = float(lo), float(hi)
     eps = 4 * 2.0 ** -52
     return iv.mpf([lo - abs(lo) * eps - 1e-300, hi + abs(hi) * eps + 1e-300])
 
 
-def _lo_hi(a):
+def _lo_hi(a: IvValue) -> tuple[float, float]:
     return float(a.a), float(a.b)
 
 
-def _tanh(a):
+def _tanh(a: IvValue) -> IvValue:
     # tanh(x) = 1 - 2/(exp(2x) + 1): a composition of monotone iv operations
     return 1 - 2 / (iv.exp(2 * a) + 1)
 
 
-def _atan(a):
+def _atan(a: IvValue) -> IvValue:
     lo, hi = _lo_hi(a)
     with mpmath.workprec(80):
         return _widen(mpmath.atan(lo), mpmath.atan(hi))
 
 
-def _sign(a):
+def _sign(a: IvValue) -> IvValue:
     lo, hi = _lo_hi(a)
     if lo > 0:
         return iv.mpf(1)
@@ -57,7 +65,7 @@ def _sign(a):
     return iv.mpf([-1 if lo < 0 else 0, 1 if hi > 0 else 0])
 
 
-def _heaviside(a):
+def _heaviside(a: IvValue) -> IvValue:
     lo, hi = _lo_hi(a)
     if lo > 0:
         return iv.mpf(1)
@@ -66,7 +74,7 @@ def _heaviside(a):
     return iv.mpf([0, 1])
 
 
-def _pow(base, expo):
+def _pow(base: IvValue, expo: sp.Expr) -> IvValue:
     if isinstance(expo, sp.Integer) or (isinstance(expo, sp.Rational) and expo.q == 1):
         return base ** int(expo)
     if expo == sp.Rational(1, 2):
@@ -76,7 +84,7 @@ def _pow(base, expo):
     raise Unsupported("real exponent")
 
 
-def evaluate(expr, box: dict):
+def evaluate(expr: sp.Expr, box: Box) -> IvValue:
     """Interval value of ``expr`` with each symbol ranging over ``box[symbol]``.
 
     Parameters
@@ -89,12 +97,13 @@ def evaluate(expr, box: dict):
     -------
     mpmath.iv.mpf
     """
-    cache: dict = {}
+    cache: dict[sp.Expr, IvValue] = {}
     ivbox = {s: iv.mpf([float(lo), float(hi)]) for s, (lo, hi) in box.items()}
     return _ev(expr, ivbox, cache)
 
 
-def _ev(e, box, cache):
+def _ev(e: sp.Expr, box: dict[sp.Symbol, IvValue],
+        cache: dict[sp.Expr, IvValue]) -> IvValue:
     if e in cache:
         return cache[e]
     out = _ev_node(e, box, cache)
@@ -102,7 +111,8 @@ def _ev(e, box, cache):
     return out
 
 
-def _ev_node(e, box, cache):
+def _ev_node(e: sp.Expr, box: dict[sp.Symbol, IvValue],
+             cache: dict[sp.Expr, IvValue]) -> IvValue:
     if e.is_Symbol:
         if e not in box:
             raise Unsupported(f"symbol {e} has no interval")
@@ -135,9 +145,10 @@ def _ev_node(e, box, cache):
     f = e.func
     if f is sp.DiracDelta:
         raise NotLipschitz(str(e))
-    simple = {sp.sin: iv.sin, sp.cos: iv.cos, sp.tan: iv.tan, sp.exp: iv.exp,
-              sp.log: iv.log, sp.tanh: _tanh, sp.atan: _atan, sp.Abs: abs,
-              sp.sign: _sign, sp.Heaviside: _heaviside}
+    simple: dict[Any, Callable[[IvValue], IvValue]] = {
+        sp.sin: iv.sin, sp.cos: iv.cos, sp.tan: iv.tan, sp.exp: iv.exp,
+        sp.log: iv.log, sp.tanh: _tanh, sp.atan: _atan, sp.Abs: abs,
+        sp.sign: _sign, sp.Heaviside: _heaviside}
     if f in simple:
         return simple[f](_ev(args[0], box, cache))
     if f in (sp.Min, sp.Max):
@@ -147,7 +158,7 @@ def _ev_node(e, box, cache):
     raise Unsupported(f"{f.__name__}")
 
 
-def bound_abs(expr, box: dict) -> float:
+def bound_abs(expr: sp.Expr, box: Box) -> float:
     """Upper bound of |expr| over the box (float, ≥ the true sup)."""
     val = evaluate(expr, box)
     lo, hi = _lo_hi(val)
@@ -165,7 +176,7 @@ class SupBound:
     boxes: int
 
 
-def sup_abs(expr, box: dict, max_boxes: int = 400, rtol: float = 0.01) -> SupBound:
+def sup_abs(expr: sp.Expr, box: Box, max_boxes: int = 400, rtol: float = 0.01) -> SupBound:
     """Branch-and-bound enclosure of sup |expr| over a box.
 
     Bisects the box where the interval upper bound is largest until the gap to
@@ -180,12 +191,12 @@ def sup_abs(expr, box: dict, max_boxes: int = 400, rtol: float = 0.01) -> SupBou
     widths = {s: (box[s][1] - box[s][0]) or 1.0 for s in syms}
     counter = itertools.count()
 
-    def point_value(b):
+    def point_value(b: Box) -> float:
         mid = {s: (0.5 * (lo + hi),) * 2 for s, (lo, hi) in b.items()}
         return bound_abs(expr, mid)
 
     best = point_value(base)
-    heap = [(-bound_abs(expr, base), next(counter), base)]
+    heap: list[tuple[float, int, Box]] = [(-bound_abs(expr, base), next(counter), base)]
     n = 1
     while n < max_boxes:
         neg_ub, _, b = heap[0]

@@ -18,7 +18,10 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 import scipy.linalg as sla
+
+from dcarc_gen.design.types import FloatArray, InexactArray
 
 
 class SlidingError(ValueError):
@@ -29,7 +32,7 @@ class SlidingError(ValueError):
         self.field = field
 
 
-def structure(n: int, A_c: np.ndarray, B_c: np.ndarray):
+def structure(n: int, A_c: FloatArray, B_c: FloatArray) -> tuple[FloatArray, FloatArray]:
     """A_0 and B_ξ with A_ξ = A_0 − B_ξ K, K = [C_c, l] [29].
 
     x_ξ = [x_c, e_1, …, e_{n−1}]. For n ≥ 2: ẋ_c = A_c x_c + B_c e_1,
@@ -49,7 +52,7 @@ def structure(n: int, A_c: np.ndarray, B_c: np.ndarray):
     return A0, B
 
 
-def ctrb_rank(A: np.ndarray, B: np.ndarray) -> int:
+def ctrb_rank(A: FloatArray, B: FloatArray) -> int:
     m = A.shape[0]
     cols = [B]
     for _ in range(m - 1):
@@ -58,7 +61,7 @@ def ctrb_rank(A: np.ndarray, B: np.ndarray) -> int:
     return int(np.linalg.matrix_rank(W, tol=1e-9 * max(1.0, np.abs(W).max())))
 
 
-def acker(A: np.ndarray, B: np.ndarray, poles) -> np.ndarray:
+def acker(A: FloatArray, B: FloatArray, poles: npt.ArrayLike) -> FloatArray:
     """Ackermann's formula: K with eig(A − B K) = ``poles`` (single input).
 
     K = e_mᵀ W⁻¹ p(A), W = [B, AB, …, A^(m−1)B], p the monic polynomial with
@@ -78,7 +81,7 @@ def acker(A: np.ndarray, B: np.ndarray, poles) -> np.ndarray:
     return np.linalg.solve(W.T, e_m) @ pA
 
 
-def place(n: int, A_c: np.ndarray, B_c: np.ndarray, poles) -> np.ndarray:
+def place(n: int, A_c: FloatArray, B_c: FloatArray, poles: npt.ArrayLike) -> FloatArray:
     """K = [C_c, l] placing eig(A_ξ) at ``poles`` (Ackermann's formula)."""
     A0, B = structure(n, A_c, B_c)
     if A0.shape[0] == 0:
@@ -91,31 +94,32 @@ def place(n: int, A_c: np.ndarray, B_c: np.ndarray, poles) -> np.ndarray:
 
 @dataclass
 class SlidingDesign:
-    """The linear matrices of §3 (numpy arrays; empty where n_c = 0 or n = 1)."""
+    """The linear matrices of theory §3 (numpy arrays; empty where n_c = 0 or n = 1)."""
 
     n: int
     n_c: int
-    A_c: np.ndarray
-    B_c: np.ndarray
-    C_c: np.ndarray
-    l: np.ndarray
-    L_xi: np.ndarray
-    A_xi: np.ndarray
-    B_xi: np.ndarray
-    C_xi: np.ndarray
-    C_e: np.ndarray
-    Q_xi: np.ndarray
-    P_xi: np.ndarray
+    A_c: FloatArray
+    B_c: FloatArray
+    C_c: FloatArray
+    l: FloatArray
+    L_xi: FloatArray
+    A_xi: FloatArray
+    B_xi: FloatArray
+    C_xi: FloatArray
+    C_e: FloatArray
+    Q_xi: FloatArray
+    P_xi: FloatArray
     k0: float
-    scaling: np.ndarray
+    scaling: FloatArray
 
     @property
     def m(self) -> int:
         """Dimension of x_ξ (n_c + n − 1)."""
-        return self.A_xi.shape[0]
+        m: int = self.A_xi.shape[0]
+        return m
 
     @property
-    def K(self) -> np.ndarray:
+    def K(self) -> FloatArray:
         return np.concatenate([self.C_c.ravel(), self.l])
 
     @property
@@ -138,7 +142,7 @@ class SlidingDesign:
         return (self.lambda_min_Q - self.k0) / self.lambda_max_P
 
     @property
-    def poles(self) -> np.ndarray:
+    def poles(self) -> InexactArray:
         return np.linalg.eigvals(self.A_xi) if self.m else np.zeros(0, dtype=complex)
 
     @property
@@ -156,7 +160,7 @@ class SlidingDesign:
         return float(row @ np.linalg.solve(W, row))
 
     @property
-    def feedback_row(self) -> tuple[np.ndarray, np.ndarray]:
+    def feedback_row(self) -> tuple[FloatArray, FloatArray]:
         """(F_e, F_c): the linear part of α_s1 without k_s1 ξ, as −F_e e − F_c x_c.
 
         α_s1 + k_s1 ξ = −C_c(A_c x_c + B_c e_1) − lᵀ[e_2..e_n] − B_ξᵀP_ξ x_ξ [33].
@@ -176,13 +180,15 @@ class SlidingDesign:
         return F_e, F_c
 
 
-def lyapunov(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
+def lyapunov(A: FloatArray, Q: FloatArray) -> FloatArray:
     """P with AᵀP + PA = −Q [30] (scipy), symmetrised."""
-    P = sla.solve_continuous_lyapunov(A.T, -Q)
-    return 0.5 * (P + P.T)
+    P: FloatArray = sla.solve_continuous_lyapunov(A.T, -Q)
+    symmetric: FloatArray = 0.5 * (P + P.T)
+    return symmetric
 
 
-def assemble(n, A_c, B_c, C_c, l, Q, k0, scaling=None) -> SlidingDesign:
+def assemble(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray, l: FloatArray,
+             Q: FloatArray, k0: float, scaling: FloatArray | None = None) -> SlidingDesign:
     """Build A_ξ, B_ξ, C_ξ [29], C_e [31] and P_ξ [30] for given gains."""
     nc = A_c.shape[0]
     A0, B = structure(n, A_c, B_c)
@@ -206,14 +212,16 @@ def assemble(n, A_c, B_c, C_c, l, Q, k0, scaling=None) -> SlidingDesign:
                          scaling=np.ones(nc) if scaling is None else scaling)
 
 
-def rescale(A_c, B_c, C_c, s):
+def rescale(A_c: FloatArray, B_c: FloatArray, C_c: FloatArray,
+            s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The same G_c(s) realised in x_c' = diag(s) x_c."""
     T = np.diag(s)
     Ti = np.diag(1.0 / s)
     return T @ A_c @ Ti, T @ B_c.reshape(-1, 1), np.ravel(C_c).reshape(1, -1) @ Ti
 
 
-def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
+def best_scaling(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray,
+                 l: FloatArray) -> FloatArray:
     """Diagonal state scaling of the compensator that maximises λ_V (Q = I, k_0 = ½).
 
     Theory §6: the realisation of the same G_c(s) changes P_ξ, hence λ_V
@@ -228,7 +236,7 @@ def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
     m = nc + n - 1
     Q = np.eye(m)
 
-    def cost(logs):
+    def cost(logs: npt.ArrayLike) -> float:
         s = 10.0 ** (center + np.asarray(logs, dtype=float))
         Ap, Bp, Cp = rescale(A_c, B_c, C_c, s)
         with warnings.catch_warnings():
@@ -265,10 +273,11 @@ def best_scaling(n, A_c, B_c, C_c, l) -> np.ndarray:
     res = minimize(cost, x0, method="Nelder-Mead",
                    options={"xatol": 1e-4, "fatol": 1e-9, "maxiter": 2000})
     best = res.x if res.fun <= cost(x0) else x0
-    return 10.0 ** (center + np.asarray(best))
+    scaling: FloatArray = 10.0 ** (center + np.asarray(best))
+    return scaling
 
 
-def zoh(A_c: np.ndarray, B_c: np.ndarray, T: float):
+def zoh(A_c: FloatArray, B_c: FloatArray, T: float) -> tuple[FloatArray, FloatArray]:
     """Exact zero-order-hold discretisation of ẋ_c = A_c x_c + B_c e_1 [24]."""
     nc = A_c.shape[0]
     M = np.zeros((nc + 1, nc + 1))
@@ -278,11 +287,12 @@ def zoh(A_c: np.ndarray, B_c: np.ndarray, T: float):
     return E[:nc, :nc], E[:nc, nc:]
 
 
-def is_observable(A: np.ndarray, C: np.ndarray) -> bool:
-    return ctrb_rank(A.T, C.reshape(1, -1).T) == A.shape[0]
+def is_observable(A: FloatArray, C: FloatArray) -> bool:
+    m: int = A.shape[0]
+    return ctrb_rank(A.T, C.reshape(1, -1).T) == m
 
 
-def integrator_chain_zoh(n: int, T: float) -> tuple[np.ndarray, np.ndarray]:
+def integrator_chain_zoh(n: int, T: float) -> tuple[FloatArray, FloatArray]:
     """(Φ, Γ) of the chain of n integrators ė_i = e_{i+1}, ė_n = w, sampled at T
     with zero-order hold on w: Φ_ij = T^(j−i)/(j−i)! (j ≥ i), Γ_i = T^(n−i)/(n−i)!
     (closed form of expm)."""
@@ -308,12 +318,12 @@ class SampledLoop:
     """
 
     T: float
-    Ad: np.ndarray
-    Bd: np.ndarray
-    M0: np.ndarray
-    M1: np.ndarray
+    Ad: FloatArray
+    Bd: FloatArray
+    M0: FloatArray
+    M1: FloatArray
 
-    def matrix(self, gain: float) -> np.ndarray:
+    def matrix(self, gain: float) -> FloatArray:
         """Closed-loop transition matrix at total gain G on ξ."""
         return self.M0 + gain * self.M1
 

@@ -7,14 +7,19 @@ Every check names the spec field at fault.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from dcarc_gen.design import linear
+from dcarc_gen.design.types import ComplexArray, FloatArray, SpecPath
 from dcarc_gen.spec.schema import Compensator, Spec, source_map
 
+if TYPE_CHECKING:
+    from dcarc_gen.spec.yaml_source import SourceMap
 
-def parse_pole(value):
+
+def parse_pole(value: float | str | list[float]) -> list[complex]:
     """One spec pole entry -> list of complex poles (a complex one brings its conjugate)."""
     if isinstance(value, list):
         if len(value) != 2:
@@ -45,7 +50,8 @@ def parse_pole(value):
     return [complex(z.real, abs(z.imag)), complex(z.real, -abs(z.imag))]
 
 
-def matrix_field(smap, path, value, shape, what):
+def matrix_field(smap: SourceMap, path: SpecPath, value: Any,
+                 shape: tuple[int | None, int | None], what: str) -> FloatArray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -68,22 +74,26 @@ def matrix_field(smap, path, value, shape, what):
     return arr
 
 
-def compensator_from_spec(spec: Spec):
+def compensator_from_spec(
+        spec: Spec) -> tuple[FloatArray, FloatArray, FloatArray | None, str]:
     """(A_c, B_c, C_c or None, realisation) from the spec's compensator field."""
     smap = source_map(spec)
     comp = spec.controller.compensator
-    path = ("controller", "compensator")
+    path: SpecPath = ("controller", "compensator")
     if comp == "none":
         return np.zeros((0, 0)), np.zeros((0, 1)), None, "as_given"
     if comp == "integral":
-        comp = Compensator(type="integral")
+        # the other fields default through Field(None, ...), which mypy does not see
+        # without the pydantic plugin
+        comp = Compensator(type="integral")  # type: ignore[call-arg]
     if comp.type == "integral":
         for key in ("A_c", "B_c", "C_c"):
             if getattr(comp, key) is not None:
                 raise smap.error(path + (key,), "an integral compensator has A_c = 0, "
                                  f"B_c = 1; do not give {key} (use type: explicit)")
         C = None if comp.k_I is None else np.array([[comp.k_I]])
-        realisation = comp.realisation if "realisation" in comp.model_fields_set else "auto"
+        realisation: str = (comp.realisation if "realisation" in comp.model_fields_set
+                            else "auto")
         return np.zeros((1, 1)), np.ones((1, 1)), C, realisation
     if comp.k_I is not None:
         raise smap.error(path + ("k_I",), "k_I belongs to type: integral")
@@ -105,7 +115,8 @@ def compensator_from_spec(spec: Spec):
     return A, B, C, realisation
 
 
-def gains_from_spec(spec: Spec, n: int, A_c, B_c, C_c):
+def gains_from_spec(spec: Spec, n: int, A_c: FloatArray, B_c: FloatArray,
+                    C_c: FloatArray | None) -> tuple[FloatArray, ComplexArray]:
     """K = [C_c, l] from the poles or the explicit l (with the checks of [26])."""
     smap = source_map(spec)
     c = spec.controller
@@ -117,7 +128,7 @@ def gains_from_spec(spec: Spec, n: int, A_c, B_c, C_c):
         if C_c is not None:
             raise smap.error(("controller", "compensator"), "C_c (or k_I) is computed from "
                              "the poles; remove it, or give l instead of poles")
-        poles = []
+        poles: list[complex] = []
         for i, entry in enumerate(c.poles):
             try:
                 poles += parse_pole(entry)
@@ -127,7 +138,7 @@ def gains_from_spec(spec: Spec, n: int, A_c, B_c, C_c):
             raise smap.error(("controller", "poles"), f"G_ξ has n − 1 + n_c = {m} poles "
                              f"(n = {n}, n_c = {nc}) but {len(poles)} are given "
                              "(a complex pole brings its conjugate)")
-        for i, z in enumerate(poles):
+        for z in poles:
             if not z.real < 0:
                 shown = f"{z.real:g}" if z.imag == 0 else f"{z:g}"
                 raise smap.error(("controller", "poles"), f"pole {shown} is not in the open "
@@ -149,14 +160,15 @@ def gains_from_spec(spec: Spec, n: int, A_c, B_c, C_c):
     if nc and C_c is None:
         raise smap.error(("controller", "compensator"), "with explicit l the compensator "
                          "needs C_c (or k_I for type integral)")
-    K = np.concatenate([np.ravel(C_c) if nc else np.zeros(0), l])
+    # C_c is not None when nc > 0 (checked just above)
+    K = np.concatenate([np.ravel(cast("FloatArray", C_c)) if nc else np.zeros(0), l])
     return K, np.zeros(0, dtype=complex)
 
 
-def q_from_spec(spec: Spec, m: int):
+def q_from_spec(spec: Spec, m: int) -> FloatArray | None:
     smap = source_map(spec)
     q = spec.controller.Q_xi
-    path = ("controller", "Q_xi")
+    path: SpecPath = ("controller", "Q_xi")
     if isinstance(q, str):
         return None
     arr = np.array(q, dtype=float)
@@ -176,10 +188,12 @@ def q_from_spec(spec: Spec, m: int):
               or np.linalg.eigvalsh(0.5 * (Q + Q.T)).min() <= 0):
         raise smap.error(path, "Q_ξ must be symmetric positive definite (its smallest "
                          f"eigenvalue is {np.linalg.eigvalsh(0.5 * (Q + Q.T)).min():.3g})")
-    return 0.5 * (Q + Q.T)
+    symmetric: FloatArray = 0.5 * (Q + Q.T)
+    return symmetric
 
 
-def auto_q(n, A_c, B_c, C_c, l, delta_x_max: float, spec) -> np.ndarray:
+def auto_q(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray, l: FloatArray,
+           delta_x_max: float, spec: Spec) -> FloatArray:
     """Q_ξ = q·I with q minimising δ_x²/(2k_0) + ‖B_ξᵀP_ξ‖ (k_0 = q/2).
 
     Both terms are gains the controller applies; P_ξ scales with q, so the sum

@@ -10,12 +10,28 @@ symbolically as often as the design needs.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import casadi as ca
 import sympy as sp
 
-from dcarc_gen.spec.expressions import NONSMOOTH, Expr, ExpressionError, parse_expression, to_casadi, to_sympy
-from dcarc_gen.spec.schema import Spec, source_map
+from dcarc_gen.design.types import FloatArray, SpecPath
+from dcarc_gen.spec.expressions import (
+    NONSMOOTH,
+    Expr,
+    ExpressionError,
+    parse_expression,
+    to_casadi,
+    to_sympy,
+)
+from dcarc_gen.spec.schema import InputDynamics, Spec, source_map
+
+if TYPE_CHECKING:
+    from dcarc_gen.errors import SpecError
+    from dcarc_gen.spec.yaml_source import SourceMap
+
+Sample: TypeAlias = tuple[float, FloatArray, FloatArray]
+"""One point (t, x, θ) of :func:`_sample_points`."""
 
 
 @dataclass
@@ -37,31 +53,31 @@ class SymbolicModel:
 
     n: int
     p: int
-    state_names: list
-    param_names: list
+    state_names: list[str]
+    param_names: list[str]
     t: ca.SX
     x: ca.SX
     theta: ca.SX
     phi: ca.SX
     f0: ca.SX
     delta: ca.SX
-    yd: list
+    yd: list[ca.SX]
     sym_t: sp.Symbol
-    sym_x: list
-    sym_theta: list
-    sym_phi: list
+    sym_x: list[sp.Symbol]
+    sym_theta: list[sp.Symbol]
+    sym_phi: list[sp.Expr]
     sym_f0: sp.Expr
     sym_delta: sp.Expr
     sym_yd: sp.Expr
-    exprs: dict = field(default_factory=dict)
+    exprs: dict[str, Expr] = field(default_factory=dict)
     u: ca.SX | None = None          # the input as a state (input dynamics only)
     phi_u: ca.SX | None = None      # φ_u(x, u, t) of [42] (p×1)
     fu0: ca.SX | None = None        # f_u0(x, u, t)
     delta_u: ca.SX | None = None    # δ_u(x, u, t) [43]
     sym_u: sp.Symbol | None = None
-    sym_phi_u: list | None = None
+    sym_phi_u: list[sp.Expr] | None = None
 
-    def at(self, expr, x, t, u=None):
+    def at(self, expr: ca.SX, x: ca.SX, t: ca.SX, u: ca.SX | None = None) -> ca.SX:
         """``expr`` (in the model's x, t and u) with x, t (and u) replaced."""
         out = ca.substitute(ca.substitute(expr, self.x, x), self.t, t)
         if u is not None and self.u is not None:
@@ -74,7 +90,8 @@ class SymbolicModel:
                    for e in list(self.sym_phi) + [self.sym_f0])
 
 
-def _parse(spec: Spec, path, text, allowed, what) -> Expr:
+def _parse(spec: Spec, path: SpecPath, text: str | float, allowed: set[str],
+           what: str) -> Expr:
     try:
         return parse_expression(text, allowed)
     except ExpressionError as exc:
@@ -102,8 +119,8 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
     """
     smap = source_map(spec)
     plant = spec.plant
-    n = plant.order
-    states = list(plant.states)
+    n = spec.n
+    states = list(cast("list[str]", plant.states))  # filled in by the schema's validator
     pnames = list(plant.parameters)
     indyn = plant.input_dynamics
     if n_derivs is None:
@@ -121,7 +138,7 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
     xt_names = set(states) | {"t"}
 
     if plant.dynamics is not None:
-        path = ("plant", "dynamics")
+        path: SpecPath = ("plant", "dynamics")
         e = _parse(spec, path, plant.dynamics, xt_names | set(pnames) | {plant.input},
                    "dynamics")
         if plant.input in e.symbols:
@@ -146,16 +163,19 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
                 raise smap.error(path, f"parameter '{q}' does not appear in the dynamics "
                                  "(its regressor is zero)")
         zero = {th: 0 for th in sth}
-        sym_phi = [sp.diff(f_sym, th).subs(zero) for th in sth]
+        sym_phi: list[sp.Expr] = [sp.diff(f_sym, th).subs(zero) for th in sth]
         sym_f0 = f_sym.subs(zero)
         f0 = ca.substitute(f_cas, theta, zeros)
-        exprs = {"dynamics": e}
+        exprs: dict[str, Expr] = {"dynamics": e}
     else:
-        phis, sym_phi = [], []
+        phis: list[ca.SX] = []
+        sym_phi = []
         exprs = {}
         for q, par in plant.parameters.items():
             path = ("plant", "parameters", q, "regressor")
-            e = _parse(spec, path, par.regressor, xt_names, f"regressor of {q}")
+            # every parameter has a regressor when there are no dynamics (schema)
+            text = cast("str | float", par.regressor)
+            e = _parse(spec, path, text, xt_names, f"regressor of {q}")
             phis.append(to_casadi(e, cas))
             sym_phi.append(to_sympy(e, sym))
             exprs[f"regressor.{q}"] = e
@@ -170,7 +190,7 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         sym_f0 = to_sympy(e0, sym)
         exprs["known"] = e0
 
-    extra = {}
+    extra: dict[str, Any] = {}
     if indyn is not None:
         extra = _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs)
 
@@ -191,12 +211,15 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
 
     return SymbolicModel(
         n=n, p=len(pnames), state_names=states, param_names=pnames, t=t, x=x, theta=theta,
-        phi=ca.densify(ca.reshape(phi, len(pnames), 1)), f0=ca.densify(ca.SX(f0)), delta=delta, yd=yd, sym_t=st, sym_x=sx,
+        phi=ca.densify(ca.reshape(phi, len(pnames), 1)), f0=ca.densify(ca.SX(f0)),
+        delta=delta, yd=yd, sym_t=st, sym_x=sx,
         sym_theta=sth, sym_phi=sym_phi, sym_f0=sym_f0, sym_delta=to_sympy(ed, sym),
         sym_yd=to_sympy(er, {"t": st}), exprs=exprs, **extra)
 
 
-def _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs) -> dict:
+def _input_dynamics(spec: Spec, indyn: InputDynamics, cas: dict[str, ca.SX],
+                    sym: dict[str, sp.Symbol], xt_names: set[str], pnames: list[str],
+                    exprs: dict[str, Expr]) -> dict[str, Any]:
     """φ_u, f_u0, δ_u of [42]–[43] as SX/sympy in (x, u, t)."""
     uname = spec.plant.input
     u = ca.SX.sym(uname)
@@ -204,8 +227,9 @@ def _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs) -> dict:
     cas_u = {**{k: v for k, v in cas.items() if k not in pnames}, uname: u}
     sym_u = {**{k: v for k, v in sym.items() if k not in pnames}, uname: su}
     allowed = xt_names | {uname}
-    phis, sphis = [], []
-    base = ("plant", "input_dynamics")
+    phis: list[ca.SX] = []
+    sphis: list[sp.Expr] = []
+    base: SpecPath = ("plant", "input_dynamics")
     for q in pnames:
         txt = indyn.regressor.get(q, 0.0)
         e = _parse(spec, base + ("regressor", q), txt, allowed, f"φ_u of {q}")
@@ -220,13 +244,14 @@ def _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs) -> dict:
             "delta_u": ca.densify(ca.SX(to_casadi(ed, cas_u))), "sym_u": su, "sym_phi_u": sphis}
 
 
-def _sample_points(spec, count: int):
+def _sample_points(spec: Spec, count: int) -> list[Sample]:
     """Deterministic pseudo-random (t, x, θ) points in the domain, window and Ω_θ."""
     import numpy as np
 
     rng = np.random.default_rng(20240601)
-    lo = np.array([spec.domain[s][0] for s in spec.plant.states])
-    hi = np.array([spec.domain[s][1] for s in spec.plant.states])
+    states = cast("list[str]", spec.plant.states)  # filled in by the schema's validator
+    lo = np.array([spec.domain[s][0] for s in states])
+    hi = np.array([spec.domain[s][1] for s in states])
     plo = np.array([p.min for p in spec.plant.parameters.values()])
     phi_ = np.array([p.max for p in spec.plant.parameters.values()])
     t0, t1 = spec.time_window()
@@ -234,7 +259,8 @@ def _sample_points(spec, count: int):
             for _ in range(count)]
 
 
-def _numerically_zero(expr, t, x, theta, samples) -> bool:
+def _numerically_zero(expr: ca.SX, t: ca.SX, x: ca.SX, theta: ca.SX,
+                      samples: list[Sample]) -> bool:
     f = ca.Function("z", [t, x, theta], [ca.densify(ca.SX(expr))])
     for tk, xk, thk in samples:
         v = float(f(tk, xk, thk))
@@ -243,7 +269,9 @@ def _numerically_zero(expr, t, x, theta, samples) -> bool:
     return True
 
 
-def _prove_linear(smap, path, e, f_sym, f_cas, sth, pnames, t, x, theta, samples) -> None:
+def _prove_linear(smap: SourceMap, path: SpecPath, e: Expr, f_sym: sp.Expr, f_cas: ca.SX,
+                  sth: list[sp.Symbol], pnames: list[str], t: ca.SX, x: ca.SX, theta: ca.SX,
+                  samples: list[Sample]) -> None:
     """Prove ∂²f/∂θ_i∂θ_j ≡ 0, or raise naming the parameter(s).
 
     First a syntactic degree bound on the expression tree (a proof when ≤ 1),
@@ -269,7 +297,8 @@ def _prove_linear(smap, path, e, f_sym, f_cas, sth, pnames, t, x, theta, samples
                 raise _nonlinear(smap, path, a, b, f_sym, None)
 
 
-def _nonlinear(smap, path, a, b, f_sym, value):
+def _nonlinear(smap: SourceMap, path: SpecPath, a: sp.Symbol, b: sp.Symbol, f_sym: sp.Expr,
+               value: float | None) -> SpecError:
     which = f"∂²f/∂{a}²" if a == b else f"∂²f/∂{a}∂{b}"
     who = f"parameter '{a}'" if a == b else f"parameters '{a}' and '{b}'"
     text = sp.sstr(sp.diff(f_sym, a, b))

@@ -22,6 +22,7 @@ from dcarc_gen.design.model import SymbolicModel
 from dcarc_gen.design.robust import regressor_bound, robust_term
 from dcarc_gen.design.sampled_check import linear_loop_check
 from dcarc_gen.design.stage import LawStage
+from dcarc_gen.design.types import FloatArray
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.spec.schema import Spec, source_map
 
@@ -40,11 +41,11 @@ class RegressorBounds:
     numbers when δ_φ is constant (auto, or ARC's zero).
     """
 
-    delta_phi: list
+    delta_phi: list[ca.SX]
     delta_xi: ca.SX
     delta_x: ca.SX
     auto: list[AutoBound] | None
-    const: np.ndarray | None
+    const: FloatArray | None
 
 
 def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
@@ -53,10 +54,10 @@ def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
     smap = source_map(spec)
     c = spec.controller
     n = spec.n
-    auto = None
-    const = None
+    auto: list[AutoBound] | None = None
+    const: FloatArray | None = None
     if law == "arc":
-        dphi = [ca.SX(0)] * n
+        dphi: list[ca.SX] = [ca.SX(0)] * n
         const = np.zeros(n)
     elif c.delta_phi == "auto":
         try:
@@ -94,7 +95,7 @@ def _xc0_function(lin: SlidingDesign, n: int) -> ca.Function:
     return ca.Function("xc0", [x0, yd0], [xc0], ["x0", "yd0"], ["xc0"])
 
 
-def compensator_update(loop: SampledLoop, xc, e1):
+def compensator_update(loop: SampledLoop, xc: ca.SX, e1: ca.SX) -> ca.SX:
     """x_c[k+1] = A_d x_c[k] + B_d e_1[k], the exact ZOH of [24]."""
     if loop.Ad.shape[0] == 0:
         return ca.SX(0, 1)

@@ -62,6 +62,6 @@ class DesignOptions:
     frozen_time_points: int = 9
 
     @classmethod
-    def coarse(cls) -> "DesignOptions":
+    def coarse(cls) -> DesignOptions:
         """A cheaper design for searches (``tune``): grids of 256 points × 16 times."""
         return cls(grid_xi=GridOptions(256, 41, 16), grid_zu=GridOptions(256, 25, 8))

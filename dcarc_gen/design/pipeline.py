@@ -14,7 +14,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import cast
 
 import casadi as ca
 import numpy as np
@@ -22,10 +24,12 @@ import numpy as np
 from dcarc_gen.design import linear, linear_spec, sampled_check
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
+from dcarc_gen.design.bounds import AutoBound
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds
 from dcarc_gen.design.options import DesignOptions
 from dcarc_gen.design.stage import GainReport, LawStage
+from dcarc_gen.design.types import ComplexArray, FloatArray
 from dcarc_gen.spec.schema import Spec, source_map
 
 LAMBDA_V_WARN_RATIO = 1e-2   # warn when λ_V from x_ξ is below this × k_ξ
@@ -48,7 +52,7 @@ class Design:
     stages: list[LawStage]
     law: str
     realisation: str
-    requested_poles: np.ndarray
+    requested_poles: ComplexArray
     functions: dict[str, ca.Function]
     lambda_V: float
     epsilon_V: float
@@ -97,35 +101,35 @@ class Design:
         return float(self.spec.controller.sample_time)
 
     @property
-    def theta_min(self) -> np.ndarray:
+    def theta_min(self) -> FloatArray:
         return self.adaptation.theta_min
 
     @property
-    def theta_max(self) -> np.ndarray:
+    def theta_max(self) -> FloatArray:
         return self.adaptation.theta_max
 
     @property
-    def theta0(self) -> np.ndarray:
+    def theta0(self) -> FloatArray:
         return self.adaptation.theta0
 
     @property
-    def gamma(self) -> np.ndarray:
+    def gamma(self) -> FloatArray:
         return self.adaptation.gamma
 
     @property
-    def Ad(self) -> np.ndarray:
+    def Ad(self) -> FloatArray:
         return self.loop.Ad
 
     @property
-    def Bd(self) -> np.ndarray:
+    def Bd(self) -> FloatArray:
         return self.loop.Bd
 
     @property
-    def delta_phi_auto(self):
+    def delta_phi_auto(self) -> list[AutoBound] | None:
         return self.bounds.auto
 
     @property
-    def delta_phi_const(self):
+    def delta_phi_const(self) -> FloatArray | None:
         return self.bounds.const
 
     # -- stages --------------------------------------------------------------
@@ -150,21 +154,26 @@ class Design:
         """Guaranteed final |e_1| from the V bound (theory §6)."""
         return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain)
 
-    def control(self, t, x, xc, theta_hat, yd) -> dict:
+    def control(self, t: float, x: FloatArray | Sequence[float], xc: FloatArray | Sequence[float],
+                theta_hat: FloatArray | Sequence[float],
+                yd: FloatArray | Sequence[float]) -> dict[str, FloatArray]:
         """Evaluate the control law numerically (dict of numpy arrays)."""
         f = self.functions["control"]
-        out = f(t, x, xc, theta_hat, yd)
+        # one DM per output (the casadi stubs type a call as returning a single DM)
+        out = cast("tuple[ca.DM, ...]", f(t, x, xc, theta_hat, yd))
         return {k: np.array(v, dtype=float).ravel() for k, v in zip(f.name_out(), out)}
 
-    def xc0(self, x0, yd0) -> np.ndarray:
+    def xc0(self, x0: FloatArray | Sequence[float],
+            yd0: FloatArray | Sequence[float]) -> FloatArray:
         """Initial compensator state of [27] (minimum norm, ξ(0) = 0)."""
         return np.array(self.functions["xc0"](x0, yd0), dtype=float).ravel()
 
 
-def linear_part(spec: Spec, model: SymbolicModel, law: str, warnings: list):
+def linear_part(spec: Spec, model: SymbolicModel, law: str, warnings: list[str]) -> tuple[
+        FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, str, ComplexArray,
+        RegressorBounds]:
     """Steps 2–3: the linear design, its sampled loop and the regressor bounds."""
     smap = source_map(spec)
-    c = spec.controller
     n = spec.n
     A_c, B_c, C_given, realisation = linear_spec.compensator_from_spec(spec)
     nc = A_c.shape[0]
@@ -184,7 +193,9 @@ def linear_part(spec: Spec, model: SymbolicModel, law: str, warnings: list):
     return A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds
 
 
-def lyapunov_part(spec, model, A_c, B_c, C_c, l, scaling, bounds, options, warnings):
+def lyapunov_part(spec: Spec, model: SymbolicModel, A_c: FloatArray, B_c: FloatArray,
+                  C_c: FloatArray, l: FloatArray, scaling: FloatArray, bounds: RegressorBounds,
+                  options: DesignOptions, warnings: list[str]) -> linear.SlidingDesign:
     """Q_ξ (given or auto), k_0 and the assembled :class:`SlidingDesign` with P_ξ [30]."""
     smap = source_map(spec)
     c = spec.controller
@@ -218,7 +229,7 @@ def lyapunov_part(spec, model, A_c, B_c, C_c, l, scaling, bounds, options, warni
 def linear_warnings(spec: Spec, lin: linear.SlidingDesign) -> list[str]:
     """Warnings about the linear part: a long sample time for the fastest pole, a small λ_V."""
     c = spec.controller
-    out = []
+    out: list[str] = []
     fast = max(float(np.max(np.abs(lin.poles))) if lin.m else 0.0, c.k_xi)
     if fast * c.sample_time > c.limits.warn_pole_T:
         out.append(f"the sample time is long for the fastest pole / k_ξ: |p|·T = "
@@ -299,7 +310,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     certified = True
     lines = [regressor_certificate(law, bounds)]
     stage_warnings: list[str] = []
-    unbearable = None
+    unbearable: str | None = None
     for i, stage in enumerate(stages):
         stage.gains = sampled_check.gain_report(stage, spec, grids[min(i, 1)])
         ok, text = sampled_check.certify(stage)

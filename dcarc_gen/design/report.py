@@ -3,19 +3,24 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import numpy as np
+import numpy.typing as npt
 
 from dcarc_gen import __version__
 from dcarc_gen.design.pipeline import Design
 
+if TYPE_CHECKING:
+    import sympy as sp
 
-def _num(v):
+
+def _num(v: SupportsFloat) -> float | None:
     v = float(v)
     return v if math.isfinite(v) else None
 
 
-def _mat(a) -> list:
+def _mat(a: npt.ArrayLike) -> list[float | None] | list[list[float | None]]:
     a = np.asarray(a, dtype=float)
     if a.ndim == 1:
         return [_num(v) for v in a]
@@ -34,7 +39,7 @@ def fastest_pole_T(d: Design) -> float:
     return max(fast, d.k_xi) * d.sample_time
 
 
-def design_json(d: Design) -> dict:
+def design_json(d: Design) -> dict[str, Any]:
     """The design as JSON-ready data (matrices as nested lists, ∞ as null)."""
     lin, g = d.lin, d.gains
     poles = sorted(lin.poles, key=lambda z: (z.real, z.imag))
@@ -100,7 +105,7 @@ def design_json(d: Design) -> dict:
     }
 
 
-def _backstepping_json(d: Design):
+def _backstepping_json(d: Design) -> dict[str, Any] | None:
     b = d.backstepping
     if b is None:
         return None
@@ -117,7 +122,7 @@ def _backstepping_json(d: Design):
             "expression_nodes": dict(i["nodes"])}
 
 
-def _fmt_mat(a, indent="    ") -> str:
+def _fmt_mat(a: npt.ArrayLike, indent: str = "    ") -> str:
     a = np.atleast_2d(np.asarray(a, dtype=float))
     if a.size == 0:
         return indent + "[] (empty)"
@@ -127,20 +132,21 @@ def _fmt_mat(a, indent="    ") -> str:
     return "\n".join(rows)
 
 
-def _pole(z) -> str:
+def _pole(z: complex) -> str:
     z = complex(z)
     if abs(z.imag) <= 1e-12 * max(1.0, abs(z.real)):
         return f"{z.real:.6g}"
     return f"{z.real:.6g}{z.imag:+.6g}j"
 
 
-def _sym(e) -> str:
+def _sym(e: sp.Expr) -> str:
     import sympy as sp
 
-    return sp.sstr(e.evalf(6)) if e.free_symbols or not e.is_Integer else sp.sstr(e)
+    text: str = sp.sstr(e.evalf(6)) if e.free_symbols or not e.is_Integer else sp.sstr(e)
+    return text
 
 
-def _rng(r) -> str:
+def _rng(r: tuple[float, float]) -> str:
     lo, hi = r
     return f"{lo:.6g}" if abs(hi - lo) <= 1e-12 * max(1.0, abs(hi)) else f"{lo:.6g} .. {hi:.6g}"
 
@@ -149,7 +155,7 @@ def design_text(d: Design) -> str:
     """A readable report of the design (what ``dcarc-gen check`` prints)."""
     lin, g, spec = d.lin, d.gains, d.spec
     c = spec.controller
-    out = []
+    out: list[str] = []
     w = out.append
     w(f"dcarc-gen {__version__} design report: {d.name}")
     w("=" * len(out[0]))
@@ -170,7 +176,8 @@ def design_text(d: Design) -> str:
     w("Sliding dynamics G_ξ [26] and compensator [24]")
     w(f"  L_ξ = {np.array2string(lin.L_xi, precision=6)}")
     if d.n_c:
-        w(f"  realisation: {d.realisation} (state scaling {np.array2string(lin.scaling, precision=4)})")
+        scaling = np.array2string(lin.scaling, precision=4)
+        w(f"  realisation: {d.realisation} (state scaling {scaling})")
         w("  A_c =\n" + _fmt_mat(lin.A_c))
         w("  B_c =\n" + _fmt_mat(lin.B_c))
         w("  C_c =\n" + _fmt_mat(lin.C_c))
@@ -191,8 +198,9 @@ def design_text(d: Design) -> str:
     w("")
     w("Bounds and gains")
     if d.delta_phi_auto is not None:
-        for b in d.delta_phi_auto:
-            w(f"  δ_φ,{b.state} = {b.upper:.6g}  (interval bound; sampled sup {b.sampled:.6g})")
+        for bound in d.delta_phi_auto:
+            w(f"  δ_φ,{bound.state} = {bound.upper:.6g}  (interval bound; sampled sup "
+              f"{bound.sampled:.6g})")
     elif d.law == "arc":
         w("  δ_φ: not used by ARC")
     else:

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import casadi as ca
 
+from dcarc_gen.design.types import FloatArray
+
 KAPPA = 0.2785  # tanh form [15]: 0 ≤ |η| − η tanh(η/ν) ≤ 0.2785 ν
 
 
-def robust_term(h, s, eps: float, form: str):
+def robust_term(h: ca.SX, s: ca.SX, eps: float, form: str) -> tuple[ca.SX, ca.SX]:
     """(value, slope) of the robust term for the bound h, the error s and accuracy ε.
 
     quadratic: −h² s/(4ε), slope h²/(4ε); tanh: −h tanh(κ h s/ε), slope κh²/ε.
@@ -20,12 +22,12 @@ def robust_term(h, s, eps: float, form: str):
     raise ValueError(f"unknown robust term form {form!r}")
 
 
-def regressor_bound(theta_M, phi, eta: float = 0.0):
+def regressor_bound(theta_M: FloatArray, phi: ca.SX, eta: float = 0.0) -> ca.SX:
     """Σ_i θ_M,i √(φ_i² + η²) ≥ |φᵀθ̃| for every θ̃ with |θ̃_i| ≤ θ_M,i.
 
     A valid h term of [14] (and of h_u in [52]) that is never larger than the
     paper's ‖θ_M‖‖φ‖ (Cauchy–Schwarz), and often much smaller; with η > 0 it is
-    smooth, as backstepping needs (math page §4).
+    smooth, as backstepping needs (theory §4).
     """
     terms = [float(w) * ca.sqrt(phi[i] ** 2 + eta ** 2) for i, w in enumerate(theta_M)]
     return sum(terms[1:], terms[0])

@@ -17,7 +17,8 @@ controller runs at sample time T with zero-order hold. For any law stage
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -25,7 +26,14 @@ import numpy as np
 from dcarc_gen.design.linear import SampledLoop
 from dcarc_gen.design.options import GridOptions
 from dcarc_gen.design.stage import GainReport, LawStage, LoopCheck
+from dcarc_gen.design.types import FloatArray, SpecPath
 from dcarc_gen.spec.schema import source_map
+
+if TYPE_CHECKING:
+    from dcarc_gen.design.adaptation import Adaptation
+    from dcarc_gen.design.linear import SlidingDesign
+    from dcarc_gen.design.model import SymbolicModel
+    from dcarc_gen.spec.schema import Spec
 
 MIN_GAIN = 1e-9            # floor of a gain sweep (a zero gain has no log-spacing)
 GAIN_GROWTH = 1.5          # bracketing factor of the bearable-gain search
@@ -34,10 +42,11 @@ BISECTION_STEPS = 60       # halvings of the bracket (relative width 2^-60)
 NEAR_INSTABILITY = 0.25    # warn when the sampled loop decays slower than this × designed
 
 
-def domain_grid(spec, axes, grid: GridOptions, time_dependent: bool):
+def domain_grid(spec: Spec, axes: Sequence[str], grid: GridOptions,
+                time_dependent: bool) -> tuple[FloatArray, FloatArray]:
     """Points (t, z) of the grid over ``axes`` (domain names) × the time window."""
     per = grid.per_axis(len(axes))
-    lines = [np.linspace(*spec.domain[s], per) for s in axes]
+    lines = [np.linspace(spec.domain[s][0], spec.domain[s][1], per) for s in axes]
     mesh = np.meshgrid(*lines, indexing="ij")
     X = np.vstack([g.ravel() for g in mesh])
     t0, t1 = spec.time_window()
@@ -45,28 +54,31 @@ def domain_grid(spec, axes, grid: GridOptions, time_dependent: bool):
     return np.repeat(T, X.shape[1]), np.tile(X, (1, T.size))
 
 
-def eval_on_grid(f: ca.Function, spec, axes, grid: GridOptions):
+def eval_on_grid(f: ca.Function, spec: Spec, axes: Sequence[str],
+                 grid: GridOptions) -> tuple[list[FloatArray], int]:
     """Values of every output of ``f(t, z)`` on the grid (numpy vectors) and the count."""
     t_sym = f.sx_in(0)
     time_dep = any(ca.depends_on(e, t_sym) for e in f.call([t_sym, f.sx_in(1)]))
     tt, XX = domain_grid(spec, axes, grid, time_dep)
-    out = f.map(tt.size, "serial")(ca.DM(tt).T, ca.DM(XX))
+    # a tuple when f has several outputs (the casadi stubs say DM)
+    out: ca.DM | list[ca.DM] | tuple[ca.DM, ...] = f.map(tt.size, "serial")(ca.DM(tt).T, ca.DM(XX))
     if not isinstance(out, (list, tuple)):
         out = [out]
     return [np.array(o, dtype=float).ravel() for o in out], tt.size
 
 
-def _model_function(exprs, model) -> ca.Function:
+def _model_function(exprs: Sequence[ca.SX], model: SymbolicModel) -> ca.Function:
     return ca.Function("g", [model.t, model.x], [ca.SX(e) for e in exprs])
 
 
-def max_over_domain(expr, model, spec, grid: GridOptions) -> float:
+def max_over_domain(expr: ca.SX, model: SymbolicModel, spec: Spec,
+                    grid: GridOptions) -> float:
     """Max of |expr(x, t)| over the domain grid (expr in the model's x and t)."""
     (vals,), _ = eval_on_grid(_model_function([expr], model), spec, model.state_names, grid)
     return float(np.max(np.abs(vals)))
 
 
-def check_reference_in_domain(spec, model, samples: int) -> None:
+def check_reference_in_domain(spec: Spec, model: SymbolicModel, samples: int) -> None:
     """x_d(t) must stay in the domain box: the δ_φ bound [23] relies on it."""
     smap = source_map(spec)
     t0, t1 = spec.time_window()
@@ -86,13 +98,13 @@ def check_reference_in_domain(spec, model, samples: int) -> None:
                              f"[{lo:g}, {hi:g}]; widen the domain or slow the reference")
 
 
-def check_plant_values(spec, model, grid: GridOptions) -> None:
+def check_plant_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> None:
     """δ, f_0 and φ must be finite on the domain, and δ ≥ 0 [2]."""
     smap = source_map(spec)
     exprs = [model.delta, model.f0] + [model.phi[i] for i in range(model.p)]
     vals, _ = eval_on_grid(_model_function(exprs, model), spec, model.state_names, grid)
     dyn = spec.plant.dynamics is not None
-    names = [("plant", "delta"), ("plant", "dynamics" if dyn else "known")] + \
+    names: list[SpecPath] = [("plant", "delta"), ("plant", "dynamics" if dyn else "known")] + \
         [("plant", "dynamics") if dyn else ("plant", "parameters", q, "regressor")
          for q in model.param_names]
     for v, path in zip(vals, names):
@@ -140,11 +152,11 @@ def linear_loop_check(loop: SampledLoop, sweep: int) -> Callable[[float, float],
     return check
 
 
-def _range(v) -> tuple[float, float]:
+def _range(v: FloatArray) -> tuple[float, float]:
     return float(np.min(v)), float(np.max(v))
 
 
-def gain_report(stage: LawStage, spec, grid: GridOptions) -> GainReport:
+def gain_report(stage: LawStage, spec: Spec, grid: GridOptions) -> GainReport:
     """The stage's gains over the domain grid and its sampled-loop check."""
     (gain, req, h, total), count = eval_on_grid(stage.grid_function, spec, stage.grid_axes,
                                                 grid)
@@ -180,7 +192,7 @@ def decay_rate(rho: float, T: float) -> float:
     return -math.log(rho) / T if 0 < rho < 1 else (math.inf if rho == 0 else 0.0)
 
 
-def slowest_rate(spec, lin) -> float:
+def slowest_rate(spec: Spec, lin: SlidingDesign) -> float:
     """The slowest designed decay rate: min(|Re p| of A_ξ, k_ξ)."""
     rates = [spec.controller.k_xi]
     if lin.m:
@@ -188,12 +200,12 @@ def slowest_rate(spec, lin) -> float:
     return min(rates)
 
 
-def warnings_for(stage: LawStage, spec, lin) -> list[str]:
+def warnings_for(stage: LawStage, spec: Spec, lin: SlidingDesign) -> list[str]:
     """Gain·T above the warning level, a sampled loop close to instability."""
     c = spec.controller
     r = stage.gains
     assert r is not None
-    out = []
+    out: list[str] = []
     if r.gain_T > c.limits.warn_gain_T:
         out.append(f"total gain on {stage.error} × T = {r.gain_T:.3g} exceeds "
                    f"{c.limits.warn_gain_T:g}: the continuous-time guarantee may not carry "
@@ -207,7 +219,7 @@ def warnings_for(stage: LawStage, spec, lin) -> list[str]:
     return out
 
 
-def refuse_if_unbearable(stage: LawStage, spec) -> str | None:
+def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
     """Raise a SpecError with the numbers and a hint when the sampled loop fails.
 
     With ``limits.enforce: false`` return the problem as a warning line instead.
@@ -215,7 +227,7 @@ def refuse_if_unbearable(stage: LawStage, spec) -> str | None:
     c = spec.controller
     r = stage.gains
     assert r is not None
-    problem = None
+    problem: str | None = None
     if r.gain_T > c.limits.max_gain_T:
         asks = "" if stage.gain_given is None and not stage.show_required else \
             f", {stage.condition} asks for {r.required[0]:.4g} .. {r.required[1]:.4g}"
@@ -240,7 +252,8 @@ def refuse_if_unbearable(stage: LawStage, spec) -> str | None:
                                  f"{c.sample_time:g} s diverges{bear_txt}; {hint}")
 
 
-def feedforward_range(spec, model, adaptation, samples: int) -> tuple[float, float]:
+def feedforward_range(spec: Spec, model: SymbolicModel, adaptation: Adaptation,
+                      samples: int) -> tuple[float, float]:
     """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ."""
     n = model.n
     t0, t1 = spec.time_window()

@@ -12,8 +12,9 @@ stage.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import casadi as ca
 
@@ -114,7 +115,7 @@ class LawStage:
     condition: str
     theorem: str
     auto_rule: str
-    gain_path: tuple
+    gain_path: tuple[str, ...]
     gain_given: float | None
     functions: dict[str, ca.Function]
     grid_function: ca.Function

@@ -14,8 +14,8 @@ from __future__ import annotations
 import ast
 import math
 import warnings
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Callable, Mapping
 
 MAX_EXPR_CHARS = 4000
 MAX_EXPR_NODES = 2000
@@ -138,13 +138,15 @@ def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
         On anything outside the whitelist, with the reason.
     """
     if isinstance(text, bool):
-        raise ExpressionError(_pre(what) + f"expected an expression string or a number, got {text!r}")
+        raise ExpressionError(_pre(what) + "expected an expression string or a number, "
+                              f"got {text!r}")
     if isinstance(text, (int, float)):
         if not math.isfinite(float(text)):
             raise ExpressionError(_pre(what) + f"the number {text!r} is not finite")
         return Expr(repr(text), ("num", float(text)))
     if not isinstance(text, str):
-        raise ExpressionError(_pre(what) + f"expected an expression string, got {type(text).__name__}")
+        raise ExpressionError(_pre(what) + "expected an expression string, "
+                              f"got {type(text).__name__}")
     src = text.strip()
     if not src:
         raise ExpressionError(_pre(what) + "the expression is empty")
@@ -182,7 +184,7 @@ def _convert(node, allowed, what, src, counter, depth):
         raise ExpressionError(_pre(what) + f"expression has more than {MAX_EXPR_NODES} terms")
     if depth > MAX_EXPR_DEPTH:
         raise ExpressionError(_pre(what) + f"expression nested deeper than {MAX_EXPR_DEPTH}")
-    rec = lambda n: _convert(n, allowed, what, src, counter, depth + 1)  # noqa: E731
+    rec = lambda n: _convert(n, allowed, what, src, counter, depth + 1)
     if isinstance(node, ast.Constant):
         value = node.value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -199,7 +201,8 @@ def _convert(node, allowed, what, src, counter, depth):
         if node.id in allowed:
             return ("sym", node.id)
         if node.id in FUNCTIONS:
-            raise ExpressionError(_pre(what) + f"'{node.id}' is a function; call it as {node.id}(...)")
+            raise ExpressionError(_pre(what) + f"'{node.id}' is a function; call it as "
+                                  f"{node.id}(...)")
         names = ", ".join(sorted(allowed)) or "none"
         raise ExpressionError(_pre(what) + f"unknown symbol '{node.id}' in {src!r} "
                               f"(allowed: {names}, pi)")
@@ -252,7 +255,8 @@ def _fold(op: str, a: float, b: float, what: str, src: str) -> float:
     except ZeroDivisionError:
         raise ExpressionError(_pre(what) + f"division by zero in {src!r}") from None
     except (OverflowError, ValueError):
-        raise ExpressionError(_pre(what) + f"a constant in {src!r} overflows or is undefined") from None
+        raise ExpressionError(_pre(what) + f"a constant in {src!r} overflows or is "
+                              "undefined") from None
     if not math.isfinite(value):
         raise ExpressionError(_pre(what) + f"a constant in {src!r} is not finite")
     return value

@@ -16,8 +16,15 @@ import math
 import re
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
-                      field_validator, model_validator)
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.expressions import CONSTANTS, FUNCTIONS
@@ -29,9 +36,11 @@ MAX_PARAMETERS = 16
 MAX_COMPENSATOR_STATES = 4
 MAX_DOMAIN_MAGNITUDE = 1e9   # an operating domain is a bounded box
 
-C_KEYWORDS = frozenset("""auto break case char const continue default do double else enum
-extern float for goto if inline int long register restrict return short signed sizeof static
-struct switch typedef union unsigned void volatile while _Bool _Complex _Imaginary main""".split())
+C_KEYWORDS = frozenset("""
+    auto break case char const continue default do double else enum extern float for
+    goto if inline int long register restrict return short signed sizeof static struct
+    switch typedef union unsigned void volatile while _Bool _Complex _Imaginary main
+""".split())  # noqa: SIM905
 RESERVED = frozenset({"t"}) | frozenset(CONSTANTS) | frozenset(FUNCTIONS)
 IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
@@ -81,7 +90,7 @@ class Parameter(_Model):
 
 
 class InputDynamics(_Model):
-    """First-order input dynamics [42]: u̇ = f_u0(x,u,t) + φ_u(x,u,t)ᵀθ + Δ_u + v (§5)."""
+    """First-order input dynamics [42]: u̇ = f_u0(x,u,t) + φ_u(x,u,t)ᵀθ + Δ_u + v (paper §5, theory §4)."""
 
     input: str = Field("v", description="name of the new input v (u becomes a measured state)")
     regressor: dict[str, ExprText] = Field(default_factory=dict, description="φ_u per "
@@ -110,7 +119,7 @@ class Plant(_Model):
                                       "with per-parameter regressors only")
     delta: ExprText = Field(0.0, description="δ(x, t) ≥ |Δ(x, t)| [2]")
     input_dynamics: Optional[InputDynamics] = Field(None, description="first-order input "
-                                                    "dynamics [42]: DCARC backstepping (§5)")
+                                                    "dynamics [42]: DCARC backstepping (theory §4)")
 
     @field_validator("states")
     @classmethod
@@ -197,7 +206,7 @@ class Compensator(_Model):
 
 
 class Backstepping(_Model):
-    """Design values of the DCARC backstepping step (§5, [51]–[55])."""
+    """Design values of the DCARC backstepping step (theory §4, [51]–[55])."""
 
     epsilon_u: Optional[float] = Field(None, gt=0, description="ε_u of [51] (default ε)")
     g_u: Optional[float] = Field(None, gt=0, description="g_u > 0 of [55] (default k_ξ)")
@@ -205,12 +214,12 @@ class Backstepping(_Model):
                                 "k_0 (default a quarter of λ_min(Q_ξ) − k_0)")
     d_xi: Optional[float] = Field(None, gt=0, description="d_ξ of [55], 0 < d_ξ < k_ξ "
                                   "(default k_ξ/2)")
-    k_su: Union[Literal["auto"], float] = Field("auto", description="auto: the gain of [55]; "
-                                                "a number: a constant gain (then the Theorem 4 "
-                                                "guarantee is checked, usually not certified)")
     delta_phi_u: Union[Literal["auto"], list[ExprText]] = Field(
         "auto", description="[δ_φu1, δ_φu2] of [44] (expressions of x, u, t) or auto (interval "
         "bounds over the domain, which must then include the input)")
+    k_su: Union[Literal["auto"], float] = Field(
+        "auto", description="auto: the gain of [55]; a number: a constant gain (then the "
+        "Theorem 4 guarantee is checked, usually not certified)")
     robust_term: Optional[Literal["quadratic", "tanh"]] = Field(
         None, description="v_s2 form (default: the controller's robust_term)")
 
@@ -230,11 +239,11 @@ class Limits(_Model):
 
 
 class Controller(_Model):
-    """Controller design choices (math page §1–§3)."""
+    """Controller design choices (theory §1–§3)."""
 
     law: Literal["dcarc", "arc", "drc"] = Field("dcarc", description="dcarc: desired "
                                                 "compensation [33]; arc: regressor of the "
-                                                "measured state (§1); drc: Γ = 0")
+                                                "measured state (theory §1); drc: Γ = 0")
     sample_time: float = Field(gt=0, description="controller sample time T in seconds")
     poles: Optional[list[Union[float, str, list[float]]]] = Field(
         None, description="poles of G_ξ [26], n−1+n_c of them: numbers, 'a+bj' strings "
@@ -402,10 +411,9 @@ def _clean_loc(loc, data, typ: str = "") -> tuple:
     parts = list(loc)
     for i, part in enumerate(parts):
         last = i == len(parts) - 1
-        if isinstance(node, dict) and isinstance(part, str) and part in node:
-            out.append(part)
-            node = node[part]
-        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+        in_dict = isinstance(node, dict) and isinstance(part, str) and part in node
+        in_list = isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node)
+        if in_dict or in_list:
             out.append(part)
             node = node[part]
         elif last and typ == "missing" and isinstance(node, dict) and isinstance(part, str):

@@ -6,6 +6,7 @@ and rejects duplicate keys; nothing in the document is ever executed.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import io
 import warnings
@@ -70,10 +71,8 @@ def _plain(node, path, lines, src):
     if isinstance(node, CommentedSeq):
         out = []
         for i, item in enumerate(node):
-            try:
+            with contextlib.suppress(KeyError, TypeError, AttributeError, IndexError):
                 lines[path + (i,)] = node.lc.item(i)[0] + 1
-            except (KeyError, TypeError, AttributeError, IndexError):
-                pass
             out.append(_plain(item, path + (i,), lines, src))
         return out
     if node is None or isinstance(node, bool):

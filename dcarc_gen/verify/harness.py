@@ -2,7 +2,7 @@
 
 What a user shows a reviewer: the generated C in closed loop against the true
 plant, the Theorem 3 bound [38] checked along every run, DCARC against ARC and
-DRC (math page §5, claims 3–4), and a Monte Carlo over random plants in the
+DRC (theory §5, claims 3–4), and a Monte Carlo over random plants in the
 spec's uncertainty set.
 """
 
@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from dcarc_gen.verify import plots
-from dcarc_gen.verify import simulate
-from dcarc_gen.design.pipeline import Design, design as make_design
-from dcarc_gen.verify.metrics import RunResult, evaluate
+from dcarc_gen.design.pipeline import Design
+from dcarc_gen.design.pipeline import design as make_design
 from dcarc_gen.spec.scenario import Scenario
-from dcarc_gen.verify.scenarios import resolve
 from dcarc_gen.spec.schema import Spec
+from dcarc_gen.verify import plots, simulate
+from dcarc_gen.verify.metrics import RunResult, evaluate
+from dcarc_gen.verify.scenarios import resolve
 
 SUMMARY_KEYS = ["max_abs_e1", "max_abs_e1_after_transient", "max_abs_e1_first_second",
                 "iae_e1_first_second",

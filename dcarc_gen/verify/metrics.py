@@ -1,4 +1,4 @@
-"""Metrics and theorem checks of a closed-loop run (math page §3, Theorem 3 [38]).
+"""Metrics and theorem checks of a closed-loop run (theory §3, Theorem 3 [38]).
 
 From a :class:`~dcarc_gen.simulate.RunLog`: the tracking error e_1, the
 switching function ξ [25], V_ξ = ½x_ξᵀP_ξx_ξ + ½ξ² [37] against the bound

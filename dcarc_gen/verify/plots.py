@@ -16,6 +16,17 @@ def _plt():
     return plt
 
 
+def _log_axes(ax, title: str, ylabel: str | None = None) -> None:
+    """Log-scale y, time on x, a legend and a grid (the error and V plots)."""
+    ax.set_yscale("log")
+    ax.set_xlabel("t [s]")
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+
+
 def run_plots(design, rs, log, result, out_dir: Path, stem: str) -> list[Path]:
     """Tracking error with its bound, control input, θ̂ against truth, V against [38]."""
     plt = _plt()
@@ -29,12 +40,7 @@ def run_plots(design, rs, log, result, out_dir: Path, stem: str) -> list[Path]:
     ax.plot(t, sig["e1_bound"], "--", label="bound from V ≤ [38]")
     ax.axhline(design.e1_final_bound, color="gray", lw=0.8, ls=":",
                label="guaranteed final |e₁|")
-    ax.set_yscale("log")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("|e₁|")
-    ax.set_title(f"{design.name} / {rs.name}: tracking error")
-    ax.legend(loc="best", fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
+    _log_axes(ax, f"{design.name} / {rs.name}: tracking error", "|e₁|")
     files.append(_save(fig, out_dir / f"{stem}_error.png", plt))
 
     fig, ax = plt.subplots(figsize=(8, 3.5))
@@ -62,11 +68,7 @@ def run_plots(design, rs, log, result, out_dir: Path, stem: str) -> list[Path]:
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, np.maximum(sig["V"], 1e-300), label="V_ξ")
     ax.plot(t, np.maximum(sig["bound"], 1e-300), "--", label="Theorem 3 bound [38]")
-    ax.set_yscale("log")
-    ax.set_xlabel("t [s]")
-    ax.set_title(f"Lyapunov function (max ratio {result.metrics['V_over_bound_max']:.3g})")
-    ax.legend(loc="best", fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
+    _log_axes(ax, f"Lyapunov function (max ratio {result.metrics['V_over_bound_max']:.3g})")
     files.append(_save(fig, out_dir / f"{stem}_V.png", plt))
     return files
 

@@ -1,0 +1,69 @@
+"""Plain helpers for the tests: build specs in code, design them, find the examples."""
+
+from __future__ import annotations
+
+import copy
+import io
+from functools import cache
+from pathlib import Path
+
+from ruamel.yaml import YAML
+
+from dcarc_gen.design import Design, design
+from dcarc_gen.spec import load_spec, load_spec_text
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+IDS = [p.stem for p in EXAMPLES]
+
+
+def base_spec(n: int = 2, compensator="none", poles=None, **controller) -> dict:
+    """A small valid spec of order n: ẋ_n = -a*x_n - b*sin(x_1) - c + u."""
+    states = [f"x{i + 1}" for i in range(n)]
+    last = states[-1]
+    dyn = f"-a*{last} - b*sin({states[0]}) - c"
+    if isinstance(compensator, dict):
+        nc = len(compensator["A_c"]) if "A_c" in compensator else 1
+    else:
+        nc = {"none": 0, "integral": 1}[compensator]
+    m = n - 1 + nc
+    if poles is None:
+        poles = [-10.0 - 3.0 * i for i in range(m)]
+    ctrl = {"sample_time": 1e-4, "k_xi": 10.0, "epsilon": 0.01, "gamma": 10.0}
+    if m:
+        ctrl["poles"] = poles
+    if compensator != "none":
+        ctrl["compensator"] = compensator
+    ctrl.update(controller)
+    return {
+        "name": f"plant{n}",
+        "plant": {
+            "states": states,
+            "parameters": {"a": {"min": 0.5, "max": 2.0, "initial": 1.0},
+                           "b": {"min": -1.0, "max": 1.0},
+                           "c": {"min": -0.5, "max": 0.5, "initial": 0.1}},
+            "dynamics": dyn,
+            "delta": 0.1,
+        },
+        "reference": "0.3*sin(t)",
+        "domain": {**{s: [-1.0, 1.0] for s in states}, "t": [0, 10]},
+        "controller": ctrl,
+    }
+
+
+def to_yaml(data: dict) -> str:
+    y = YAML()
+    y.default_flow_style = None
+    buf = io.StringIO()
+    y.dump(copy.deepcopy(data), buf)
+    return buf.getvalue()
+
+
+def design_of(data: dict):
+    return design(load_spec_text(to_yaml(data), "test.yaml"))
+
+
+@cache
+def design_for(spec_path: str) -> Design:
+    """The design of a spec file, computed once per test session."""
+    return design(load_spec(spec_path))
