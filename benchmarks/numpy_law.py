@@ -20,7 +20,7 @@ class NumpyLaw:
     def __init__(self, d):
         if d.backstepping is not None or d.law == "arc":
             raise ValueError("the numpy baseline covers the normal-form DCARC/DRC law")
-        if d.spec.controller.k_s1 != "auto" or d.delta_phi_const is None:
+        if d.spec.controller.k_s1 != "auto" or d.bounds.const is None:
             raise ValueError("the numpy baseline needs the constant auto k_s1")
         sp = d.spec
         self.d = d
@@ -43,16 +43,16 @@ class NumpyLaw:
         self.l = lin.l
         self.BtP = (lin.B_xi.T @ lin.P_xi).ravel() if lin.m else np.zeros(0)
         n = d.n
-        self.k_s1 = (c.k_xi + d.delta_phi_const[-1] +
-                     (np.linalg.norm(d.delta_phi_const[:-1]) + d.delta_phi_const[-1]
+        self.k_s1 = (c.k_xi + d.bounds.const[-1] +
+                     (np.linalg.norm(d.bounds.const[:-1]) + d.bounds.const[-1]
                       * np.linalg.norm(np.r_[self.Cc, self.l])) ** 2 / (2 * lin.k0)
-                     if lin.m else c.k_xi + d.delta_phi_const[-1])
+                     if lin.m else c.k_xi + d.bounds.const[-1])
         self.thM = d.theta_max - d.theta_min
         self.eps = c.epsilon
         self.eta = c.h_smoothing or 0.0
         self.quadratic = c.robust_term == "quadratic"
-        self.TG = c.sample_time * d.gamma
-        self.Ad, self.Bd = d.Ad, d.Bd.ravel()
+        self.TG = c.sample_time * d.adaptation.gamma
+        self.Ad, self.Bd = d.loop.Ad, d.loop.Bd.ravel()
         self.n = n
         self.measured = c.known_term == "measured"
 

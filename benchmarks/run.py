@@ -159,7 +159,7 @@ def hand_constants(d) -> list:
     lin, c = d.lin, d.spec.controller
     k_s1 = d.gains.gain[1]
     tm = d.theta_max - d.theta_min
-    tg = c.sample_time * d.gamma
+    tg = c.sample_time * d.adaptation.gamma
     vals = {"HM_L1": lin.l[0], "HM_KS1": k_s1, "HM_BTP": (lin.B_xi.T @ lin.P_xi).item(),
             "HM_THB": tm[0], "HM_THFC": tm[1], "HM_THD": tm[2],
             "HM_DELTA": float(d.spec.plant.delta), "HM_EPS": c.epsilon,

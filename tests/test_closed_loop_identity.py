@@ -112,7 +112,7 @@ def test_lyapunov_inequality(variant):
         if lin.m:
             V += 0.5 * x_xi @ lin.P_xi @ x_xi
             Vdot += x_xi @ lin.P_xi @ (lin.A_xi @ x_xi + lin.B_xi.ravel() * xi)
-        assert Vdot <= -d.lambda_V * V + d.epsilon + 1e-9 * max(1.0, abs(Vdot))
+        assert Vdot <= -d.lambda_V * V + d.spec.controller.epsilon + 1e-9 * max(1.0, abs(Vdot))
         # robust-term conditions [35] (ii)
         assert xi * out["alpha_s2"].item() <= 1e-15
 
@@ -137,5 +137,5 @@ def test_lyapunov_inequality_can_fail():
         x_xi = out["x_xi"]
         V = 0.5 * xi ** 2 + 0.5 * x_xi @ d.lin.P_xi @ x_xi
         Vdot = xi * xi_dot + x_xi @ d.lin.P_xi @ (d.lin.A_xi @ x_xi + d.lin.B_xi.ravel() * xi)
-        violated += Vdot > -d.lambda_V * V + d.epsilon
+        violated += Vdot > -d.lambda_V * V + d.spec.controller.epsilon
     assert violated > 0

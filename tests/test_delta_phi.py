@@ -59,7 +59,7 @@ def test_auto_bound_dominates_sampled_sup(plant):
         # keep the reference derivatives inside the domain
         data["reference"] = f"{0.5 * (doms[0][0] + doms[0][1])} + 0.001*sin(t)"
     d = design_of(data)
-    bounds = [b.upper for b in d.delta_phi_auto]
+    bounds = [b.upper for b in d.bounds.auto]
     rng = np.random.default_rng(7)
     n = len(doms)
     lo = np.array([a for a, _ in doms])
@@ -86,7 +86,7 @@ def test_bound_holds_as_lipschitz_inequality():
     """|φ(x)ᵀθ − φ(x_d)ᵀθ| ≤ δ_φᵀ|x − x_d| for random pairs in the domain [23]."""
     dyn, f, doms, boxes = PLANTS[2]
     d = design_of(_spec(dyn, doms, boxes))
-    delta = np.array([b.upper for b in d.delta_phi_auto])
+    delta = np.array([b.upper for b in d.bounds.auto])
     rng = np.random.default_rng(8)
     lo = np.array([a for a, _ in doms])
     hi = np.array([b for _, b in doms])

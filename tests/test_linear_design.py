@@ -36,7 +36,7 @@ def test_poles_lyapunov_and_initial_state(case):
         resid = np.linalg.norm(A.T @ P + P @ A + Q)
         assert resid < 1e-9 * np.linalg.norm(Q)
     else:
-        assert d.lambda_V == pytest.approx(2 * d.k_xi)
+        assert d.lambda_V == pytest.approx(2 * d.spec.controller.k_xi)
     # ξ(0) = 0 after x_c(0) of [27] (when there is a compensator), from the definition [25]
     rng = np.random.default_rng(n)
     for _ in range(20):

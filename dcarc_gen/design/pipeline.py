@@ -14,9 +14,10 @@
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import cast
+from typing import Generic, TypeVar, cast
 
 import casadi as ca
 import numpy as np
@@ -24,7 +25,6 @@ import numpy as np
 from dcarc_gen.design import linear, linear_spec, sampled_check
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
-from dcarc_gen.design.bounds import AutoBound
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds
 from dcarc_gen.design.options import DesignOptions
@@ -33,6 +33,19 @@ from dcarc_gen.design.types import ComplexArray, FloatArray
 from dcarc_gen.spec.schema import Spec, source_map
 
 LAMBDA_V_WARN_RATIO = 1e-2   # warn when λ_V from x_ξ is below this × k_ξ
+
+T = TypeVar("T")
+
+
+class Forward(Generic[T]):
+    """A read-only attribute forwarded to ``obj.<path>`` (``Forward("loop.Ad")``)."""
+
+    def __init__(self, path: str) -> None:
+        self._get = operator.attrgetter(path)
+        self.__doc__ = f"The design's {path}."
+
+    def __get__(self, obj: object, owner: type | None = None) -> T:
+        return cast(T, self._get(obj))
 
 
 @dataclass
@@ -60,18 +73,12 @@ class Design:
     certificate: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
 
-    # -- sizes -------------------------------------------------------------
-    @property
-    def n(self) -> int:
-        return self.spec.n
-
-    @property
-    def n_c(self) -> int:
-        return self.lin.n_c
-
-    @property
-    def n_p(self) -> int:
-        return self.model.p
+    # -- read-only views of the parts ---------------------------------------
+    n = Forward[int]("spec.n")
+    n_c = Forward[int]("lin.n_c")
+    n_p = Forward[int]("model.p")
+    name = Forward[str]("spec.name")
+    sample_time = Forward[float]("spec.controller.sample_time")
 
     @property
     def nx(self) -> int:
@@ -83,54 +90,10 @@ class Design:
         """Reference derivatives the controller needs: y_d .. y_d^(n) (^(n+1))."""
         return self.n + 1 + (1 if self.backstepping is not None else 0)
 
-    @property
-    def name(self) -> str:
-        return self.spec.name
-
-    # -- the spec's numbers ------------------------------------------------
-    @property
-    def k_xi(self) -> float:
-        return float(self.spec.controller.k_xi)
-
-    @property
-    def epsilon(self) -> float:
-        return float(self.spec.controller.epsilon)
-
-    @property
-    def sample_time(self) -> float:
-        return float(self.spec.controller.sample_time)
-
-    @property
-    def theta_min(self) -> FloatArray:
-        return self.adaptation.theta_min
-
-    @property
-    def theta_max(self) -> FloatArray:
-        return self.adaptation.theta_max
-
-    @property
-    def theta0(self) -> FloatArray:
-        return self.adaptation.theta0
-
-    @property
-    def gamma(self) -> FloatArray:
-        return self.adaptation.gamma
-
-    @property
-    def Ad(self) -> FloatArray:
-        return self.loop.Ad
-
-    @property
-    def Bd(self) -> FloatArray:
-        return self.loop.Bd
-
-    @property
-    def delta_phi_auto(self) -> list[AutoBound] | None:
-        return self.bounds.auto
-
-    @property
-    def delta_phi_const(self) -> FloatArray | None:
-        return self.bounds.const
+    # Ω_θ and θ̂(0) of theory §0
+    theta_min = Forward[FloatArray]("adaptation.theta_min")
+    theta_max = Forward[FloatArray]("adaptation.theta_max")
+    theta0 = Forward[FloatArray]("adaptation.theta0")
 
     # -- stages --------------------------------------------------------------
     @property

@@ -36,7 +36,7 @@ def fastest_pole_T(d: Design) -> float:
     """max(|eig A_ξ|, k_ξ) × T."""
     lin = d.lin
     fast = float(np.max(np.abs(lin.poles))) if lin.m else 0.0
-    return max(fast, d.k_xi) * d.sample_time
+    return max(fast, d.spec.controller.k_xi) * d.sample_time
 
 
 def design_json(d: Design) -> dict[str, Any]:
@@ -55,7 +55,7 @@ def design_json(d: Design) -> dict[str, Any]:
         "theta_min": _mat(d.theta_min),
         "theta_max": _mat(d.theta_max),
         "theta0": _mat(d.theta0),
-        "gamma": _mat(d.gamma),
+        "gamma": _mat(d.adaptation.gamma),
         "L_xi": _mat(lin.L_xi),
         "A_c": _mat(lin.A_c),
         "B_c": _mat(lin.B_c),
@@ -72,8 +72,8 @@ def design_json(d: Design) -> dict[str, Any]:
         "lambda_min_Q": _num(lin.lambda_min_Q),
         "lambda_max_P": _num(lin.lambda_max_P),
         "k0": d.lin.k0,
-        "k_xi": d.k_xi,
-        "epsilon": d.epsilon,
+        "k_xi": d.spec.controller.k_xi,
+        "epsilon": d.spec.controller.epsilon,
         "robust_term": d.spec.controller.robust_term,
         "lambda_V": _num(d.lambda_V),
         "final_bound": _num(d.final_bound),
@@ -82,10 +82,10 @@ def design_json(d: Design) -> dict[str, Any]:
         "requested_poles": [[float(z.real), float(z.imag)] for z in
                             sorted(d.requested_poles, key=lambda z: (z.real, z.imag))],
         "sample_time": d.sample_time,
-        "delta_phi": None if d.delta_phi_const is None else _mat(d.delta_phi_const),
-        "delta_phi_auto": None if d.delta_phi_auto is None else [
+        "delta_phi": None if d.bounds.const is None else _mat(d.bounds.const),
+        "delta_phi_auto": None if d.bounds.auto is None else [
             {"state": b.state, "bound": b.upper, "sampled_sup": b.sampled, "boxes": b.boxes}
-            for b in d.delta_phi_auto],
+            for b in d.bounds.auto],
         "gains": {
             "k_s1": list(g.gain), "k_s1_required": list(g.required), "h": list(g.h),
             "total_gain_on_xi": list(g.gain_total), "cross_gain_BtP": cross_gain(d),
@@ -168,7 +168,7 @@ def design_text(d: Design) -> str:
     for name, phi in zip(d.model.param_names, d.model.sym_phi):
         p = spec.plant.parameters[name]
         w(f"  φ_{name} = {_sym(phi)}    θ ∈ [{p.min:g}, {p.max:g}], θ̂(0) = {p.theta0:g}, "
-          f"Γ = {d.gamma[d.model.param_names.index(name)]:g}")
+          f"Γ = {d.adaptation.gamma[d.model.param_names.index(name)]:g}")
     w(f"  f_0 = {_sym(d.model.sym_f0)}  ({c.known_term} compensation)")
     w(f"  δ = {_sym(d.model.sym_delta)}")
     w(f"  y_d(t) = {_sym(d.model.sym_yd)}")
@@ -197,15 +197,15 @@ def design_text(d: Design) -> str:
         w("  n = 1 without compensator: ξ = e_1, no x_ξ (Theorem 2)")
     w("")
     w("Bounds and gains")
-    if d.delta_phi_auto is not None:
-        for bound in d.delta_phi_auto:
+    if d.bounds.auto is not None:
+        for bound in d.bounds.auto:
             w(f"  δ_φ,{bound.state} = {bound.upper:.6g}  (interval bound; sampled sup "
               f"{bound.sampled:.6g})")
     elif d.law == "arc":
         w("  δ_φ: not used by ARC")
     else:
         w("  δ_φ = " + ", ".join(map(str, c.delta_phi)) + "  (explicit)")
-    w(f"  k_ξ = {d.k_xi:g}, ε = {d.epsilon:g}, robust term: {c.robust_term}" +
+    w(f"  k_ξ = {c.k_xi:g}, ε = {c.epsilon:g}, robust term: {c.robust_term}" +
       (f", output limited to ±{c.u_limit:g}" if c.u_limit is not None else ""))
     w(f"  k_s1 over the domain: {_rng(g.gain)}   (required by [34]: {_rng(g.required)})")
     w(f"  h [14] over the domain: {_rng(g.h)}")

@@ -16,6 +16,7 @@ controller runs at sample time T with zero-order hold. For any law stage
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
@@ -166,8 +167,8 @@ def gain_report(stage: LawStage, spec: Spec, grid: GridOptions) -> GainReport:
                                      "somewhere in the domain")
     T = spec.controller.sample_time
     return GainReport(gain=_range(gain), required=_range(req), h=_range(h),
-                      gain_total=(g_lo, g_hi), gain_T=g_hi * T,
-                      loop=stage.loop_check(g_lo, g_hi), samples=count)
+                      gain_total=(g_lo, g_hi), gain_T=g_hi * T, samples=count,
+                      **dataclasses.asdict(stage.loop_check(g_lo, g_hi)))
 
 
 def certify(stage: LawStage) -> tuple[bool, list[str]]:
@@ -243,7 +244,7 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
     if not c.limits.enforce:
         return f"NOT BEARABLE (limits.enforce is false): {problem}"
     bear = r.gain_bearable
-    bear_txt = "" if not r.loop.swept else " (largest bearable total gain " + \
+    bear_txt = "" if not r.swept else " (largest bearable total gain " + \
         (f"{bear:.4g})" if math.isfinite(bear) else "none)")
     auto = stage.gain_given is None
     path = ("controller", "sample_time") if auto else stage.gain_path

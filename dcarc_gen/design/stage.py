@@ -50,6 +50,8 @@ class GainReport:
         (+ the adaptation's gain through v_s3 for z_u).
     gain_T : float
         max gain_total × T.
+    rho_at_min, rho_at_max, gain_bearable, swept
+        The stage's :class:`LoopCheck`.
     """
 
     gain: tuple[float, float]
@@ -57,20 +59,11 @@ class GainReport:
     h: tuple[float, float]
     gain_total: tuple[float, float]
     gain_T: float
-    loop: LoopCheck
     samples: int
-
-    @property
-    def rho_at_max(self) -> float:
-        return self.loop.rho_at_max
-
-    @property
-    def rho_at_min(self) -> float:
-        return self.loop.rho_at_min
-
-    @property
-    def gain_bearable(self) -> float:
-        return self.loop.gain_bearable
+    rho_at_min: float
+    rho_at_max: float
+    gain_bearable: float
+    swept: bool
 
 
 @dataclass
