@@ -4,6 +4,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import venv
 from pathlib import Path
 
@@ -68,3 +69,34 @@ def test_installed_package_is_not_the_checkout(installed, tmp_path):
     assert Path(examples).parent == Path(pkg_file).parent
     res = _run(installed, "check", str(ROOT / "examples" / "linear_motor.yaml"), cwd=tmp_path)
     assert res.returncode == 0
+
+
+def test_wheel_built_from_the_sdist_ships_templates_and_examples(tmp_path):
+    """A release is built sdist → wheel: the wheel must still hold every template and example."""
+    import tarfile
+    import zipfile
+
+    pytest.importorskip("hatchling")
+    src = tmp_path / "src"
+    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "__pycache__", "build",
+                                                             "dist", "*.egg-info", ".pytest*"))
+    run = lambda *a, cwd: subprocess.run(
+        [sys.executable, "-m", "hatchling", "build", *a], cwd=cwd, capture_output=True,
+        text=True)
+    res = run("-t", "sdist", "-d", str(tmp_path / "sdist"), cwd=src)
+    assert res.returncode == 0, res.stderr
+    (sdist,) = (tmp_path / "sdist").glob("*.tar.gz")
+    with tarfile.open(sdist) as tf:
+        tf.extractall(tmp_path / "unpacked", filter="data")
+    (unpacked,) = (tmp_path / "unpacked").iterdir()
+    res = run("-t", "wheel", "-d", str(tmp_path / "wheel"), cwd=unpacked)
+    assert res.returncode == 0, res.stderr
+    (wheel,) = (tmp_path / "wheel").glob("*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    templates = sorted(p.name for p in (ROOT / "templates").glob("*.j2"))
+    examples = sorted(p.name for p in (ROOT / "examples").glob("*.yaml"))
+    assert templates and examples
+    for t in templates:
+        assert f"dcarc_gen/templates/{t}" in names, t
+    for e in examples:
+        assert f"dcarc_gen/examples/{e}" in names, e
