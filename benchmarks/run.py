@@ -32,14 +32,12 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
-from dcarc_gen.codegen import build
-from dcarc_gen.verify import simulate  # noqa: E402
-from dcarc_gen.codegen import CConfig, generate, render  # noqa: E402
+from dcarc_gen.codegen import CConfig, build, generate, render  # noqa: E402
 from dcarc_gen.design import design  # noqa: E402
-from dcarc_gen.verify.scenarios import resolve
-from dcarc_gen.spec.scenario import Scenario  # noqa: E402
 from dcarc_gen.spec import load_spec, load_spec_text  # noqa: E402
-from dcarc_gen.verify import monte_carlo  # noqa: E402
+from dcarc_gen.spec.scenario import Scenario  # noqa: E402
+from dcarc_gen.verify import monte_carlo, simulate  # noqa: E402
+from dcarc_gen.verify.scenarios import resolve  # noqa: E402
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 
@@ -222,7 +220,8 @@ def bench_step_cost(work, N, R, NP) -> dict:
 def _wrapper(folder):
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location(f"bench_{folder.name}", folder / f"{folder.name}.py")
+    spec = importlib.util.spec_from_file_location(f"bench_{folder.name}",
+                                                  folder / f"{folder.name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -314,7 +313,7 @@ def bench_scaling(orders, bs_orders, R) -> dict:
                 d = design(load_spec_text(text))
                 files = render(d, text.encode(), CConfig())
                 times.append(time.perf_counter() - t0)
-            kernel = files[f"dcarc_chain{n}_kernel.c"].decode()
+            kernel = files[f"dcarc_chain{n}__kernel.c"].decode()
             out[key][n] = {"generate_s": stats(times),
                            "sx_instructions": int(d.functions["control"].n_instructions()),
                            "kernel_c_lines": kernel.count("\n")}
@@ -437,7 +436,7 @@ def markdown(res: dict) -> str:
           "| example | generated C [ns] | CasADi from Python [µs] | numpy [µs] | hand C [ns] | "
           "CasADi/C | numpy/C | generated/hand |", "|---|---|---|---|---|---|---|---|"]
     for k, r in res["step_cost"].items():
-        f = lambda s, unit="": (f"{s['median']:.4g} ({s['min']:.4g}–{s['max']:.4g})"  # noqa
+        f = lambda s, unit="": (f"{s['median']:.4g} ({s['min']:.4g}–{s['max']:.4g})"
                                 if s else "n/a")
         rn = r.get("ratio_numpy_over_c")
         rh = r.get("ratio_generated_over_hand")
@@ -630,8 +629,15 @@ What each figure means:
 """
 
 
+KEPT_SECTION = "\n## Design speed: before and after the law-pipeline redesign\n"
+
+
 def write_benchmarks_md(md: str) -> None:
-    (ROOT / "BENCHMARKS.md").write_text(EXPLAIN + md)
+    """Rewrite BENCHMARKS.md, keeping the section that ``design_speed.py`` maintains."""
+    path = ROOT / "BENCHMARKS.md"
+    old = path.read_text() if path.is_file() else ""
+    kept = old[old.index(KEPT_SECTION):] if KEPT_SECTION in old else ""
+    path.write_text(EXPLAIN + md.rstrip("\n") + "\n" + kept)
 
 
 if __name__ == "__main__":

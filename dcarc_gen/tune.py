@@ -34,6 +34,10 @@ from dcarc_gen.errors import DcarcError, SpecError
 from dcarc_gen.spec.schema import Spec, source_map
 
 FAIL = -20.0  # margin of a design that cannot be built
+GAIN_T_LIMIT = 0.5     # the searched designs keep (total gain)·T at most this
+POLE_T_LIMIT = 0.1     # and the fastest pole (and k_ξ) at most this / T
+SAMPLED_DECAY = 0.5    # the sampled loop decays at least this × the designed rate
+T_SAFETY = 0.9         # the longest workable sample time is reported with this margin
 SEARCH_OPTIONS = DesignOptions.coarse()  # candidates are designed on coarse grids
 
 
@@ -85,10 +89,10 @@ def bounds(spec: Spec) -> list:
     T = spec.controller.sample_time
     b = []
     if _m(spec):
-        b.append((math.log10(0.5), math.log10(0.1 / T)))     # ω: |p|·T ≤ 0.1
+        b.append((math.log10(0.5), math.log10(POLE_T_LIMIT / T)))  # ω: |p|·T ≤ 0.1
         if _m(spec) > 1:
             b.append((1.1, 2.5))                              # pole spread r
-    b.append((math.log10(0.5), math.log10(0.1 / T)))         # k_ξ
+    b.append((math.log10(0.5), math.log10(POLE_T_LIMIT / T)))  # k_ξ
     b.append((-9.0, 2.0))                                     # ε
     return b
 
@@ -133,10 +137,11 @@ def evaluate(spec: Spec, x, accuracy, rate, u_max,
         gT = max(gT, stage.gains.gain_T)
         rho = max(rho, stage.gains.rho_at_max)
     margins = {"accuracy": math.log(accuracy / d.e1_final_bound),
-               "gain_T": math.log(0.5 / max(gT, 1e-300))}
+               "gain_T": math.log(GAIN_T_LIMIT / max(gT, 1e-300))}
     slow = sampled.slowest_rate(d.spec, d.lin)
     dec = sampled.decay_rate(rho, T)
-    margins["sampled"] = math.log(max(dec, 1e-300) / (0.5 * slow)) if rho < 1 else FAIL
+    margins["sampled"] = math.log(max(dec, 1e-300) / (SAMPLED_DECAY * slow)) if rho < 1 \
+        else FAIL
     if rate is not None:
         margins["rate"] = math.log(d.lambda_V / rate)
     if u_max is not None:
@@ -234,7 +239,7 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
         r3, _ = _search(spec, gain_obj, seed + 2, maxiter, popsize, progress, "sample time")
         c3 = ev(r3.x)
         if others_ok(c3, {"gain_T", "sampled"}) and math.isfinite(c3.gain):
-            out.longest_sample_time = 0.5 / c3.gain * 0.9
+            out.longest_sample_time = GAIN_T_LIMIT / c3.gain * T_SAFETY
     if out.feasible:
         final = candidate_spec(spec, res.x)
         final_ctrl = final.controller.model_copy(update={"limits": spec.controller.limits})
@@ -250,7 +255,7 @@ def _tradeoff(cands, T, accuracy) -> list:
     rows = []
     for f in (0.25, 0.5, 1.0, 2.0, 4.0):
         Ti = T * f
-        ok = [c.e1 for c in cands if math.isfinite(c.gain) and c.gain * Ti <= 0.5
+        ok = [c.e1 for c in cands if math.isfinite(c.gain) and c.gain * Ti <= GAIN_T_LIMIT
               and all(v >= 0 for k, v in c.margins.items()
                       if k not in ("accuracy", "gain_T", "sampled"))]
         rows.append((Ti, min(ok) if ok else math.nan))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import sys
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from dcarc_gen.codegen import CConfig, generate
@@ -14,7 +14,7 @@ from dcarc_gen.spec import load_spec
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@lru_cache(maxsize=None)
+@cache
 def design_for(spec_path: str):
     return design(load_spec(spec_path))
 

@@ -11,8 +11,8 @@ import casadi as ca
 import numpy as np
 import pytest
 from click.testing import CliRunner
-
 from helpers import base_spec, design_of
+
 from dcarc_gen.cli import main
 
 
@@ -102,8 +102,7 @@ def test_identity_47(case):
 
 @pytest.mark.parametrize("n", [2, 3, 4])
 def test_orders_2_to_4_design_and_generate(n, tmp_path):
-    from dcarc_gen.codegen import build
-    from dcarc_gen.codegen import CConfig, generate
+    from dcarc_gen.codegen import CConfig, build, generate
 
     data = bs_spec(n, "integral")
     d = design_of(data)
@@ -132,8 +131,8 @@ def _write(tmp_path, data):
 def test_theorem4_numbers():
     d = design_of(bs_spec(2, "integral"))
     b, lin, c = d.backstepping.info, d.lin, d.spec.controller
-    lam = min((lin.lambda_min_Q - lin.k0 - 2 * b["d2"]) / lin.lambda_max_P, 2 * (c.k_xi - b["d_xi"]),
-              2 * b["g_u"])
+    lam = min((lin.lambda_min_Q - lin.k0 - 2 * b["d2"]) / lin.lambda_max_P,
+              2 * (c.k_xi - b["d_xi"]), 2 * b["g_u"])
     assert d.lambda_V == pytest.approx(lam)
     assert d.epsilon_V == pytest.approx(c.epsilon + b["epsilon_u"])
     assert d.final_bound == pytest.approx(d.epsilon_V / lam)

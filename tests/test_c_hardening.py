@@ -9,12 +9,12 @@ import subprocess
 
 import numpy as np
 import pytest
-
 from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
+
 from dcarc_gen.codegen import build
+from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.verify import simulate
 from dcarc_gen.verify.scenarios import resolve
-from dcarc_gen.spec.scenario import Scenario
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 IDS = [p.stem for p in EXAMPLES]

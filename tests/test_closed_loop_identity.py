@@ -7,7 +7,6 @@ from the tool), and compared with the right-hand side of [39].
 
 import numpy as np
 import pytest
-
 from helpers import base_spec, design_of
 
 COMP = {"none": "none", "integral": "integral",

@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import ctypes
+import re
 import shutil
 import subprocess
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
-
 from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
 from dcarc_gen import __version__
-from dcarc_gen.codegen import build
-from dcarc_gen.codegen import CodegenError
+from dcarc_gen.codegen import CodegenError, build
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 IDS = [p.stem for p in EXAMPLES]
@@ -197,7 +198,7 @@ def test_projection_keeps_theta_in_box(generated, data):
     c.init(np.zeros(d.nx), c.reference(0.0))
     big = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
     steps = data.draw(st.integers(min_value=1, max_value=30))
-    T, G = d.sample_time, d.gamma
+    T, G = d.sample_time, d.adaptation.gamma
     for _ in range(steps):
         t = data.draw(st.floats(0, 10))
         x = np.array(data.draw(st.lists(big, min_size=d.nx, max_size=d.nx)))
@@ -288,13 +289,13 @@ def test_folder_carries_spec_and_hash(generated):
         assert spec == (ROOT / "examples" / f"{stem}.yaml").read_bytes()
         sha = hashlib.sha256(spec).hexdigest()
         assert (folder / "spec.sha256").read_text().split()[0] == sha
-        header = (folder / f"dcarc_{stem}.h").read_text()
-        assert f'#define DCARC_{stem.upper()}_SPEC_SHA256 "{sha}"' in header
+        header = (folder / f"dcarc_{stem}.h").read_text().replace("\\\n", "")
+        assert re.search(rf'#define DCARC_{stem.upper()}_SPEC_SHA256\s+"{sha}"', header)
         assert f'"dcarc-gen {__version__}"' in header
         for f in folder.iterdir():
             if f.name.startswith("spec.") or f.suffix in (".so", ".o") or f.is_dir():
                 continue  # the spec copy, and what the wrapper built
-            head = f.read_text().splitlines()[0]
+            head = " ".join(f.read_text().splitlines()[:2])  # the banner: two lines at most
             assert "do not edit" in head and sha in head and f"dcarc-gen {__version__}" in head
 
 
@@ -330,7 +331,9 @@ def test_generated_kernel_matches_casadi_codegen(generated, tmp_path):
 
 
 def test_atomic_write_leaves_nothing_on_error(tmp_path, monkeypatch):
-    from dcarc_gen.codegen import render as codegen
+    import importlib
+
+    codegen = importlib.import_module("dcarc_gen.codegen.render")  # the module, not render()
 
     spec = EXAMPLES[0]
     out = tmp_path / "out"

@@ -7,12 +7,12 @@ import subprocess
 
 import numpy as np
 import pytest
-
 from codegen_helpers import ROOT, design_for, generate_into
+
 from dcarc_gen.codegen import build
+from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.verify import metrics, simulate
 from dcarc_gen.verify.scenarios import resolve
-from dcarc_gen.spec.scenario import Scenario
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 IDS = [p.stem for p in EXAMPLES]
@@ -87,8 +87,9 @@ def test_cmake_with_toolchain_file_cross_builds(tmp_path):
     _need("arm-none-eabi-gcc")
     _need("cmake")
     _, folder = _generated("linear_motor", tmp_path, "single")
+    toolchain = ROOT / "examples" / "firmware" / "arm-none-eabi.cmake"
     res = subprocess.run(["cmake", "-S", str(folder), "-B", str(tmp_path / "b"),
-                          f"-DCMAKE_TOOLCHAIN_FILE={ROOT / 'examples/firmware/arm-none-eabi.cmake'}",
+                          f"-DCMAKE_TOOLCHAIN_FILE={toolchain}",
                           "-DDCARC_LINEAR_MOTOR_SHARED=OFF", "-DCMAKE_C_FLAGS=-Werror"],
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
@@ -126,9 +127,10 @@ int main(int argc, char **argv) {
     enum { NX = DCARC_UNAME_NX, NC = DCARC_UNAME_NC, NP = DCARC_UNAME_NP, NYD = DCARC_UNAME_NYD };
     double rec[1 + NX + NC + NP + NYD];
     dcarc_NAME_state s;
+    const size_t nrec = sizeof(rec) / sizeof(double);
     (void)argc;
     if (!in || !out) return 2;
-    while (fread(rec, sizeof(double), sizeof(rec) / sizeof(double), in) == sizeof(rec) / sizeof(double)) {
+    while (fread(rec, sizeof(double), nrec, in) == nrec) {
         dcarc_real u = 0;
         double res[2 + NP + (NC > 0 ? NC : 1)];
         int i, k = 0, code;

@@ -8,7 +8,6 @@ import itertools
 
 import numpy as np
 import pytest
-
 from helpers import design_of
 
 PLANTS = [

@@ -3,12 +3,12 @@
 import casadi as ca
 import numpy as np
 import pytest
-
 from helpers import base_spec, to_yaml
+
 from dcarc_gen.design import design
-from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.design.model import build_model
 from dcarc_gen.spec import load_spec_text
+from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 
 
 def _model(data):

@@ -4,12 +4,12 @@ import math
 
 import numpy as np
 import pytest
-
 from helpers import design_of
+
 from dcarc_gen.design import design
-from dcarc_gen.errors import SpecError
 from dcarc_gen.design.linear import sampled_loop
 from dcarc_gen.design.report import fastest_pole_T
+from dcarc_gen.errors import SpecError
 from dcarc_gen.spec import load_spec
 
 
@@ -77,7 +77,7 @@ def test_explicit_gain_too_large_for_sampling_is_refused():
 def test_spectral_radius_matches_simulation():
     """The sampled-loop matrix predicts the growth of a simulated linear error loop."""
     d = design_of(motor(0.5))
-    n, T = 2, d.sample_time
+    T = d.sample_time
     for gain in (100.0, 19000.0, 21000.0):
         M = sampled_loop(d.lin, T).matrix(gain)
         rho = sampled_loop(d.lin, T).spectral_radius(gain)
@@ -89,8 +89,11 @@ def test_spectral_radius_matches_simulation():
         e = z.copy()
         h = T / 200
         for _ in range(200):
-            f = lambda v: np.array([v[1], w])  # noqa: E731
-            k1 = f(e); k2 = f(e + h / 2 * k1); k3 = f(e + h / 2 * k2); k4 = f(e + h * k3)
+            f = lambda v, w=w: np.array([v[1], w])
+            k1 = f(e)
+            k2 = f(e + h / 2 * k1)
+            k3 = f(e + h / 2 * k2)
+            k4 = f(e + h * k3)
             e = e + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         assert np.allclose(M @ z, e, rtol=1e-9, atol=1e-15)
         assert (rho < 1) == (gain < d.gains.gain_bearable)

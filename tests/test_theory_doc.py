@@ -265,3 +265,15 @@ def test_theory_has_no_bare_section_sign(theory):
             for m in re.finditer("§", theory)
             if not re.search(r"(paper|theory)\s+$", theory[max(0, m.start() - 8):m.start()])]
     assert not bare, f"'§' not preceded by 'paper' or 'theory': {bare}"
+
+
+def test_readme_and_every_generated_readme_cite_the_paper():
+    """The README, the generated READMEs and the template they come from cite the paper."""
+    readmes = [ROOT / "README.md", ROOT / "templates" / "README.md.j2",
+               *sorted((ROOT / "generated").glob("*/README.md"))]
+    assert len(readmes) >= 5
+    for path in readmes:
+        text = " ".join(path.read_text(encoding="utf-8").split())
+        assert "Desired Compensation Adaptive Robust Control" in text, path
+        assert "IMECE 1998" in text and "061001" in text, path
+        assert "docs/theory.md" in text, path

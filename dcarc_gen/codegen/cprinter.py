@@ -3,24 +3,36 @@
 CasADi's own code generator only changes a typedef for single precision
 (literals stay double, ``sin`` instead of ``sinf``), exports helper symbols
 under the function's bare name and does not compile under ``-Wall -Wextra
--Werror`` (codegen notes 1, 2, 5). This printer walks the instruction list of
+-Werror`` (theory §8). This printer walks the instruction list of
 an SX :class:`casadi.Function` after CasADi's common-subexpression
-elimination and prints one C99 function with
+elimination (:func:`prepare`) and prints one C99 function with
 
-* typed, prefixed, explicit pointer arguments (one per input and output);
-* literals and math functions of the chosen precision (``1.5f``, ``sinf``);
-* ``(void)`` casts for inputs a function does not read.
+* a signature comment with the array sizes, typed explicit pointer arguments;
+* three sections: the inputs read (``const`` aliases, ``(void)`` for inputs the
+  function does not read), the intermediate terms in a few reused work
+  variables, and the outputs written;
+* literals and math functions of the chosen precision (``1.5f``, ``sinf``),
+  constants written in place;
+* every line shorter than :data:`LINE_WIDTH` columns, ASCII only.
 
-CasADi's generator is still used in the tests, as an independent oracle.
+The values computed are those of CasADi's own evaluation of the prepared
+function, operation for operation: the Python backend of the simulator
+evaluates that same prepared function. CasADi's generator is still used in the
+tests, as an independent oracle.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
+import textwrap
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+
+LINE_WIDTH = 99    # emitted lines are shorter than 100 columns
+INDENT = "    "    # one level of indentation in the emitted C
 
 
 @dataclass(frozen=True)
@@ -32,6 +44,7 @@ class CPrecision:
     suffix: str         # "" or "f"
 
     def literal(self, value: float) -> str:
+        """The shortest C literal that reads back as ``value`` in this precision."""
         if not math.isfinite(value):
             raise ValueError(f"non-finite constant {value!r} in the control law")
         if self.name == "single":
@@ -45,6 +58,7 @@ class CPrecision:
         return text + self.suffix
 
     def fn(self, name: str) -> str:
+        """The math function ``name`` of this precision (``sin`` -> ``sinf``)."""
         return name + self.suffix
 
 
@@ -53,42 +67,177 @@ SINGLE = CPrecision("single", "float", "f")
 
 
 def precision(name: str) -> CPrecision:
+    """``"double"`` or ``"single"`` -> its :class:`CPrecision`."""
     return {"double": DOUBLE, "single": SINGLE}[name]
 
 
-_UNARY = {ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan", ca.OP_EXP: "exp",
-          ca.OP_LOG: "log", ca.OP_SQRT: "sqrt", ca.OP_TANH: "tanh", ca.OP_ATAN: "atan",
-          ca.OP_FABS: "fabs", ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_SINH: "sinh",
-          ca.OP_COSH: "cosh", ca.OP_FLOOR: "floor", ca.OP_CEIL: "ceil", ca.OP_ERF: "erf",
-          ca.OP_EXPM1: "expm1", ca.OP_LOG1P: "log1p", ca.OP_ASINH: "asinh",
-          ca.OP_ACOSH: "acosh", ca.OP_ATANH: "atanh"}
+_UNARY_FN = {ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan", ca.OP_EXP: "exp",
+             ca.OP_LOG: "log", ca.OP_SQRT: "sqrt", ca.OP_TANH: "tanh", ca.OP_ATAN: "atan",
+             ca.OP_FABS: "fabs", ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_SINH: "sinh",
+             ca.OP_COSH: "cosh", ca.OP_FLOOR: "floor", ca.OP_CEIL: "ceil", ca.OP_ERF: "erf",
+             ca.OP_EXPM1: "expm1", ca.OP_LOG1P: "log1p", ca.OP_ASINH: "asinh",
+             ca.OP_ACOSH: "acosh", ca.OP_ATANH: "atanh"}
 _BINARY_FN = {ca.OP_POW: "pow", ca.OP_CONSTPOW: "pow", ca.OP_FMIN: "fmin", ca.OP_FMAX: "fmax",
               ca.OP_ATAN2: "atan2", ca.OP_HYPOT: "hypot", ca.OP_FMOD: "fmod",
               ca.OP_COPYSIGN: "copysign"}
 _BINARY_OP = {ca.OP_ADD: "+", ca.OP_SUB: "-", ca.OP_MUL: "*", ca.OP_DIV: "/"}
 _COMPARE = {ca.OP_LT: "<", ca.OP_LE: "<=", ca.OP_EQ: "==", ca.OP_NE: "!=",
             ca.OP_AND: "&&", ca.OP_OR: "||"}
+_UNARY_OTHER = {ca.OP_NEG, ca.OP_SQ, ca.OP_TWICE, ca.OP_INV, ca.OP_SIGN, ca.OP_NOT}
+_BINARY_OTHER = {ca.OP_IF_ELSE_ZERO}
 
 
-@dataclass
+def _arity(op: int) -> int:
+    if op in _UNARY_FN or op in _UNARY_OTHER:
+        return 1
+    if op in _BINARY_FN or op in _BINARY_OP or op in _COMPARE or op in _BINARY_OTHER:
+        return 2
+    raise NotImplementedError(f"CasADi operation {op} is not supported by the C printer")
+
+
+def _expression(op: int, a: list[str], prec: CPrecision, real: str) -> str:
+    """C text of one operation on the operand texts ``a``."""
+    if op in _BINARY_OP:
+        return f"{a[0]} {_BINARY_OP[op]} {a[1]}"
+    if op in _UNARY_FN:
+        return f"{prec.fn(_UNARY_FN[op])}({a[0]})"
+    if op in _BINARY_FN:
+        return f"{prec.fn(_BINARY_FN[op])}({a[0]}, {a[1]})"
+    if op in _COMPARE:
+        return f"({real})({a[0]} {_COMPARE[op]} {a[1]})"
+    one, zero = prec.literal(1.0), prec.literal(0.0)
+    other = {ca.OP_NEG: f"-{a[0]}", ca.OP_SQ: f"{a[0]} * {a[0]}",
+             ca.OP_TWICE: f"{a[0]} + {a[0]}", ca.OP_INV: f"{one} / {a[0]}",
+             ca.OP_NOT: f"({real})(!{a[0]})",
+             ca.OP_SIGN: f"({a[0]} < {zero} ? -{one} : ({a[0]} > {zero} ? {one} : {a[0]}))"}
+    if op in other:
+        return other[op]
+    return f"({a[0]} ? {a[1]} : {zero})"  # OP_IF_ELSE_ZERO, the last one _arity admits
+
+
+# An operand: the text of an input alias or of a literal (str), or an intermediate term (int).
+_Operand = str | int
+_REAL = "@REAL@"  # stands for the C type in the printed text until it is chosen
+
+
+@dataclass(frozen=True)
+class _Term:
+    op: int
+    args: tuple[_Operand, ...]
+
+
+@dataclass(frozen=True)
 class CFunction:
-    """A printed C function: its signature and body lines."""
+    """A printed C function: signature, sections of the body, sizes.
 
-    name: str
-    inputs: list        # (name, size)
-    outputs: list       # (name, size)
-    body: list          # lines, without indentation
-    n_instructions: int
-    used_math: set      # math functions called (for documentation/tests)
+    ``signature(real)`` and ``lines(real)`` spell the floating-point type as
+    ``real`` (``"dcarc_real"`` in the controller, the bare C type elsewhere);
+    ``body`` is ``lines`` with the bare type of the precision it was printed in.
+    """
 
-    def signature(self, real: str) -> str:
+    name: str                             # the C name
+    label: str                            # the CasADi name, in the signature comment
+    inputs: tuple[tuple[str, int], ...]   # (name, size)
+    outputs: tuple[tuple[str, int], ...]  # (name, size)
+    n_instructions: int                   # CasADi's count, after CSE
+    ctype: str                            # the C type of its precision
+    doc: str
+    scalars: frozenset[str]               # arguments shown without a size in the comment
+    nwork: int                            # work variables w0 .. w{nwork-1}
+    text_inputs: tuple[str, ...]          # the sections, _REAL standing for the type
+    text_terms: tuple[str, ...]
+    text_outputs: tuple[str, ...]
+
+    @property
+    def n_terms(self) -> int:
+        """Intermediate terms (operations) of the body."""
+        return len(self.text_terms)
+
+    def signature(self, real: str | None = None, prefix: str = "") -> str:
+        """``void name(const real *in, ..., real *out, ...)``, wrapped one column short of
+        the width (a declaration adds ``;``), after a line ``prefix`` when one is given."""
+        real = real or self.ctype
         args = [f"const {real} *{n}" for n, _ in self.inputs]
         args += [f"{real} *{n}" for n, _ in self.outputs]
-        return f"void {self.name}({', '.join(args) or 'void'})"
+        lines = wrap_list(f"void {self.name}(", args or ["void"], ")", LINE_WIDTH - 1)
+        return "\n".join([prefix, *lines] if prefix else lines)
+
+    def comment(self) -> str:
+        """``/* label: (t, x[2], ...) -> (u, theta_next[3], ...) */``, wrapped."""
+        def sized(items: tuple[tuple[str, int], ...]) -> str:
+            return ", ".join(n if n in self.scalars else f"{n}[{size}]" for n, size in items)
+
+        return c_comment(f"{self.label}: ({sized(self.inputs)}) -> ({sized(self.outputs)})")
+
+    def lines(self, real: str | None = None) -> list[str]:
+        """The body, one statement a line, without the outer indentation."""
+        real = real or self.ctype
+        work = [f"w{r}" for r in range(self.nwork)]
+        decl = wrap_list(f"{real} ", work, ";", LINE_WIDTH - len(INDENT)) if work else []
+        out = [*decl, "/* inputs */", *self.text_inputs,
+               f"/* intermediate terms ({self.n_terms}) */", *self.text_terms,
+               "/* outputs */", *self.text_outputs]
+        return [line.replace(_REAL, real) for line in out]
+
+    @property
+    def body(self) -> list[str]:
+        return self.lines()
 
 
-def print_function(f: ca.Function, cname: str, prec: CPrecision) -> CFunction:
-    """Print an SX Function with dense inputs and outputs as one C function.
+def wrap_list(head: str, items: list[str], tail: str, width: int = LINE_WIDTH) -> list[str]:
+    """``head item, item, ...tail`` over as many lines as ``width`` needs.
+
+    Continuation lines are aligned under the first item, or, when ``head`` is
+    longer than half the width, indented once more than ``head`` on the lines
+    below it. An item longer than the width stands alone on its line.
+    """
+    aligned = len(head) <= width // 2
+    lead = head[: len(head) - len(head.lstrip())]
+    hang = " " * len(head) if aligned else lead + INDENT
+    lines: list[str] = []
+    line, fresh = head, True  # fresh: nothing after head yet
+    for k, item in enumerate(items):
+        piece = item + ("," if k < len(items) - 1 else tail)
+        candidate = line + ("" if fresh else " ") + piece
+        if len(candidate) <= width or (fresh and aligned):
+            line = candidate
+        elif fresh:  # a long head alone, the items indented below it
+            lines.append(head.rstrip())
+            line = hang + piece
+        else:
+            lines.append(line)
+            line = hang + piece
+        fresh = False
+    lines.append(line)
+    return lines
+
+
+def c_comment(text: str, indent: str = "", width: int = LINE_WIDTH) -> str:
+    """``/* text */`` on one line, or a ``/* ... * ... */`` block wrapped to ``width``."""
+    one = f"{indent}/* {text} */"
+    if len(one) <= width:
+        return one
+    body = textwrap.wrap(text, width - len(indent) - len(" * ") - len(" */"),
+                         break_long_words=False, break_on_hyphens=False)
+    lines = [f"{indent}/* {body[0]}"] + [f"{indent} * {b}" for b in body[1:]]
+    lines[-1] += " */"
+    return "\n".join(lines)
+
+
+def prepare(f: ca.Function) -> ca.Function:
+    """The function that is printed: dense outputs, common subexpressions eliminated.
+
+    Deterministic: preparing the same function twice gives the same instruction
+    list, so a caller that evaluates ``prepare(f)`` computes what the C computes.
+    """
+    sx_in = [f.sx_in(i) for i in range(f.n_in())]
+    sx_out = [ca.densify(v) for v in f.call(sx_in)]
+    return ca.Function(f.name(), sx_in, sx_out, f.name_in(), f.name_out(), {"cse": True})
+
+
+def print_function(f: ca.Function, cname: str, prec: CPrecision, doc: str = "",
+                   scalars: frozenset[str] | None = None) -> CFunction:
+    """Print an SX Function (after :func:`prepare`) as one C function.
 
     Parameters
     ----------
@@ -98,85 +247,114 @@ def print_function(f: ca.Function, cname: str, prec: CPrecision) -> CFunction:
         The C name of the printed function (carry the controller's prefix).
     prec : CPrecision
         Spelling of literals and math functions.
-
-    Returns
-    -------
-    CFunction
+    doc : str
+        One line about the function, kept with it for the templates.
+    scalars : frozenset of str, optional
+        The arguments that are scalars, not arrays (default: those of size 1).
     """
-    sx_in = [f.sx_in(i) for i in range(f.n_in())]
-    sx_out = [ca.densify(v) for v in f.call(sx_in)]
-    g = ca.Function(cname, sx_in, sx_out, f.name_in(), f.name_out(), {"cse": True})
+    g = prepare(f)
     in_names = [_c_name(n) for n in g.name_in()]
     out_names = [_c_name(n) for n in g.name_out()]
-    in_sizes = [g.nnz_in(i) for i in range(g.n_in())]
-    out_sizes = [g.nnz_out(i) for i in range(g.n_out())]
-    real = prec.ctype
-    body: list = []
-    used_inputs: set = set()
-    used_math: set = set()
-    nwork = 0
-    lines: list = []
+    in_sizes = [int(g.nnz_in(i)) for i in range(g.n_in())]
+    out_sizes = [int(g.nnz_out(i)) for i in range(g.n_out())]
+    terms, written, reads = _lower(g, prec, in_names)
+    clash = (set(in_names) | set(out_names)) & set(reads.values())
+    if clash:
+        raise ValueError(f"{cname}: input alias {min(clash)} collides with an argument")
+    used = {a for t in terms for a in t.args if isinstance(a, str)}
+    used |= {a for a in written.values() if isinstance(a, str)}
+    registers, nwork = _allocate(terms, written)
+
+    def text(a: _Operand) -> str:
+        return f"w{registers[a]}" if isinstance(a, int) else a
+
+    text_inputs = [f"const {_REAL} {a} = {in_names[i]}[{k}];"
+                   for (i, k), a in sorted(reads.items()) if a in used]
+    text_inputs += [f"(void){nm};" for j, nm in enumerate(in_names)
+                    if not any(i == j and a in used for (i, _), a in reads.items())]
+    text_terms = [f"w{registers[k]} = {_expression(t.op, [text(a) for a in t.args], prec, _REAL)};"
+                  for k, t in enumerate(terms)]
+    text_outputs = []
+    for j, (nm, size) in enumerate(zip(out_names, out_sizes)):
+        if size == 0:
+            text_outputs.append(f"(void){nm};")
+        for e in range(size):
+            value = text(written.get((j, e), prec.literal(0.0)))
+            if value.startswith("(-"):  # a negative literal needs no parentheses here
+                value = value[1:-1]
+            text_outputs.append(f"{nm}[{e}] = {value};")
+    return CFunction(name=cname, label=f.name(), inputs=tuple(zip(in_names, in_sizes)),
+                     outputs=tuple(zip(out_names, out_sizes)),
+                     n_instructions=int(g.n_instructions()), ctype=prec.ctype, doc=doc,
+                     scalars=(frozenset(n for n, k in zip(in_names + out_names,
+                                                          in_sizes + out_sizes) if k == 1)
+                              if scalars is None else scalars),
+                     nwork=nwork, text_inputs=tuple(text_inputs), text_terms=tuple(text_terms),
+                     text_outputs=tuple(text_outputs))
+
+
+def _lower(g: ca.Function, prec: CPrecision, in_names: list[str]
+           ) -> tuple[list[_Term], dict[tuple[int, int], _Operand], dict[tuple[int, int], str]]:
+    """The instruction list as operations on operands: (terms, outputs written, inputs read).
+
+    CasADi's work vector is resolved away: every operand names the input element
+    (its alias ``name_k``), the literal or the earlier term it holds; assignments
+    disappear.
+    """
+    slot: dict[int, _Operand] = {}
+    terms: list[_Term] = []
+    written: dict[tuple[int, int], _Operand] = {}
+    reads: dict[tuple[int, int], str] = {}
     for k in range(g.n_instructions()):
         op = g.instruction_id(k)
         o = g.instruction_output(k)
         i = g.instruction_input(k)
         if op == ca.OP_OUTPUT:
-            lines.append(f"{out_names[o[0]]}[{o[1]}] = w{i[0]};")
+            written[(o[0], o[1])] = slot[i[0]]
             continue
-        dst = f"w{o[0]}"
-        nwork = max(nwork, o[0] + 1)
-        a = [f"w{j}" for j in i]
+        value: _Operand
         if op == ca.OP_INPUT:
-            used_inputs.add(i[0])
-            rhs = f"{in_names[i[0]]}[{i[1]}]"
+            value = reads.setdefault((i[0], i[1]), f"{in_names[i[0]]}_{i[1]}")
         elif op == ca.OP_CONST:
-            rhs = prec.literal(float(g.instruction_constant(k)))
-        elif op in _BINARY_OP:
-            rhs = f"{a[0]} {_BINARY_OP[op]} {a[1]}"
-        elif op == ca.OP_NEG:
-            rhs = f"-{a[0]}"
-        elif op == ca.OP_SQ:
-            rhs = f"{a[0]} * {a[0]}"
-        elif op == ca.OP_TWICE:
-            rhs = f"{a[0]} + {a[0]}"
-        elif op == ca.OP_INV:
-            rhs = f"{prec.literal(1.0)} / {a[0]}"
+            lit = prec.literal(float(g.instruction_constant(k)))
+            value = f"({lit})" if lit.startswith("-") else lit
         elif op == ca.OP_ASSIGN:
-            rhs = a[0]
-        elif op == ca.OP_SIGN:
-            one, zero = prec.literal(1.0), prec.literal(0.0)
-            rhs = f"({a[0]} < {zero} ? -{one} : ({a[0]} > {zero} ? {one} : {a[0]}))"
-        elif op in _UNARY:
-            fn = prec.fn(_UNARY[op])
-            used_math.add(fn)
-            rhs = f"{fn}({a[0]})"
-        elif op in _BINARY_FN:
-            fn = prec.fn(_BINARY_FN[op])
-            used_math.add(fn)
-            rhs = f"{fn}({a[0]}, {a[1]})"
-        elif op in _COMPARE:
-            rhs = f"({real})({a[0]} {_COMPARE[op]} {a[1]})"
-        elif op == ca.OP_NOT:
-            rhs = f"({real})(!{a[0]})"
-        elif op == ca.OP_IF_ELSE_ZERO:
-            rhs = f"({a[0]} ? {a[1]} : {prec.literal(0.0)})"
+            value = slot[i[0]]
         else:
-            raise NotImplementedError(f"CasADi operation {op} is not supported by the C "
-                                      "printer")
-        lines.append(f"{dst} = {rhs};")
-    if nwork:
-        decl = ", ".join(f"w{j}" for j in range(nwork))
-        body.append(f"{real} {decl};")
-    for j, (nm, size) in enumerate(zip(in_names, in_sizes)):
-        if j not in used_inputs:
-            body.append(f"(void){nm};")
-    for nm, size in zip(out_names, out_sizes):
-        if size == 0:
-            body.append(f"(void){nm};")
-    body.extend(lines)
-    return CFunction(name=cname, inputs=list(zip(in_names, in_sizes)),
-                     outputs=list(zip(out_names, out_sizes)), body=body,
-                     n_instructions=g.n_instructions(), used_math=used_math)
+            terms.append(_Term(op, tuple(slot[j] for j in i[:_arity(op)])))
+            value = len(terms) - 1
+        slot[o[0]] = value
+    return terms, written, reads
+
+
+def _allocate(terms: list[_Term], written: dict[tuple[int, int], _Operand]
+              ) -> tuple[list[int], int]:
+    """Work variables for the terms: a term's variable is free after its last use;
+    terms written to an output stay until the end (the outputs section)."""
+    end = len(terms)
+    last = list(range(end))  # an unused term dies where it is made
+    for k, t in enumerate(terms):
+        for a in t.args:
+            if isinstance(a, int):
+                last[a] = k
+    for a in written.values():
+        if isinstance(a, int):
+            last[a] = end
+    free: list[int] = []
+    registers = [0] * end
+    nwork = 0
+    for k, t in enumerate(terms):
+        for a in sorted({a for a in t.args if isinstance(a, int)}):
+            if last[a] == k:
+                heapq.heappush(free, registers[a])
+        if free:
+            registers[k] = heapq.heappop(free)
+        else:
+            registers[k] = nwork
+            nwork += 1
+        if last[k] == k:
+            heapq.heappush(free, registers[k])
+    return registers, nwork
 
 
 def _c_name(name: str) -> str:

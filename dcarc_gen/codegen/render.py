@@ -1,7 +1,7 @@
 """Code generation: a :class:`~dcarc_gen.design.Design` to a folder of C + Python.
 
-The CasADi control law is printed by :mod:`dcarc_gen.cprinter` into the
-kernel; every file is rendered from one Jinja2 template in ``templates/``
+The CasADi control law is printed by :mod:`dcarc_gen.codegen.cprinter` into
+the kernel; every file is rendered from one Jinja2 template in ``templates/``
 (strict environment: undefined variables are errors). Rendering happens in
 memory; the folder is then written atomically (a temporary sibling folder
 renamed into place), so an error never leaves a half-written folder.
@@ -13,24 +13,55 @@ import hashlib
 import math
 import os
 import shutil
+import subprocess
 import tempfile
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import jinja2
 import numpy as np
 
 from dcarc_gen import __version__
-from dcarc_gen.codegen.cprinter import CFunction, CPrecision, precision as get_precision, print_function
+from dcarc_gen.codegen.build import require_tool
+from dcarc_gen.codegen.cprinter import (
+    INDENT,
+    LINE_WIDTH,
+    CFunction,
+    CPrecision,
+    c_comment,
+    print_function,
+    wrap_list,
+)
+from dcarc_gen.codegen.cprinter import precision as get_precision
+from dcarc_gen.codegen.status import SAFE_U, STATUSES
 from dcarc_gen.design.pipeline import Design
-from dcarc_gen.errors import DcarcError
 from dcarc_gen.design.report import design_json
+from dcarc_gen.errors import DcarcError
 from dcarc_gen.resources import resource_dir
 
 MAX_TABLE_ROWS = 1_000_000
 MAX_TABLE_ENTRIES = 4_000_000
-SAFE_U = 0.0
+ROW_ROUNDING = 1e-9        # t_end within this many samples of k*T still has row k
+REFERENCE_SAMPLES = 2001   # samples of the time window where the reference is measured
+FLOAT32_CAP = 1e30         # plausibility limits stay finite in single precision
+YD_LIMIT_FLOOR = 1.0       # |y_d^(k)| is plausible up to margin * its largest value + this
+FLOAT32_EPS = 2.0 ** -23   # spacing of float32 numbers at 1
+ACCURACY_SHARE = 0.01      # a float32 error is noted past this share of the guaranteed accuracy
+HOST_WORD = 8              # bytes of unsigned long and of its alignment on a 64-bit host
+SOFT_DOUBLE_PREFIX = "__aeabi_d"   # ARM EABI helpers that emulate double in software
+STEP_HELPERS = ("dcarc_commit", "dcarc_finite", "dcarc_plausible")  # static, in dcarc_<name>.c
+# Internal names carry a double underscore after the controller's name (dcarc_<name>__k_*
+# symbols, dcarc_<name>__kernel.c files, DCARC_<NAME>__* macros); the API has one.
+KERNEL_PREFIX = "__k_"
+
+CORTEX_M4 = ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-Os",
+             "-std=c99", "-fstack-usage")
+ARM_TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-size", "arm-none-eabi-nm")
+ARM_HINT = ("install it (Debian/Ubuntu: apt-get install gcc-arm-none-eabi "
+            "libnewlib-arm-none-eabi)")
 
 
 class CodegenError(DcarcError):
@@ -57,53 +88,157 @@ class CConfig:
     footprint: bool = False
 
 
-def _env() -> jinja2.Environment:
-    return jinja2.Environment(
+@dataclass(frozen=True)
+class Limits:
+    """Sensor plausibility limits of ``step``: x in [x_lo, x_hi], |yd| <= yd_abs."""
+
+    names: tuple[str, ...]     # the measured states, in the order of x
+    x_lo: np.ndarray
+    x_hi: np.ndarray
+    yd_abs: np.ndarray
+
+
+@dataclass(frozen=True)
+class KernelSource:
+    """One kernel function before printing: C suffix, CasADi function, one line of doc."""
+
+    suffix: str
+    function: ca.Function
+    doc: str
+
+
+SCALARS = frozenset({"t", "u"})  # the kernels' scalar arguments; the others are arrays
+
+
+def environment() -> jinja2.Environment:
+    """The Jinja environment of the templates (strict, with the C-formatting filters)."""
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(resource_dir("templates"))),
         undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
         keep_trailing_newline=True, autoescape=False)
+    env.filters["ccomment"] = _comment_filter
+    env.filters["cwrap"] = _wrap_filter
+    env.globals["cdefine"] = _define
+    env.globals["cmacro"] = _macro
+    env.globals["cdoc"] = _doc
+    return env
 
 
-def _banner(template: str, sha: str, style: str) -> str:
+def _comment_filter(text: str, indent: str = "") -> str:
+    return c_comment(text, indent)
+
+
+def _wrap_filter(items: list[str], head: str, tail: str) -> str:
+    """``head a, b, ...tail`` wrapped below :data:`LINE_WIDTH`: argument lists, initialisers."""
+    return "\n".join(wrap_list(head, list(items), tail))
+
+
+def _define(name: str, value: str, comment: str) -> str:
+    """``#define name value  /* comment */``, the comment above when the line would be long."""
+    line = f"#define {name} {value}"
+    if len(f"{line}  /* {comment} */") <= LINE_WIDTH:
+        return f"{line}  /* {comment} */"
+    return f"{c_comment(comment)}\n{line}"
+
+
+def _macro(name: str, value: str) -> str:
+    """``#define name value``, continued on a second line when it would be long."""
+    line = f"#define {name} {value}"
+    return line if len(line) <= LINE_WIDTH else f"#define {name} \\\n{INDENT}{value}"
+
+
+def _doc(summary: str, params: list[tuple[str, str]], returns: list[str] | None = None) -> str:
+    """A doc comment: the summary, one line per parameter (name, what), the status codes."""
+    width = LINE_WIDTH - len(" * ") - len(" */")
+    lines = textwrap.wrap(summary, width, break_on_hyphens=False)
+    pad = max((len(p) for p, _ in params), default=0) + 2
+    for p, what in params:
+        lines += textwrap.wrap(f"  {p.ljust(pad)}{what}", width, subsequent_indent=" " * (pad + 2),
+                               break_on_hyphens=False, drop_whitespace=False)
+    if returns:
+        lines += textwrap.wrap("Returns " + ", ".join(returns) + ".", width,
+                               break_on_hyphens=False)
+    text = "/* " + "\n * ".join(line.rstrip() for line in lines) + " */"
+    return text
+
+
+# The API of a controller: C return type and parameters of each function (the header
+# declares them, the .c defines them, the README lists them).
+def _api(name: str) -> dict[str, str]:
+    state = f"dcarc_{name}_state *s"
+    api = {"state_size": ("size_t", ["void"]),
+           "init": ("int", [state, "const dcarc_real x0[]", "const dcarc_real yd0[]"]),
+           "step": ("int", [state, "dcarc_real t", "const dcarc_real x[]",
+                            "const dcarc_real yd[]", "dcarc_real *u"]),
+           "reference": ("void", ["dcarc_real t", "dcarc_real yd[]"]),
+           "step_k": ("int", [state, "long k", "const dcarc_real x[]", "dcarc_real *u"])}
+    # one column less than the width: the header adds ";"
+    return {fn: "\n".join(wrap_list(f"{ret} dcarc_{name}_{fn}(", args, ")", LINE_WIDTH - 1))
+            for fn, (ret, args) in api.items()}
+
+
+def banner(template: str, sha: str, style: str) -> str:
+    """The first lines of a generated file: template, tool version, spec hash, do not edit."""
+    if style == "c":  # two lines: C lines stay below LINE_WIDTH columns
+        return (f"/* generated from templates/{template} by dcarc-gen {__version__}; do not "
+                f"edit\n * spec sha256 {sha} */")
     text = (f"generated from templates/{template} by dcarc-gen {__version__}, "
             f"spec sha256 {sha}; do not edit")
-    if style == "c":
-        return f"/* {text} */"
     if style == "md":
         return f"<!-- {text} -->"
     return f"# {text}"
 
 
-def kernel_functions(d: Design, prec: CPrecision, with_table: bool) -> list[CFunction]:
-    """The kernel's C functions (control law, x_c(0), reference[, table law])."""
-    name = d.name
+def measured_names(d: Design) -> list[str]:
+    """The names of x as the controller measures it (the input too, with input dynamics)."""
+    names = list(d.model.state_names)
+    if d.backstepping is not None:
+        names.append(d.spec.plant.input)
+    return names
+
+
+def kernel_sources(d: Design, with_table: bool) -> list[KernelSource]:
+    """The kernel's CasADi functions: control law, x_c(0), reference[, table law]."""
     f = d.functions["control"]
     sym = [f.sx_in(i) for i in range(f.n_in())]
     outs = dict(zip(f.name_out(), f.call(sym)))
-    control = ca.Function("control", sym, [outs["u"], outs["theta_next"], outs["xc_next"]],
-                          f.name_in(), ["u", "theta_next", "xc_next"])
-    law = ("v of [46] (backstepping)" if d.backstepping is not None else "u of [33]")
-    items = [(control, "kernel_control", f"{law}, θ̂ and x_c after one sample from (t, x, x_c, "
-              "θ̂, y_d): projection [4], ZOH of [24]"),
-             (d.functions["xc0"], "kernel_xc0", "x_c(0) of [27]"),
-             (d.functions["reference"], "kernel_reference", "y_d(t) and its derivatives")]
+    kept = ["u", "theta_next", "xc_next"]
+    control = ca.Function("control", sym, [outs[k] for k in kept], f.name_in(), kept)
+    law = "v of [46] (backstepping)" if d.backstepping is not None else "u of [33]"
+    items = [KernelSource("control", control,
+                          f"{law}, theta_hat and x_c after one sample from (t, x, x_c, "
+                          "theta_hat, y_d): projection [4], ZOH of [24]"),
+             KernelSource("xc0", d.functions["xc0"], "x_c(0) of [27]"),
+             KernelSource("reference", d.functions["reference"], "y_d(t) and its derivatives")]
     if with_table:
-        items.append((d.functions["control_tab"], "kernel_control_tab",
-                      "as kernel_control, with φ_d read from the table"))
-    out = []
-    for fun, suffix, doc in items:
-        cf = print_function(fun, f"dcarc_{name}_{suffix}", prec)
-        cf.doc = doc
-        out.append(cf)
-    return out
+        items.append(KernelSource("control_tab", d.functions["control_tab"],
+                                  "as control, with phi_d read from the table"))
+    return items
 
 
-def table_rows(d: Design, prec: CPrecision, t_end: float) -> tuple[list[str], int]:
-    """Rows of the off-line table: y_d .. y_d^(n) and φ_d at t = k·T."""
+def internal_files(name: str) -> dict[str, str]:
+    """File names of the internal parts of controller ``name`` (kernel_c, kernel_h, table_c)."""
+    return {"kernel_c": f"dcarc_{name}__kernel.c", "kernel_h": f"dcarc_{name}__kernel.h",
+            "table_c": f"dcarc_{name}__table.c"}
+
+
+def kernel_name(d: Design, suffix: str) -> str:
+    """C name of an internal kernel symbol: ``dcarc_<name>__k_<suffix>``."""
+    return f"dcarc_{d.name}{KERNEL_PREFIX}{suffix}"
+
+
+def kernel_functions(d: Design, prec: CPrecision, with_table: bool) -> list[CFunction]:
+    """The kernel's C functions (control law first, then x_c(0), reference[, table law])."""
+    return [print_function(k.function, kernel_name(d, k.suffix), prec, k.doc, SCALARS)
+            for k in kernel_sources(d, with_table)]
+
+
+def table_values(d: Design, t_end: float) -> np.ndarray:
+    """The off-line table: row k holds y_d .. y_d^(n) and φ_d at t = k·T."""
     T = d.sample_time
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 0):
         raise CodegenError(f"--table: the end time must be a finite number ≥ 0, got {t_end!r}")
-    rows = int(math.floor(t_end / T + 1e-9)) + 1
+    rows = math.floor(t_end / T + ROW_ROUNDING) + 1
     cols = d.n + 1 + d.n_p
     if rows > MAX_TABLE_ROWS or rows * cols > MAX_TABLE_ENTRIES:
         raise CodegenError(f"--table {t_end:g}: {rows} rows × {cols} columns exceeds the limit "
@@ -114,49 +249,46 @@ def table_rows(d: Design, prec: CPrecision, t_end: float) -> tuple[list[str], in
     phi_d = ca.substitute(m.phi, m.x, yd[: d.n])
     row_f = ca.Function("row", [m.t], [ca.vertcat(yd, phi_d)])
     ts = np.arange(rows, dtype=float) * T
-    vals = np.array(row_f.map(rows)(ca.DM(ts).T), dtype=float).reshape(cols, rows)
+    vals: np.ndarray = np.array(row_f.map(rows)(ca.DM(ts).T), dtype=float).reshape(cols, rows).T
     if not np.all(np.isfinite(vals)):
         raise CodegenError("--table: the reference or φ_d is not finite on the table's range")
-    lines = [", ".join(prec.literal(v) for v in vals[:, k]) for k in range(rows)]
-    return lines, rows
+    return vals
 
 
-CORTEX_M4 = ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-Os",
-             "-std=c99", "-fstack-usage")
+def _reference_peaks(d: Design) -> np.ndarray:
+    """max |y_d^(k)| over the spec's time window, k = 0 .. NYD-1."""
+    t0, t1 = d.spec.time_window()
+    ts = np.linspace(t0, t1, REFERENCE_SAMPLES)
+    Y = np.array(d.functions["reference"].map(ts.size)(ca.DM(ts).T), dtype=float)
+    return np.asarray(np.max(np.abs(Y), axis=1))
 
 
 def float32_notes(d: Design) -> list[str]:
     """Where float32 would lose the accuracy the design asks for (math: ulp(t) ≈ t·2⁻²³)."""
-    t0, t1 = d.spec.time_window()
-    ts = np.linspace(t0, t1, 2001)
-    Y = np.abs(np.array(d.functions["reference"].map(ts.size)(ca.DM(ts).T), dtype=float))
-    rate = float(np.max(Y[1])) if Y.shape[0] > 1 else 0.0
+    peaks = _reference_peaks(d)
+    rate = float(peaks[1]) if peaks.size > 1 else 0.0
     target = d.e1_final_bound
     notes = []
     if rate > 0:
-        t_lim = 0.01 * target * 2.0 ** 23 / rate
+        t_lim = ACCURACY_SHARE * target / FLOAT32_EPS / rate
         notes.append(f"a float32 time stamp t makes y_d(t) err by |ẏ_d|·ulp(t); that exceeds 1 % "
                      f"of the guaranteed accuracy ({target:.3g}) after t ≈ {t_lim:.4g} s: in "
                      "firmware, pass a wrapped t (if the reference is periodic), or use step_k "
                      "with a step counter (--table)")
-    names = list(d.model.state_names) + ([d.spec.plant.input] if d.backstepping else [])
-    mag = max(max(abs(v) for v in d.spec.domain[s]) for s in names[:1])
-    res = mag * 2.0 ** -24
-    if res > 0.01 * target:
+    first = measured_names(d)[0]
+    res = max(abs(v) for v in d.spec.domain[first]) * FLOAT32_EPS / 2  # half an ulp
+    if res > ACCURACY_SHARE * target:
         notes.append(f"float32 resolves x1 only to {res:.3g} over the domain, more than 1 % of "
                      f"the guaranteed accuracy {target:.3g}: use double precision")
     return notes
 
 
-def measure_footprint(files: dict, name: str) -> dict:
+def measure_footprint(files: dict[str, bytes], name: str) -> dict[str, Any]:
     """text/data/bss (arm-none-eabi-size) and the stack of step (-fstack-usage), Cortex-M4."""
-    import shutil as _sh
-    import subprocess
-
-    if _sh.which("arm-none-eabi-gcc") is None:
-        raise CodegenError("--footprint needs arm-none-eabi-gcc (Debian: gcc-arm-none-eabi)")
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
+    for tool in ARM_TOOLS:
+        require_tool(tool, ARM_HINT, "--footprint")
+    with tempfile.TemporaryDirectory() as tmp_name:
+        tmp = Path(tmp_name)
         for k, v in files.items():
             if k.endswith((".c", ".h")):
                 (tmp / k).write_bytes(v)
@@ -176,32 +308,41 @@ def measure_footprint(files: dict, name: str) -> dict:
         undefined = subprocess.run(["arm-none-eabi-nm", "-u", *objs], cwd=tmp, check=True,
                                    capture_output=True, text=True).stdout
     step = su.get(f"dcarc_{name}_step", 0)
-    kernel = su.get(f"dcarc_{name}_kernel_control", 0)
-    helpers = max([v for k, v in su.items()
-                   if k.endswith(("_commit", "_finite", "_plausible"))] + [0])
+    kernel = su.get(f"dcarc_{name}{KERNEL_PREFIX}control", 0)
+    helpers = max([su.get(h, 0) for h in STEP_HELPERS])
     return {"text": int(size[0]), "data": int(size[1]), "bss": int(size[2]),
             "stack": step + max(kernel, helpers),
-            "soft_double": sorted({w for w in undefined.split() if w.startswith("__aeabi_d")})}
+            "soft_double": sorted({w for w in undefined.split()
+                                   if w.startswith(SOFT_DOUBLE_PREFIX)})}
 
 
-def plausibility_limits(d: Design):
+def plausibility_limits(d: Design) -> Limits:
     """Sensor plausibility limits: the domain widened by ``sensor_margin`` widths, and
     |y_d^(k)| ≤ margin·max over the window + 1 (float-representable)."""
     margin = d.spec.controller.limits.sensor_margin
-    names = list(d.model.state_names)
-    if d.backstepping is not None:
-        names.append(d.spec.plant.input)
+    names = measured_names(d)
     lo = np.array([d.spec.domain[s][0] for s in names], dtype=float)
     hi = np.array([d.spec.domain[s][1] for s in names], dtype=float)
     w = hi - lo
-    t0, t1 = d.spec.time_window()
-    ts = np.linspace(t0, t1, 2001)
-    ref = d.functions["reference"]
-    Y = np.abs(np.array(ref.map(ts.size)(ca.DM(ts).T), dtype=float))
-    yd_abs = margin * np.max(Y, axis=1) + 1.0
-    cap = 1e30  # stays finite in single precision
-    return (np.maximum(lo - margin * w, -cap), np.minimum(hi + margin * w, cap),
-            np.minimum(yd_abs, cap))
+    yd_abs = margin * _reference_peaks(d) + YD_LIMIT_FLOOR
+    return Limits(names=tuple(names), x_lo=np.maximum(lo - margin * w, -FLOAT32_CAP),
+                  x_hi=np.minimum(hi + margin * w, FLOAT32_CAP),
+                  yd_abs=np.minimum(yd_abs, FLOAT32_CAP))
+
+
+def _limit_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
+    """README rows: one interval per measured state and per reference derivative."""
+    rows = [(s, f"[{lo:.6g}, {hi:.6g}]") for s, lo, hi in zip(lim.names, lim.x_lo, lim.x_hi)]
+    for k, a in enumerate(lim.yd_abs):
+        label = "y_d" if k == 0 else f"y_d^({k})"
+        rows.append((f"yd[{k}] ({label})", f"[{-a:.6g}, {a:.6g}]"))
+    return rows
+
+
+def _struct_bytes(d: Design, real_bytes: int) -> int:
+    """sizeof the state struct on a 64-bit host: the reals, padded, then unsigned long."""
+    reals = (d.n_p + max(d.n_c, 1)) * real_bytes
+    return -(-reals // HOST_WORD) * HOST_WORD + HOST_WORD
 
 
 def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[str, bytes]:
@@ -223,101 +364,112 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         raise CodegenError(f"--precision must be double or single, got {config.precision!r}")
     prec = get_precision(config.precision)
     sha = hashlib.sha256(spec_bytes).hexdigest()
-    name, NAME = d.name, d.name.upper()
-    with_table = config.table_end is not None
-    if with_table and d.backstepping is not None:
+    name = d.name
+    if config.table_end is not None and d.backstepping is not None:
         raise CodegenError("--table is not available with input dynamics: the backstepping law "
                            "differentiates φ_d along the reference; use step() with the on-line "
                            "reference")
-    table, rows = table_rows(d, prec, config.table_end) if with_table else ([], 0)
-    kernels = kernel_functions(d, prec, with_table)
-    real = prec.ctype
-    for k in kernels:
-        k.signature = k.signature(real)  # type: ignore[assignment]
-    sources = [f"dcarc_{name}.c", f"dcarc_{name}_kernel.c"]
-    if with_table:
-        sources.append(f"dcarc_{name}_table.c")
-    nc_alloc = max(d.n_c, 1)
-    rbytes = 8 if real == "double" else 4
-    state_bytes = -(-(d.n_p + nc_alloc) * rbytes // 8) * 8 + 8
-    js = design_json(d)
-    notes32 = float32_notes(d) if config.precision == "single" else []
-    x_lo, x_hi, yd_abs = plausibility_limits(d)
-    margin = d.spec.controller.limits.sensor_margin
-    ctx = dict(
-        margin=f"{margin:g}", fsuffix=prec.suffix, float32_notes=notes32, footprint=None,
-        x_lo=", ".join(prec.literal(v) for v in x_lo),
-        x_hi=", ".join(prec.literal(v) for v in x_hi),
-        yd_abs=", ".join(prec.literal(v) for v in yd_abs),
-        name=name, NAME=NAME, lib=f"dcarc_{name}", version=__version__, spec_sha256=sha,
-        precision=config.precision, real=real,
-        real_macro="DOUBLE" if real == "double" else "FLOAT",
-        other_real_macro="FLOAT" if real == "double" else "DOUBLE",
-        n=d.n, nx=d.nx, nyd=d.nyd, np=d.n_p, nc=d.n_c, nc_alloc=nc_alloc,
-        sample_time=prec.literal(d.sample_time), sample_time_py=repr(d.sample_time),
-        safe_u=prec.literal(SAFE_U), zero=prec.literal(0.0),
-        theta0=", ".join(prec.literal(v) for v in d.theta0),
-        state_list=", ".join(list(d.model.state_names) + (
-            [d.spec.plant.input] if d.backstepping is not None else [])),
-        output_name=(d.spec.plant.input_dynamics.input if d.backstepping is not None
-                     else d.spec.plant.input),
-        param_list=", ".join(d.model.param_names),
-        states_py=repr(list(d.model.state_names) + (
-            [d.spec.plant.input] if d.backstepping is not None else [])), params_py=repr(list(d.model.param_names)),
-        sources=sources, sources_py=repr(sources), kernels=kernels, table=table,
-        table_rows=rows, table_columns=", ".join(
+    table = table_values(d, config.table_end) if config.table_end is not None else None
+    rows = 0 if table is None else table.shape[0]
+    kernels = kernel_functions(d, prec, table is not None)
+    names = internal_files(name)
+    sources = [f"dcarc_{name}.c", names["kernel_c"]]
+    if table is not None:
+        sources.append(names["table_c"])
+    real_bytes = np.dtype(np.float64 if prec.ctype == "double" else np.float32).itemsize
+    lim = plausibility_limits(d)
+    if d.backstepping is not None:
+        assert d.spec.plant.input_dynamics is not None
+        output_name = d.spec.plant.input_dynamics.input
+    else:
+        output_name = d.spec.plant.input
+
+    def literals(values: Any) -> list[str]:
+        return [prec.literal(float(v)) for v in values]
+
+    ctx: dict[str, Any] = {
+        "margin": f"{d.spec.controller.limits.sensor_margin:g}",
+        "fsuffix": prec.suffix, "footprint": None,
+        "float32_notes": float32_notes(d) if config.precision == "single" else [],
+        "x_lo": literals(lim.x_lo), "x_hi": literals(lim.x_hi), "yd_abs": literals(lim.yd_abs),
+        "limit_rows": _limit_rows(d, lim),
+        "name": name, "NAME": name.upper(), "lib": f"dcarc_{name}", "version": __version__,
+        "spec_sha256": sha, "precision": config.precision, "real": prec.ctype,
+        "real_macro": "DOUBLE" if prec.ctype == "double" else "FLOAT",
+        "other_real_macro": "FLOAT" if prec.ctype == "double" else "DOUBLE",
+        "n": d.n, "nx": d.nx, "nyd": d.nyd, "np": d.n_p, "nc": d.n_c, "nc_alloc": max(d.n_c, 1),
+        "sample_time": prec.literal(d.sample_time), "sample_time_py": repr(d.sample_time),
+        "statuses": STATUSES, "safe_u": prec.literal(SAFE_U), "safe_u_py": repr(SAFE_U),
+        "status_py": [f'{s.value}: "{s.name}"' for s in STATUSES],
+        "api": _api(name),
+        "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
+                    for fn in ("init", "step", "step_k")},
+        "zero": prec.literal(0.0), "theta0": literals(d.theta0),
+        "state_list": ", ".join(measured_names(d)), "output_name": output_name,
+        "param_list": ", ".join(d.model.param_names),
+        "states_py": repr(measured_names(d)), "params_py": repr(list(d.model.param_names)),
+        "sources": sources, "sources_py": repr(sources), "kernels": kernels,
+        "kernel_prefix": f"dcarc_{name}{KERNEL_PREFIX}", **names,
+        "internal_macro": f"DCARC_{name.upper()}__INTERNAL",
+        "kernel_guard": f"DCARC_{name.upper()}__KERNEL_H",
+        "table": [] if table is None else [literals(row) for row in table],
+        "table_rows": rows, "table_columns": ", ".join(
             [f"yd{i}" for i in range(d.n + 1)] + [f"phi_{p}" for p in d.model.param_names]),
-        table_bytes=rows * (d.n + 1 + d.n_p) * rbytes, state_bytes=state_bytes,
-        description=d.spec.description or "", law=d.law, numbers=_numbers(d, js),
-        certificate=("**Theorem guarantee: CERTIFIED.** " if d.certified else
-                     "**Theorem guarantee: NOT CERTIFIED.** ") + " ".join(d.certificate)
+        "table_bytes": rows * (d.n + 1 + d.n_p) * real_bytes,
+        "state_bytes": _struct_bytes(d, real_bytes),
+        "description": d.spec.description or "", "law": d.law,
+        "numbers": _numbers(d, design_json(d)),
+        "certificate": ("**Theorem guarantee: CERTIFIED.** " if d.certified else
+                        "**Theorem guarantee: NOT CERTIFIED.** ") + " ".join(d.certificate)
         + ("\n\nWarnings: " + " ".join(d.warnings) if d.warnings else ""),
-    )
+        "line_width": LINE_WIDTH,
+    }
     if config.footprint:
         first = render(d, spec_bytes, CConfig(config.precision, config.table_end, False))
         ctx["footprint"] = measure_footprint(first, name)
-    env = _env()
+    env = environment()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
-            ("kernel.h.j2", f"dcarc_{name}_kernel.h", "c"),
-            ("kernel.c.j2", f"dcarc_{name}_kernel.c", "c"),
+            ("kernel.h.j2", names["kernel_h"], "c"), ("kernel.c.j2", names["kernel_c"], "c"),
             ("Makefile.j2", "Makefile", "hash"), ("CMakeLists.txt.j2", "CMakeLists.txt", "hash"),
             ("README.md.j2", "README.md", "md"), ("wrapper.py.j2", f"{name}.py", "hash")]
-    if with_table:
-        plan.append(("table.c.j2", f"dcarc_{name}_table.c", "c"))
+    if table is not None:
+        plan.append(("table.c.j2", names["table_c"], "c"))
     files: dict[str, bytes] = {}
     for template, target, style in plan:
-        text = env.get_template(template).render(banner=_banner(template, sha, style), **ctx)
+        text = env.get_template(template).render(banner=banner(template, sha, style), **ctx)
         files[target] = text.encode("utf-8")
     files["spec.yaml"] = spec_bytes
     files["spec.sha256"] = f"{sha}  spec.yaml\n".encode()
     return dict(sorted(files.items()))
 
 
-def _numbers(d: Design, js: dict) -> list:
+def _fmt(v: Any) -> str:
+    if isinstance(v, list):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    if v is None:
+        return "∞"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def _numbers(d: Design, js: dict[str, Any]) -> list[tuple[str, str]]:
     g = js["gains"]
-
-    def fmt(v):
-        if isinstance(v, list):
-            return "[" + ", ".join(fmt(x) for x in v) + "]"
-        if v is None:
-            return "∞"
-        if isinstance(v, float):
-            return f"{v:.6g}"
-        return str(v)
-
     poles = ", ".join(f"{re:.6g}{im:+.6g}j" if im else f"{re:.6g}" for re, im in js["poles"])
     return [("law", d.law), ("sample time T", f"{d.sample_time:g} s"),
-            ("poles of G_ξ", poles or "none (n = 1)"), ("L_ξ", fmt(js["L_xi"])),
-            ("C_c", fmt(js["C_c"]) if d.n_c else "none"), ("k_ξ, ε", f"{d.k_xi:g}, {d.epsilon:g}"),
-            ("λ_V", fmt(js["lambda_V"])), ("final bound on V (ε/λ_V)", fmt(js["final_bound"])),
-            ("guaranteed final \\|e_1\\|", fmt(js["e1_final_bound"])),
-            ("δ_φ", fmt(js["delta_phi"]) if js["delta_phi"] is not None else "explicit"),
-            ("k_s1 over the domain", fmt(g["k_s1"])), ("h over the domain", fmt(g["h"])),
-            ("total gain on ξ", fmt(g["total_gain_on_xi"])),
-            ("(total gain)·T", fmt(g["total_gain_times_T"])),
-            ("largest total gain the sampled loop bears", fmt(g["largest_bearable_total_gain"])),
-            ("θ_min", fmt(js["theta_min"])), ("θ_max", fmt(js["theta_max"])),
-            ("θ̂(0)", fmt(js["theta0"])), ("Γ", fmt(js["gamma"]))]
+            ("poles of G_ξ", poles or "none (n = 1)"), ("L_ξ", _fmt(js["L_xi"])),
+            ("C_c", _fmt(js["C_c"]) if d.n_c else "none"),
+            ("k_ξ, ε", f"{d.spec.controller.k_xi:g}, {d.spec.controller.epsilon:g}"),
+            ("λ_V", _fmt(js["lambda_V"])), ("final bound on V (ε/λ_V)", _fmt(js["final_bound"])),
+            ("guaranteed final \\|e_1\\|", _fmt(js["e1_final_bound"])),
+            ("δ_φ", _fmt(js["delta_phi"]) if js["delta_phi"] is not None else "explicit"),
+            ("k_s1 over the domain", _fmt(g["k_s1"])), ("h over the domain", _fmt(g["h"])),
+            ("total gain on ξ", _fmt(g["total_gain_on_xi"])),
+            ("(total gain)·T", _fmt(g["total_gain_times_T"])),
+            ("largest total gain the sampled loop bears",
+             _fmt(g["largest_bearable_total_gain"])),
+            ("θ_min", _fmt(js["theta_min"])), ("θ_max", _fmt(js["theta_max"])),
+            ("θ̂(0)", _fmt(js["theta0"])), ("Γ", _fmt(js["gamma"]))]
 
 
 def write_folder(files: dict[str, bytes], target: Path) -> Path:
@@ -351,7 +503,8 @@ def write_folder(files: dict[str, bytes], target: Path) -> Path:
     return target
 
 
-def generate(d: Design, spec_bytes: bytes, out_dir, config: CConfig = CConfig()) -> Path:
+def generate(d: Design, spec_bytes: bytes, out_dir: str | os.PathLike[str],
+             config: CConfig = CConfig()) -> Path:
     """Render and write ``out_dir/<name>/``; returns that folder."""
     files = render(d, spec_bytes, config)
     return write_folder(files, Path(out_dir) / d.name)

@@ -90,7 +90,10 @@ class Parameter(_Model):
 
 
 class InputDynamics(_Model):
-    """First-order input dynamics [42]: u̇ = f_u0(x,u,t) + φ_u(x,u,t)ᵀθ + Δ_u + v (paper §5, theory §4)."""
+    """First-order input dynamics [42]: u̇ = f_u0(x,u,t) + φ_u(x,u,t)ᵀθ + Δ_u + v.
+
+    Paper §5, theory §4.
+    """
 
     input: str = Field("v", description="name of the new input v (u becomes a measured state)")
     regressor: dict[str, ExprText] = Field(default_factory=dict, description="φ_u per "
@@ -318,6 +321,9 @@ class Spec(_Model):
                              "(a-z, then a-z, 0-9, _)")
         if v in C_KEYWORDS:
             raise ValueError(f"name {v!r} is a C keyword")
+        if "__" in v or v.endswith("_"):
+            raise ValueError(f"name {v!r} must not contain '__' or end in '_': the generated "
+                             "code uses dcarc_<name>__* for its internal files and symbols")
         if len(v) > 40:
             raise ValueError(f"name {v!r} is longer than 40 characters")
         return v

@@ -22,7 +22,7 @@ from dcarc_gen.design.pipeline import design as make_design
 from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.spec.schema import Spec
 from dcarc_gen.verify import plots, simulate
-from dcarc_gen.verify.metrics import RunResult, evaluate
+from dcarc_gen.verify.metrics import V_TOLERANCE, RunResult, evaluate
 from dcarc_gen.verify.scenarios import resolve
 
 SUMMARY_KEYS = ["max_abs_e1", "max_abs_e1_after_transient", "max_abs_e1_first_second",
@@ -186,7 +186,7 @@ def monte_carlo_summary(d: Design, results: list) -> str:
     invalid = sum(1 for r in results if not r.valid_scenario)
     failed = sum(1 for r in results if not r.passed)
     lines = [f"# Monte Carlo: {d.name}, {n} runs", "",
-             f"- bound violations (V > {1.05} × [38]): {viol}",
+             f"- bound violations (V > {V_TOLERANCE} × [38]): {viol}",
              f"- runs failing any check: {failed}", f"- invalid scenarios: {invalid}", "",
              "| metric | median | 90 % | 99 % | worst |", "|---|---|---|---|---|"]
     for k in ("max_abs_e1_after_transient", "rms_e1_after_transient", "max_abs_u",

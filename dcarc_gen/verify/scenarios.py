@@ -16,6 +16,9 @@ from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.scenario import Scenario
 
 N_DELTA_MODES = 3  # sinusoids in the random Δ family
+MODE_PARAMETERS = 3  # each mode is (a_i, ω_i, φ_i)
+DELTA_AMPLITUDE = (0.5, 1.0)   # Σ|a_i| of a random member: up to the bound δ
+DELTA_OMEGA = (0.5, 20.0)      # rad/s range of its frequencies
 MAX_SIM_STEPS = 5_000_000
 
 
@@ -62,10 +65,10 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
         theta = np.array([float(sc.theta[k]) for k in names])
     def family(kind):
         if kind != "random":
-            return np.zeros(3 * N_DELTA_MODES), kind
+            return np.zeros(MODE_PARAMETERS * N_DELTA_MODES), kind
         a = rng.uniform(-1, 1, N_DELTA_MODES)
-        a *= rng.uniform(0.5, 1.0) / max(np.sum(np.abs(a)), 1e-12)
-        omega = rng.uniform(0.5, 20.0, N_DELTA_MODES)
+        a *= rng.uniform(*DELTA_AMPLITUDE) / max(np.sum(np.abs(a)), 1e-12)
+        omega = rng.uniform(*DELTA_OMEGA, N_DELTA_MODES)
         phase = rng.uniform(0, 2 * np.pi, N_DELTA_MODES)
         return np.concatenate([a, omega, phase]), None
 

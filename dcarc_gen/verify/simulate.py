@@ -1,12 +1,20 @@
 """Closed-loop simulation: the true plant [22] against the controller.
 
-Two backends run the same loop: ``c`` (default) compiles the generated C
-controller with a generated simulation loop and runs a whole run per call
-(codegen note 4: a Python call per sample costs ~1000× the law itself), and
-``python`` evaluates the design's CasADi functions sample by sample, as an
-independent reference for the C. The plant is integrated by fixed-step RK4
-with ``substeps`` steps per sample and zero-order hold on u; measurement
-noise is drawn once in Python (seeded) and fed to both backends.
+Two backends run the same loop with the same step semantics:
+
+* ``c`` (default) compiles the generated C controller with a generated
+  simulation loop and runs a whole run per call (theory §8: a Python call per
+  sample costs ~1000x the law itself);
+* ``python`` evaluates, sample by sample, the very CasADi functions the C
+  kernel is printed from (:class:`PythonController`), with the C contract of
+  ``init`` / ``step`` / ``step_k``: every status code of
+  :mod:`dcarc_gen.codegen.status`, the same plausibility limits, the safe u,
+  the state unchanged on error.
+
+The plant is integrated by fixed-step RK4 with ``substeps`` steps per sample
+and zero-order hold on u. There is one RK4: the CasADi function of
+:func:`rk4_function`, printed into the C loop and evaluated by the Python one.
+Measurement noise is drawn once in Python (seeded) and fed to both backends.
 """
 
 from __future__ import annotations
@@ -14,20 +22,45 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from dcarc_gen.codegen import build
-from dcarc_gen.codegen.render import CConfig, _banner, _env, render
-from dcarc_gen.codegen.cprinter import DOUBLE, print_function
+from dcarc_gen.codegen.cprinter import DOUBLE, prepare, print_function
+from dcarc_gen.codegen.render import (
+    CConfig,
+    banner,
+    environment,
+    kernel_sources,
+    plausibility_limits,
+    render,
+    table_values,
+)
+from dcarc_gen.codegen.status import (
+    ERR_IMPLAUSIBLE,
+    ERR_INPUT,
+    ERR_NULL,
+    ERR_NUMERIC,
+    ERR_RANGE,
+    OK,
+    SAFE_U,
+    name_of,
+)
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
-from dcarc_gen.verify.scenarios import N_DELTA_MODES, ResolvedScenario
+from dcarc_gen.verify.scenarios import MODE_PARAMETERS, N_DELTA_MODES, ResolvedScenario
+
+FAMILY_SIZE = MODE_PARAMETERS * N_DELTA_MODES  # amplitudes, frequencies, phases of a family
+N_PD = 2 * FAMILY_SIZE           # the Δ family, then the Δ_u family
+RATIO_FLOOR = 1e-300             # |Δ|/δ with δ = 0 stays finite
+NOISE_STREAM = 7919              # second seed word of the measurement noise
 
 
 @dataclass
@@ -50,10 +83,7 @@ class RunLog:
     backend: str
 
 
-N_PD = 6 * N_DELTA_MODES  # modes of the Δ family, then of the Δ_u family
-
-
-def _user_delta(expr, syms, what):
+def _user_delta(expr: Any, syms: dict[str, ca.SX], what: str) -> ca.SX:
     if expr is None:
         return ca.SX(0)
     try:
@@ -63,12 +93,13 @@ def _user_delta(expr, syms, what):
     return to_casadi(e, syms)
 
 
-def _family(pd, t):
-    a, w, ph = pd[:N_DELTA_MODES], pd[N_DELTA_MODES:2 * N_DELTA_MODES], pd[2 * N_DELTA_MODES:]
+def _family(pd: ca.SX, t: ca.SX) -> ca.SX:
+    a, w = pd[:N_DELTA_MODES], pd[N_DELTA_MODES:2 * N_DELTA_MODES]
+    ph = pd[2 * N_DELTA_MODES:]
     return sum((a[i] * ca.sin(w[i] * t + ph[i]) for i in range(N_DELTA_MODES)), ca.SX(0))
 
 
-def plant_function(design: Design, delta_expr, delta_u_expr=None) -> ca.Function:
+def plant_function(design: Design, delta_expr: Any, delta_u_expr: Any = None) -> ca.Function:
     """(t, x, w, θ, pd) -> (ẋ, Δ, δ) of the true plant [22] (or [42]: x ∋ u, w = v).
 
     Δ = Δ_user + δ·Σ a_i sin(ω_i t + φ_i) (and likewise Δ_u with δ_u); the
@@ -84,17 +115,18 @@ def plant_function(design: Design, delta_expr, delta_u_expr=None) -> ca.Function
     syms = {"t": t, **{s: m.x[i] for i, s in enumerate(m.state_names)}}
     if bs:
         syms[design.spec.plant.input] = m.u
-    Delta = _user_delta(delta_expr, syms, "delta") + m.delta * _family(pd[:9], t)
+    Delta = _user_delta(delta_expr, syms, "delta") + m.delta * _family(pd[:FAMILY_SIZE], t)
     f = m.f0 + ca.dot(m.phi, theta) + Delta + (m.u if bs else w)
     xdot = ca.vertcat(m.x[1:], f) if m.n > 1 else f
     D_out, d_out = Delta, m.delta
     if bs:
-        Du = _user_delta(delta_u_expr, syms, "delta_u") + m.delta_u * _family(pd[9:], t)
+        Du = (_user_delta(delta_u_expr, syms, "delta_u")
+              + m.delta_u * _family(pd[FAMILY_SIZE:], t))
         fu = m.fu0 + ca.dot(m.phi_u, theta) + Du + w
         xdot = ca.vertcat(xdot, fu)
         # report whichever uncertainty is closer to its bound
-        r1 = ca.fabs(Delta) / ca.fmax(m.delta, 1e-300)
-        r2 = ca.fabs(Du) / ca.fmax(m.delta_u, 1e-300)
+        r1 = ca.fabs(Delta) / ca.fmax(m.delta, RATIO_FLOOR)
+        r2 = ca.fabs(Du) / ca.fmax(m.delta_u, RATIO_FLOOR)
         pick = r2 > r1
         D_out = ca.if_else(pick, Du, Delta)
         d_out = ca.if_else(pick, m.delta_u, m.delta)
@@ -102,8 +134,27 @@ def plant_function(design: Design, delta_expr, delta_u_expr=None) -> ca.Function
                        ["t", "x", "u", "theta", "pd"], ["xdot", "Delta", "delta"])
 
 
+def rk4_function(plant: ca.Function) -> ca.Function:
+    """(t, x, u, θ, pd, h) -> x after one classical RK4 step of length h, u held.
+
+    The only plant integrator: printed into the C simulation loop, evaluated by
+    the Python backend (both after :func:`~dcarc_gen.codegen.cprinter.prepare`).
+    """
+    t, u, h = ca.SX.sym("t"), ca.SX.sym("u"), ca.SX.sym("h")
+    x = ca.SX.sym("x", plant.size1_in(1))
+    th = ca.SX.sym("theta", plant.size1_in(3))
+    pd = ca.SX.sym("pd", plant.size1_in(4))
+    k1 = plant(t, x, u, th, pd)[0]
+    k2 = plant(t + 0.5 * h, x + 0.5 * h * k1, u, th, pd)[0]
+    k3 = plant(t + 0.5 * h, x + 0.5 * h * k2, u, th, pd)[0]
+    k4 = plant(t + h, x + h * k3, u, th, pd)[0]
+    x_next = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return ca.Function("rk4", [t, x, u, th, pd, h], [x_next],
+                       ["t", "x", "u", "theta", "pd", "h"], ["x_next"])
+
+
 def _noise(rs: ResolvedScenario, steps: int, n: int) -> np.ndarray:
-    rng = np.random.default_rng([rs.seed, 7919])
+    rng = np.random.default_rng([rs.seed, NOISE_STREAM])
     return rng.standard_normal((steps + 1, n)) * rs.noise_sigma
 
 
@@ -114,29 +165,32 @@ def _cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "dcarc-gen"
 
 
-def _delta_pair(delta_expr):
+def _delta_pair(delta_expr: Any) -> tuple[Any, Any]:
     """A scenario's Δ (and Δ_u) expressions: one value, or a (Δ, Δ_u) pair."""
     if isinstance(delta_expr, tuple):
         return delta_expr
     return delta_expr, None
 
 
-def simulator_sources(design: Design, delta_expr=None, precision: str = "double"
+def simulator_sources(design: Design, delta_expr: Any = None, precision: str = "double"
                       ) -> dict[str, bytes]:
     """The C sources of controller (in ``precision``) + simulation loop (double)."""
     files = render(design, design.spec.model_dump_json().encode(), CConfig(precision))
-    plant = print_function(plant_function(design, *_delta_pair(delta_expr)),
-                           f"dcarc_{design.name}_sim_plant", DOUBLE)
-    plant.signature = "static " + plant.signature("double")  # type: ignore[assignment]
-    sim = _env().get_template("sim.c.j2").render(
-        banner=_banner("sim.c.j2", "-", "c"), name=design.name, NAME=design.name.upper(),
+    plant_f = plant_function(design, *_delta_pair(delta_expr))
+    prefix = f"dcarc_{design.name}_sim_"
+    plant = print_function(plant_f, prefix + "plant", DOUBLE,
+                           scalars=frozenset({"t", "u", "Delta", "delta"}))
+    rk4 = print_function(rk4_function(plant_f), prefix + "rk4", DOUBLE,
+                         scalars=frozenset({"t", "u", "h"}))
+    sim = environment().get_template("sim.c.j2").render(
+        banner=banner("sim.c.j2", "-", "c"), name=design.name, NAME=design.name.upper(),
         n=design.nx, nyd=design.nyd, np=design.n_p, nc=design.n_c,
-        nc_alloc=max(design.n_c, 1), plant=plant)
+        nc_alloc=max(design.n_c, 1), plant=plant, rk4=rk4)
     files[f"dcarc_{design.name}_sim.c"] = sim.encode()
     return {k: v for k, v in files.items() if k.endswith((".c", ".h"))}
 
 
-def build_simulator(design: Design, delta_expr=None, precision: str = "double") -> Path:
+def build_simulator(design: Design, delta_expr: Any = None, precision: str = "double") -> Path:
     """Compile controller + simulation loop into a shared library (cached by content)."""
     files = simulator_sources(design, delta_expr, precision)
     digest = hashlib.sha256()
@@ -155,10 +209,21 @@ def build_simulator(design: Design, delta_expr=None, precision: str = "double") 
         build.compile_shared(tmp, out)
         os.replace(out, lib)
     finally:
-        import shutil
-
         shutil.rmtree(tmp, ignore_errors=True)
     return lib
+
+
+def _steps(design: Design, rs: ResolvedScenario) -> int:
+    return round(rs.duration / design.sample_time)
+
+
+def _scenario_noise(design: Design, rs: ResolvedScenario, noise: np.ndarray | None
+                    ) -> np.ndarray:
+    N = _steps(design, rs)
+    out = _noise(rs, N, design.nx) if noise is None else np.asarray(noise, dtype=float)
+    if out.shape != (N + 1, design.nx):
+        raise ValueError(f"noise must be {(N + 1, design.nx)}, got {out.shape}")
+    return out
 
 
 def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
@@ -176,94 +241,167 @@ def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
                    ctypes.POINTER(ctypes.c_int)]
     fn.restype = ctypes.c_int
     n, p, nc = design.nx, design.n_p, design.n_c
-    N = int(round(rs.duration / design.sample_time))
-    noise = _noise(rs, N, n) if noise is None else np.asarray(noise, dtype=float)
-    if noise.shape != (N + 1, n):
-        raise ValueError(f"noise must be {(N + 1, n)}, got {noise.shape}")
-    logs = dict(x=np.zeros((N + 1, n)), u=np.zeros(N), th=np.zeros((N + 1, p)),
-                xc=np.zeros((N + 1, max(nc, 1))), D=np.zeros(N + 1), d=np.zeros(N + 1))
+    N = _steps(design, rs)
+    nz = np.ascontiguousarray(_scenario_noise(design, rs, noise), dtype=float)
+    logs = {"x": np.zeros((N + 1, n)), "u": np.zeros(N), "th": np.zeros((N + 1, p)),
+            "xc": np.zeros((N + 1, max(nc, 1))), "D": np.zeros(N + 1), "d": np.zeros(N + 1)}
     codes = np.zeros(N, dtype=np.intc)
 
-    def ptr(a):
+    def ptr(a: Any) -> Any:
         return np.ascontiguousarray(a, dtype=float).ctypes.data_as(P)
 
-    theta = np.ascontiguousarray(rs.theta, dtype=float)
-    modes = np.ascontiguousarray(rs.delta_modes, dtype=float)
-    x0 = np.ascontiguousarray(rs.x0, dtype=float)
-    nz = np.ascontiguousarray(noise, dtype=float)
-    rc = fn(ptr(theta), ptr(modes), ptr(x0), N, rs.substeps, nz.ctypes.data_as(P),
+    rc = fn(ptr(rs.theta), ptr(rs.delta_modes), ptr(rs.x0), N, rs.substeps, ptr(nz),
             *(logs[k].ctypes.data_as(P) for k in ("x", "u", "th", "xc", "D", "d")),
             codes.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
-    if rc != 0:
-        raise RuntimeError(f"simulation of {rs.name}: init failed with status {rc}")
+    if rc != OK:
+        raise RuntimeError(f"simulation of {rs.name}: init failed with status {rc} "
+                           f"({name_of(rc)})")
     t = np.arange(N + 1) * design.sample_time
     return RunLog(t=t, x=logs["x"], u=logs["u"], theta_hat=logs["th"], xc=logs["xc"][:, :nc],
-                  Delta=logs["D"], delta=logs["d"], codes=codes, noise=noise, backend="c")
+                  Delta=logs["D"], delta=logs["d"], codes=codes, noise=nz, backend="c")
 
 
-def _rk4_function(design: Design, plant: ca.Function, substeps: int) -> ca.Function:
-    m = design.model
-    t = ca.SX.sym("t")
-    x = ca.SX.sym("x", design.nx)
-    u = ca.SX.sym("u")
-    th = ca.SX.sym("theta", m.p)
-    pd = ca.SX.sym("pd", N_PD)
-    h = design.sample_time / substeps
-    xs = x
-    for j in range(substeps):
-        ts = t + j * h
-        k1 = plant(ts, xs, u, th, pd)[0]
-        k2 = plant(t + (j + 0.5) * h, xs + 0.5 * h * k1, u, th, pd)[0]
-        k3 = plant(t + (j + 0.5) * h, xs + 0.5 * h * k2, u, th, pd)[0]
-        k4 = plant(t + (j + 1.0) * h, xs + h * k3, u, th, pd)[0]
-        xs = xs + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return ca.Function("rk4", [t, x, u, th, pd], [xs])
+def _vector(values: Any) -> np.ndarray:
+    return np.asarray(values, dtype=float).ravel()
 
 
-def run_python(design: Design, rs: ResolvedScenario) -> RunLog:
-    """The same run evaluated with the design's CasADi functions (reference backend)."""
-    plant = plant_function(design, *_delta_pair(rs.delta_expr))
-    rk4 = _rk4_function(design, plant, rs.substeps)
-    ctrl = design.functions["control"]
-    ref = design.functions["reference"]
-    names = ctrl.name_out()
-    iu, ith, ixc = names.index("u"), names.index("theta_next"), names.index("xc_next")
+def _dm(value: Any) -> np.ndarray:
+    return np.array(value, dtype=float).ravel()
+
+
+class PythonController:
+    """The generated controller's C contract, in Python (double precision).
+
+    ``init``, ``step`` and ``step_k`` return the status codes of
+    :mod:`dcarc_gen.codegen.status` in the order the C checks them (NULL, range,
+    non-finite input, plausibility, non-finite result); on any error the state
+    (``theta_hat``, ``xc``, ``steps``) is unchanged and u is ``SAFE_U``. The law
+    is the prepared CasADi function the C kernel is printed from, and the
+    plausibility limits and table are the values printed into the C. ``None``
+    stands for a NULL pointer.
+
+    Parameters
+    ----------
+    design : Design
+    table_end : float, optional
+        As ``--table``: enables ``step_k`` with the same off-line table.
+    """
+
+    def __init__(self, design: Design, table_end: float | None = None):
+        with_table = table_end is not None
+        self._law = {k.suffix: prepare(k.function) for k in kernel_sources(design, with_table)}
+        lim = plausibility_limits(design)
+        self._x_lo, self._x_hi, self._yd_abs = lim.x_lo, lim.x_hi, lim.yd_abs
+        self._table = table_values(design, table_end) if table_end is not None else None
+        self._theta0 = np.asarray(design.theta0, dtype=float).copy()
+        self.nx, self.nyd = design.nx, design.nyd
+        self.sample_time = design.sample_time
+        # before init: the zeros of a zero-initialised C state struct
+        self.theta_hat = np.zeros(design.n_p)
+        self.xc = np.zeros(design.n_c)
+        self.steps = 0
+
+    @property
+    def table_rows(self) -> int:
+        return 0 if self._table is None else int(self._table.shape[0])
+
+    def reference(self, t: float) -> np.ndarray:
+        """y_d(t), y_d'(t), … as ``dcarc_<name>_reference``."""
+        return _dm(self._law["reference"](t))
+
+    def init(self, x0: Any, yd0: Any) -> int:
+        """θ̂ ← θ̂(0), x_c ← x_c(0) of [27]; the status code."""
+        if x0 is None or yd0 is None:
+            return ERR_NULL
+        x0, yd0 = _vector(x0), _vector(yd0)
+        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(yd0))):
+            return ERR_INPUT
+        xc0 = _dm(self._law["xc0"](x0, yd0))
+        if not np.all(np.isfinite(xc0)):
+            return ERR_NUMERIC
+        self.theta_hat, self.xc, self.steps = self._theta0.copy(), xc0, 0
+        return OK
+
+    def _plausible(self, x: np.ndarray, yd: np.ndarray | None) -> bool:
+        if np.any(x < self._x_lo) or np.any(x > self._x_hi):
+            return False
+        return yd is None or not np.any(np.abs(yd) > self._yd_abs)
+
+    def _commit(self, out: Any) -> tuple[int, float]:
+        u, th, xc = float(out[0]), _dm(out[1]), _dm(out[2])
+        if not (np.isfinite(u) and np.all(np.isfinite(th)) and np.all(np.isfinite(xc))):
+            return ERR_NUMERIC, SAFE_U
+        self.theta_hat, self.xc, self.steps = th, xc, self.steps + 1
+        return OK, u
+
+    def step(self, t: Any, x: Any, yd: Any) -> tuple[int, float]:
+        """One sample at time t: (status, u)."""
+        if t is None or x is None or yd is None:
+            return ERR_NULL, SAFE_U
+        t, x, yd = float(t), _vector(x), _vector(yd)
+        if not (np.isfinite(t) and np.all(np.isfinite(x)) and np.all(np.isfinite(yd))):
+            return ERR_INPUT, SAFE_U
+        if not self._plausible(x, yd):
+            return ERR_IMPLAUSIBLE, SAFE_U
+        return self._commit(self._law["control"](t, x, self.xc, self.theta_hat, yd))
+
+    def step_k(self, k: int, x: Any) -> tuple[int, float]:
+        """One sample at t = k·T with the reference from the off-line table: (status, u)."""
+        if self._table is None:
+            raise RuntimeError("PythonController without table_end: no step_k")
+        if x is None:
+            return ERR_NULL, SAFE_U
+        if not 0 <= k < self.table_rows:
+            return ERR_RANGE, SAFE_U
+        x = _vector(x)
+        if not np.all(np.isfinite(x)):
+            return ERR_INPUT, SAFE_U
+        if not self._plausible(x, None):
+            return ERR_IMPLAUSIBLE, SAFE_U
+        row = self._table[k]
+        t = float(k) * self.sample_time
+        return self._commit(self._law["control_tab"](t, x, self.xc, self.theta_hat,
+                                                     row[: self.nyd], row[self.nyd:]))
+
+
+def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = None
+               ) -> RunLog:
+    """The same run as :func:`run_c`, with :class:`PythonController` (reference backend)."""
+    plant_f = plant_function(design, *_delta_pair(rs.delta_expr))
+    plant, rk4 = prepare(plant_f), prepare(rk4_function(plant_f))
+    ctl = PythonController(design)
     n, p, nc = design.nx, design.n_p, design.n_c
-    N = int(round(rs.duration / design.sample_time))
-    noise = _noise(rs, N, n)
+    N = _steps(design, rs)
+    nz = _scenario_noise(design, rs, noise)
     T = design.sample_time
-    x = rs.x0.astype(float).copy()
-    yd0 = np.array(ref(0.0), dtype=float).ravel()
-    th = design.theta0.copy()
-    xc = design.xc0(x + noise[0], yd0)
+    h = T / rs.substeps
+    x = np.asarray(rs.x0, dtype=float).copy()
+    code = ctl.init(x + nz[0], ctl.reference(0.0))
+    if code != OK:
+        raise RuntimeError(f"simulation of {rs.name}: init failed with status {code} "
+                           f"({name_of(code)})")
     X, U = np.zeros((N + 1, n)), np.zeros(N)
     TH, XC = np.zeros((N + 1, p)), np.zeros((N + 1, nc))
     D, d = np.zeros(N + 1), np.zeros(N + 1)
     codes = np.zeros(N, dtype=np.intc)
-    u = 0.0
+    u = SAFE_U
     for k in range(N + 1):
         t = k * T
         _, Dk, dk = plant(t, x, u, rs.theta, rs.delta_modes)
-        X[k], TH[k], XC[k] = x, th, xc
+        X[k], TH[k], XC[k] = x, ctl.theta_hat, ctl.xc
         D[k], d[k] = float(Dk), float(dk)
         if k == N:
             break
-        xm = x + noise[k]
-        out = ctrl(t, xm, xc, th, np.array(ref(t), dtype=float).ravel())
-        u_new = float(out[iu])
-        th_new = np.array(out[ith], dtype=float).ravel()
-        xc_new = np.array(out[ixc], dtype=float).ravel()
-        if np.isfinite(u_new) and np.all(np.isfinite(th_new)) and np.all(np.isfinite(xc_new)):
-            u, th, xc = u_new, th_new, xc_new
-        else:
-            u, codes[k] = 0.0, 3
+        codes[k], u = ctl.step(t, x + nz[k], ctl.reference(t))
         U[k] = u
-        x = np.array(rk4(t, x, u, rs.theta, rs.delta_modes), dtype=float).ravel()
+        for j in range(rs.substeps):
+            x = _dm(rk4(t + j * h, x, u, rs.theta, rs.delta_modes, h))
     return RunLog(t=np.arange(N + 1) * T, x=X, u=U, theta_hat=TH, xc=XC, Delta=D, delta=d,
-                  codes=codes, noise=noise, backend="python")
+                  codes=codes, noise=nz, backend="python")
 
 
-def run(design: Design, rs: ResolvedScenario, backend: str = "c", lib_path=None) -> RunLog:
+def run(design: Design, rs: ResolvedScenario, backend: str = "c",
+        lib_path: Path | None = None) -> RunLog:
     """Simulate one resolved scenario with the chosen backend (``c`` or ``python``)."""
     if backend == "c":
         return run_c(design, rs, lib_path)

@@ -5,7 +5,7 @@
  *   dcarc-gen generate linear_motor -o gen --precision single
  *   arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os \
  *       -std=c99 -Igen/linear_motor main.c gen/linear_motor/dcarc_linear_motor.c \
- *       gen/linear_motor/dcarc_linear_motor_kernel.c -lm --specs=nosys.specs -o firmware.elf
+ *       gen/linear_motor/dcarc_linear_motor__kernel.c -lm --specs=nosys.specs -o firmware.elf
  *
  * No OS: a periodic timer interrupt (here the SysTick handler, configured for the
  * controller's sample time) reads the sensors, calls step and writes the actuator.

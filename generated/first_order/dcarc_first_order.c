@@ -1,34 +1,38 @@
-/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit */
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 48fe2912d379d3268750ef61d8c5617ac198ae6d86456e365bbdb351bf19c80b */
 #include <math.h>
 
 #include "dcarc_first_order.h"
-#include "dcarc_first_order_kernel.h"
+#include "dcarc_first_order__kernel.h"
 
-static const dcarc_real dcarc_first_order_theta0[3] = { 0.5, 0.25, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
+static const dcarc_real dcarc_theta0[DCARC_FIRST_ORDER_NP] = { 0.5, 0.25, 0.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
-static const dcarc_real dcarc_first_order_x_lo[1] = { -20.0 };
-static const dcarc_real dcarc_first_order_x_hi[1] = { 22.0 };
-static const dcarc_real dcarc_first_order_yd_abs[2] = { 17.963126184154195, 24.9 };
+static const dcarc_real dcarc_x_lo[DCARC_FIRST_ORDER_NX] = { -20.0 };
+static const dcarc_real dcarc_x_hi[DCARC_FIRST_ORDER_NX] = { 22.0 };
+static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 17.963126184154195, 24.9 };
 
-static int dcarc_first_order_plausible(const dcarc_real x[], const dcarc_real yd[])
+/* 1 when x (and yd, unless NULL) lie within the plausibility limits */
+static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
     int i;
     for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        if (x[i] < dcarc_first_order_x_lo[i] || x[i] > dcarc_first_order_x_hi[i]) {
+        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
             return 0;
         }
     }
     for (i = 0; yd != NULL && i < DCARC_FIRST_ORDER_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_first_order_yd_abs[i]) {
+        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
             return 0;
         }
     }
     return 1;
 }
 
-static int dcarc_first_order_finite(const dcarc_real *v, int count)
+/* 1 when v[0..count-1] are all finite */
+static int dcarc_finite(const dcarc_real *v, int count)
 {
     int i;
     for (i = 0; i < count; ++i) {
@@ -44,23 +48,25 @@ size_t dcarc_first_order_state_size(void)
     return sizeof(dcarc_first_order_state);
 }
 
-int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
+                           const dcarc_real yd0[])
 {
     dcarc_real xc0[1];
     int i;
     if (s == NULL || x0 == NULL || yd0 == NULL) {
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
-    if (!dcarc_first_order_finite(x0, DCARC_FIRST_ORDER_NX) || !dcarc_first_order_finite(yd0, DCARC_FIRST_ORDER_NYD)) {
+    if (!dcarc_finite(x0, DCARC_FIRST_ORDER_NX) ||
+        !dcarc_finite(yd0, DCARC_FIRST_ORDER_NYD)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
     xc0[0] = 0.0;
-    dcarc_first_order_kernel_xc0(x0, yd0, xc0);
-    if (!dcarc_first_order_finite(xc0, DCARC_FIRST_ORDER_NC)) {
+    dcarc_first_order__k_xc0(x0, yd0, xc0);
+    if (!dcarc_finite(xc0, DCARC_FIRST_ORDER_NC)) {
         return DCARC_FIRST_ORDER_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
-        s->theta_hat[i] = dcarc_first_order_theta0[i];
+        s->theta_hat[i] = dcarc_theta0[i];
     }
     for (i = 0; i < 1; ++i) {
         s->xc[i] = xc0[i];
@@ -69,12 +75,14 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[], co
     return DCARC_FIRST_ORDER_OK;
 }
 
-static int dcarc_first_order_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcarc_real th_new[],
-                              const dcarc_real xc_new[], dcarc_real *u)
+/* The end of step and step_k: the new values into *s and *u when all are finite. */
+static int dcarc_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                        const dcarc_real xc_new[], dcarc_real *u)
 {
     int i;
-    if (!isfinite(u_new) || !dcarc_first_order_finite(th_new, DCARC_FIRST_ORDER_NP) ||
-        !dcarc_first_order_finite(xc_new, DCARC_FIRST_ORDER_NC)) {
+    if (!isfinite(u_new) ||
+        !dcarc_finite(th_new, DCARC_FIRST_ORDER_NP) ||
+        !dcarc_finite(xc_new, DCARC_FIRST_ORDER_NC)) {
         return DCARC_FIRST_ORDER_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
@@ -89,10 +97,10 @@ static int dcarc_first_order_commit(dcarc_first_order_state *s, dcarc_real u_new
 }
 
 int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc_real x[],
-                     const dcarc_real yd[], dcarc_real *u)
+                           const dcarc_real yd[], dcarc_real *u)
 {
     dcarc_real u_new = 0.0;
-    dcarc_real th_new[3];
+    dcarc_real th_new[DCARC_FIRST_ORDER_NP];
     dcarc_real xc_new[1];
     if (u != NULL) {
         *u = DCARC_FIRST_ORDER_SAFE_U;
@@ -100,21 +108,22 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
     if (s == NULL || x == NULL || yd == NULL || u == NULL) {
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
-    if (!isfinite(t) || !dcarc_first_order_finite(x, DCARC_FIRST_ORDER_NX) ||
-        !dcarc_first_order_finite(yd, DCARC_FIRST_ORDER_NYD)) {
+    if (!isfinite(t) ||
+        !dcarc_finite(x, DCARC_FIRST_ORDER_NX) ||
+        !dcarc_finite(yd, DCARC_FIRST_ORDER_NYD)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
-    if (!dcarc_first_order_plausible(x, yd)) {
+    if (!dcarc_plausible(x, yd)) {
         return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
-    dcarc_first_order_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-    return dcarc_first_order_commit(s, u_new, th_new, xc_new, u);
+    dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_commit(s, u_new, th_new, xc_new, u);
 }
 
 void dcarc_first_order_reference(dcarc_real t, dcarc_real yd[])
 {
     if (yd != NULL) {
-        dcarc_first_order_kernel_reference(&t, yd);
+        dcarc_first_order__k_reference(&t, yd);
     }
 }

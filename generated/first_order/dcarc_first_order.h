@@ -1,4 +1,5 @@
-/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0, spec sha256 54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b; do not edit */
+/* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 48fe2912d379d3268750ef61d8c5617ac198ae6d86456e365bbdb351bf19c80b */
 #ifndef DCARC_FIRST_ORDER_H
 #define DCARC_FIRST_ORDER_H
 
@@ -18,43 +19,66 @@ extern "C" {
 typedef double dcarc_real;
 #endif
 
-#define DCARC_FIRST_ORDER_NX 1  /* measured inputs: x1 */
-#define DCARC_FIRST_ORDER_NYD 2  /* reference derivatives y_d .. y_d^(1) */
-#define DCARC_FIRST_ORDER_NP 3  /* parameters: a, c, d */
-#define DCARC_FIRST_ORDER_NC 0  /* compensator states */
-#define DCARC_FIRST_ORDER_SAMPLE_TIME 0.0001  /* seconds */
+/* Array lengths: the comments below write x[NX] for an array of DCARC_FIRST_ORDER_NX values,
+ * and likewise NYD and NP. */
+/* NX: the measured inputs x = (x1) */
+#define DCARC_FIRST_ORDER_NX 1
+/* NYD: the reference and its derivatives yd = (y_d, .., y_d^(1)) */
+#define DCARC_FIRST_ORDER_NYD 2
+/* NP: the parameter estimates theta_hat = (a, c, d) */
+#define DCARC_FIRST_ORDER_NP 3
+/* NC: the compensator states x_c */
+#define DCARC_FIRST_ORDER_NC 0
+/* the sample time T [s] */
+#define DCARC_FIRST_ORDER_SAMPLE_TIME 0.0001
 
-/* Status codes returned by init, step. On any error the state
- * is left unchanged (bit for bit) and *u is set to DCARC_FIRST_ORDER_SAFE_U. */
-#define DCARC_FIRST_ORDER_OK 0
-#define DCARC_FIRST_ORDER_ERR_NULL 1     /* a NULL pointer argument */
-#define DCARC_FIRST_ORDER_ERR_INPUT 2    /* NaN or +-Inf in t, x or yd */
-#define DCARC_FIRST_ORDER_ERR_NUMERIC 3  /* the law produced a non-finite u, theta_hat or xc */
-#define DCARC_FIRST_ORDER_ERR_RANGE 4    /* step_k: k outside the table */
-#define DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE 5  /* x or yd far outside the operating domain: a sensor
-                                           * fault (see the README's plausibility limits) */
-#define DCARC_FIRST_ORDER_SAFE_U 0.0
+/* Status codes returned by init, step. On any error the state is left unchanged (bit for bit)
+ * and *u is set to DCARC_FIRST_ORDER_SAFE_U. */
+#define DCARC_FIRST_ORDER_OK 0  /* success */
+#define DCARC_FIRST_ORDER_ERR_NULL 1  /* a NULL pointer argument */
+#define DCARC_FIRST_ORDER_ERR_INPUT 2  /* NaN or +-Inf in t, x or yd */
+#define DCARC_FIRST_ORDER_ERR_NUMERIC 3  /* the law produced a non-finite u, theta_hat or x_c */
+#define DCARC_FIRST_ORDER_ERR_RANGE 4  /* step_k: k outside the table */
+/* x or yd outside the plausibility limits of the README: a sensor fault */
+#define DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE 5
+#define DCARC_FIRST_ORDER_SAFE_U 0.0  /* *u after any error */
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
-#define DCARC_FIRST_ORDER_SPEC_SHA256 "54c7a7c797cd73a68bed6c8cd3abae8c4cae52cea98f023c2392118f4537d13b"
+#define DCARC_FIRST_ORDER_SPEC_SHA256 \
+    "48fe2912d379d3268750ef61d8c5617ac198ae6d86456e365bbdb351bf19c80b"
 #define DCARC_FIRST_ORDER_TOOL_VERSION "dcarc-gen 0.1.0"
 
 /* All controller memory: no malloc, no globals; instances are independent. */
 typedef struct {
-    dcarc_real theta_hat[3];  /* parameter estimates, always inside [theta_min, theta_max] */
+    dcarc_real theta_hat[3];  /* parameter estimates, always in [theta_min, theta_max] */
     dcarc_real xc[1];  /* compensator state x_c (unused: n_c = 0) */
     unsigned long steps;  /* successful steps since init */
 } dcarc_first_order_state;
 
-/* theta_hat <- initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0). */
-int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[], const dcarc_real yd0[]);
+/* Initialise: theta_hat <- its initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0).
+ *   s         out: the state
+ *   x0[NX]    the first measurement of x
+ *   yd0[NYD]  the reference and its derivatives at t = 0
+ * Returns DCARC_FIRST_ORDER_OK, DCARC_FIRST_ORDER_ERR_NULL, DCARC_FIRST_ORDER_ERR_INPUT,
+ * DCARC_FIRST_ORDER_ERR_NUMERIC. */
+int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
+                           const dcarc_real yd0[]);
 
-/* One sample: *u = u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and
- * x_c advanced by its exact zero-order-hold discretisation. */
+/* One sample: *u = u from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and x_c
+ * advanced by its exact zero-order-hold discretisation.
+ *   s        in/out: the state, from init
+ *   t        the time of the sample [s]
+ *   x[NX]    the measured x
+ *   yd[NYD]  the reference and its derivatives at t (see reference)
+ *   u        out: the control; DCARC_FIRST_ORDER_SAFE_U on any error
+ * Returns DCARC_FIRST_ORDER_OK, DCARC_FIRST_ORDER_ERR_NULL, DCARC_FIRST_ORDER_ERR_INPUT,
+ * DCARC_FIRST_ORDER_ERR_NUMERIC, DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE. */
 int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc_real x[],
-                     const dcarc_real yd[], dcarc_real *u);
+                           const dcarc_real yd[], dcarc_real *u);
 
-/* yd[0..NYD-1] = y_d(t), y_d'(t), ... from the spec's reference. */
+/* The spec's reference and its derivatives at t (nothing is written when yd is NULL).
+ *   t        the time [s]
+ *   yd[NYD]  out: y_d(t), y_d'(t), .. */
 void dcarc_first_order_reference(dcarc_real t, dcarc_real yd[]);
 
 /* sizeof(dcarc_first_order_state), for bindings that allocate it themselves. */

@@ -1,4 +1,4 @@
-# First-order plant (math page §2, Theorem 2): a velocity loop with
+# First-order plant (theory §2, Theorem 2): a velocity loop with
 # linear and quadratic drag and an unknown constant load,
 #     x' = -a*x - c*x*abs(x) - d + u + Δ
 # n = 1, so ξ = e_1 = x - x_d and there are no sliding poles to choose.

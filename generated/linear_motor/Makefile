@@ -6,14 +6,14 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_linear_motor.c dcarc_linear_motor_kernel.c
+SRCS = dcarc_linear_motor.c dcarc_linear_motor__kernel.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean
 
 all: libdcarc_linear_motor.a libdcarc_linear_motor.so
 
-%.o: %.c dcarc_linear_motor.h dcarc_linear_motor_kernel.h
+%.o: %.c dcarc_linear_motor.h dcarc_linear_motor__kernel.h
 	$(CC) $(WARN) $(CFLAGS) -fPIC -c $< -o $@
 
 libdcarc_linear_motor.a: $(OBJS)

@@ -1,34 +1,39 @@
-/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8; do not edit */
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8 */
 #include <math.h>
 
 #include "dcarc_linear_motor.h"
-#include "dcarc_linear_motor_kernel.h"
+#include "dcarc_linear_motor__kernel.h"
 
-static const dcarc_real dcarc_linear_motor_theta0[3] = { 1.0, 0.5, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
+static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_NP] = { 1.0, 0.5, 0.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
-static const dcarc_real dcarc_linear_motor_x_lo[2] = { -4.2, -21.0 };
-static const dcarc_real dcarc_linear_motor_x_hi[2] = { 4.2, 21.0 };
-static const dcarc_real dcarc_linear_motor_yd_abs[3] = { 2.0, 4.141592653589793, 14.05854922939222 };
+static const dcarc_real dcarc_x_lo[DCARC_LINEAR_MOTOR_NX] = { -4.2, -21.0 };
+static const dcarc_real dcarc_x_hi[DCARC_LINEAR_MOTOR_NX] = { 4.2, 21.0 };
+static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_NYD] = { 2.0, 4.141592653589793,
+    14.05854922939222 };
 
-static int dcarc_linear_motor_plausible(const dcarc_real x[], const dcarc_real yd[])
+/* 1 when x (and yd, unless NULL) lie within the plausibility limits */
+static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
     int i;
     for (i = 0; i < DCARC_LINEAR_MOTOR_NX; ++i) {
-        if (x[i] < dcarc_linear_motor_x_lo[i] || x[i] > dcarc_linear_motor_x_hi[i]) {
+        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
             return 0;
         }
     }
     for (i = 0; yd != NULL && i < DCARC_LINEAR_MOTOR_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_linear_motor_yd_abs[i]) {
+        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
             return 0;
         }
     }
     return 1;
 }
 
-static int dcarc_linear_motor_finite(const dcarc_real *v, int count)
+/* 1 when v[0..count-1] are all finite */
+static int dcarc_finite(const dcarc_real *v, int count)
 {
     int i;
     for (i = 0; i < count; ++i) {
@@ -44,23 +49,25 @@ size_t dcarc_linear_motor_state_size(void)
     return sizeof(dcarc_linear_motor_state);
 }
 
-int dcarc_linear_motor_init(dcarc_linear_motor_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+int dcarc_linear_motor_init(dcarc_linear_motor_state *s, const dcarc_real x0[],
+                            const dcarc_real yd0[])
 {
     dcarc_real xc0[1];
     int i;
     if (s == NULL || x0 == NULL || yd0 == NULL) {
         return DCARC_LINEAR_MOTOR_ERR_NULL;
     }
-    if (!dcarc_linear_motor_finite(x0, DCARC_LINEAR_MOTOR_NX) || !dcarc_linear_motor_finite(yd0, DCARC_LINEAR_MOTOR_NYD)) {
+    if (!dcarc_finite(x0, DCARC_LINEAR_MOTOR_NX) ||
+        !dcarc_finite(yd0, DCARC_LINEAR_MOTOR_NYD)) {
         return DCARC_LINEAR_MOTOR_ERR_INPUT;
     }
     xc0[0] = 0.0;
-    dcarc_linear_motor_kernel_xc0(x0, yd0, xc0);
-    if (!dcarc_linear_motor_finite(xc0, DCARC_LINEAR_MOTOR_NC)) {
+    dcarc_linear_motor__k_xc0(x0, yd0, xc0);
+    if (!dcarc_finite(xc0, DCARC_LINEAR_MOTOR_NC)) {
         return DCARC_LINEAR_MOTOR_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_LINEAR_MOTOR_NP; ++i) {
-        s->theta_hat[i] = dcarc_linear_motor_theta0[i];
+        s->theta_hat[i] = dcarc_theta0[i];
     }
     for (i = 0; i < 1; ++i) {
         s->xc[i] = xc0[i];
@@ -69,12 +76,14 @@ int dcarc_linear_motor_init(dcarc_linear_motor_state *s, const dcarc_real x0[], 
     return DCARC_LINEAR_MOTOR_OK;
 }
 
-static int dcarc_linear_motor_commit(dcarc_linear_motor_state *s, dcarc_real u_new, const dcarc_real th_new[],
-                              const dcarc_real xc_new[], dcarc_real *u)
+/* The end of step and step_k: the new values into *s and *u when all are finite. */
+static int dcarc_commit(dcarc_linear_motor_state *s, dcarc_real u_new, const dcarc_real th_new[],
+                        const dcarc_real xc_new[], dcarc_real *u)
 {
     int i;
-    if (!isfinite(u_new) || !dcarc_linear_motor_finite(th_new, DCARC_LINEAR_MOTOR_NP) ||
-        !dcarc_linear_motor_finite(xc_new, DCARC_LINEAR_MOTOR_NC)) {
+    if (!isfinite(u_new) ||
+        !dcarc_finite(th_new, DCARC_LINEAR_MOTOR_NP) ||
+        !dcarc_finite(xc_new, DCARC_LINEAR_MOTOR_NC)) {
         return DCARC_LINEAR_MOTOR_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_LINEAR_MOTOR_NP; ++i) {
@@ -89,10 +98,10 @@ static int dcarc_linear_motor_commit(dcarc_linear_motor_state *s, dcarc_real u_n
 }
 
 int dcarc_linear_motor_step(dcarc_linear_motor_state *s, dcarc_real t, const dcarc_real x[],
-                     const dcarc_real yd[], dcarc_real *u)
+                            const dcarc_real yd[], dcarc_real *u)
 {
     dcarc_real u_new = 0.0;
-    dcarc_real th_new[3];
+    dcarc_real th_new[DCARC_LINEAR_MOTOR_NP];
     dcarc_real xc_new[1];
     if (u != NULL) {
         *u = DCARC_LINEAR_MOTOR_SAFE_U;
@@ -100,21 +109,22 @@ int dcarc_linear_motor_step(dcarc_linear_motor_state *s, dcarc_real t, const dca
     if (s == NULL || x == NULL || yd == NULL || u == NULL) {
         return DCARC_LINEAR_MOTOR_ERR_NULL;
     }
-    if (!isfinite(t) || !dcarc_linear_motor_finite(x, DCARC_LINEAR_MOTOR_NX) ||
-        !dcarc_linear_motor_finite(yd, DCARC_LINEAR_MOTOR_NYD)) {
+    if (!isfinite(t) ||
+        !dcarc_finite(x, DCARC_LINEAR_MOTOR_NX) ||
+        !dcarc_finite(yd, DCARC_LINEAR_MOTOR_NYD)) {
         return DCARC_LINEAR_MOTOR_ERR_INPUT;
     }
-    if (!dcarc_linear_motor_plausible(x, yd)) {
+    if (!dcarc_plausible(x, yd)) {
         return DCARC_LINEAR_MOTOR_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
-    dcarc_linear_motor_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-    return dcarc_linear_motor_commit(s, u_new, th_new, xc_new, u);
+    dcarc_linear_motor__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_commit(s, u_new, th_new, xc_new, u);
 }
 
 void dcarc_linear_motor_reference(dcarc_real t, dcarc_real yd[])
 {
     if (yd != NULL) {
-        dcarc_linear_motor_kernel_reference(&t, yd);
+        dcarc_linear_motor__k_reference(&t, yd);
     }
 }

@@ -1,4 +1,4 @@
-# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 a5058fcbb130b2a0ab46f6bdeaf14b34be929203a12366839ead72492e7c1132; do not edit
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf; do not edit
 # Static and shared library of this controller.
 #   cmake -S . -B build && cmake --build build
 # Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:
@@ -7,24 +7,20 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_linear_motor_force C)
 
 option(DCARC_LINEAR_MOTOR_FORCE_SHARED "Build the shared library as well" ON)
-set(DCARC_LINEAR_MOTOR_FORCE_SOURCES dcarc_linear_motor_force.c dcarc_linear_motor_force_kernel.c)
+set(DCARC_LINEAR_MOTOR_FORCE_SOURCES dcarc_linear_motor_force.c dcarc_linear_motor_force__kernel.c)
 
-add_library(dcarc_linear_motor_force_static STATIC ${DCARC_LINEAR_MOTOR_FORCE_SOURCES})
-set_target_properties(dcarc_linear_motor_force_static PROPERTIES OUTPUT_NAME dcarc_linear_motor_force C_STANDARD 99
-                      C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_include_directories(dcarc_linear_motor_force_static PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-if(NOT MSVC)
-  target_compile_options(dcarc_linear_motor_force_static PRIVATE -Wall -Wextra -pedantic)
-  target_link_libraries(dcarc_linear_motor_force_static PUBLIC m)
-endif()
-
+set(DCARC_LINEAR_MOTOR_FORCE_KINDS static)
 if(DCARC_LINEAR_MOTOR_FORCE_SHARED)
-  add_library(dcarc_linear_motor_force_shared SHARED ${DCARC_LINEAR_MOTOR_FORCE_SOURCES})
-  set_target_properties(dcarc_linear_motor_force_shared PROPERTIES OUTPUT_NAME dcarc_linear_motor_force C_STANDARD 99
-                        C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_include_directories(dcarc_linear_motor_force_shared PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  if(NOT MSVC)
-    target_compile_options(dcarc_linear_motor_force_shared PRIVATE -Wall -Wextra -pedantic)
-    target_link_libraries(dcarc_linear_motor_force_shared PUBLIC m)
-  endif()
+  list(APPEND DCARC_LINEAR_MOTOR_FORCE_KINDS shared)
 endif()
+foreach(kind IN LISTS DCARC_LINEAR_MOTOR_FORCE_KINDS)
+  string(TOUPPER ${kind} KIND)
+  add_library(dcarc_linear_motor_force_${kind} ${KIND} ${DCARC_LINEAR_MOTOR_FORCE_SOURCES})
+  set_target_properties(dcarc_linear_motor_force_${kind} PROPERTIES OUTPUT_NAME dcarc_linear_motor_force C_STANDARD 99
+                        C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_include_directories(dcarc_linear_motor_force_${kind} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  if(NOT MSVC)
+    target_compile_options(dcarc_linear_motor_force_${kind} PRIVATE -Wall -Wextra -pedantic)
+    target_link_libraries(dcarc_linear_motor_force_${kind} PUBLIC m)
+  endif()
+endforeach()

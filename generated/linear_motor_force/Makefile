@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 a5058fcbb130b2a0ab46f6bdeaf14b34be929203a12366839ead72492e7c1132; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_linear_motor_force.a and libdcarc_linear_motor_force.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_linear_motor_force.a
@@ -6,14 +6,14 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_linear_motor_force.c dcarc_linear_motor_force_kernel.c
+SRCS = dcarc_linear_motor_force.c dcarc_linear_motor_force__kernel.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean
 
 all: libdcarc_linear_motor_force.a libdcarc_linear_motor_force.so
 
-%.o: %.c dcarc_linear_motor_force.h dcarc_linear_motor_force_kernel.h
+%.o: %.c dcarc_linear_motor_force.h dcarc_linear_motor_force__kernel.h
 	$(CC) $(WARN) $(CFLAGS) -fPIC -c $< -o $@
 
 libdcarc_linear_motor_force.a: $(OBJS)

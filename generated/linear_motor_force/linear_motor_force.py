@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 a5058fcbb130b2a0ab46f6bdeaf14b34be929203a12366839ead72492e7c1132; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor_force`` (ctypes).
 
 Builds ``libdcarc_linear_motor_force.so`` from the C sources beside this file with the system
@@ -16,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -31,11 +32,12 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'u']
 PARAMETERS = ['b', 'fc', 'd', 'r']
-SPEC_SHA256 = "a5058fcbb130b2a0ab46f6bdeaf14b34be929203a12366839ead72492e7c1132"
+SPEC_SHA256 = "3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_linear_motor_force.c', 'dcarc_linear_motor_force_kernel.c']
+SOURCES = ['dcarc_linear_motor_force.c', 'dcarc_linear_motor_force__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE"}
+SAFE_U = 0.0  # what u holds after any error
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double
@@ -61,7 +63,7 @@ class State(ctypes.Structure):
 
 def _sources_digest() -> str:
     h = hashlib.sha256()
-    for name in SOURCES + ["dcarc_linear_motor_force.h", "dcarc_linear_motor_force_kernel.h"]:
+    for name in SOURCES + ["dcarc_linear_motor_force.h", "dcarc_linear_motor_force__kernel.h"]:
         h.update((_HERE / name).read_bytes())
     return h.hexdigest()[:16]
 
@@ -78,6 +80,9 @@ def build(out_dir=None, cc=None, cflags=("-O2",)) -> Path:
         C compiler (default ``$CC`` or ``cc``).
     """
     cc = cc or os.environ.get("CC", "cc")
+    if shutil.which(cc) is None:
+        raise RuntimeError(f"C compiler '{cc}' not found on PATH: install one (Debian/Ubuntu: "
+                           "apt-get install gcc) or set $CC to the C99 compiler to use")
     if out_dir is None:
         out_dir = _HERE if os.access(_HERE, os.W_OK) else \
             Path(tempfile.gettempdir()) / f"dcarc-{NAME}-{_sources_digest()}"
@@ -192,9 +197,7 @@ class Controller:
 
     @theta_hat.setter
     def theta_hat(self, values) -> None:
-        arr = _array(values, NP, "theta_hat")
-        for i, v in enumerate(arr):
-            self.state.theta_hat[i] = v
+        self.state.theta_hat[:] = _array(values, NP, "theta_hat").tolist()
 
     @property
     def xc(self) -> np.ndarray:
@@ -202,9 +205,7 @@ class Controller:
 
     @xc.setter
     def xc(self, values) -> None:
-        arr = _array(values, NC, "xc")
-        for i, v in enumerate(arr):
-            self.state.xc[i] = v
+        self.state.xc[:NC] = _array(values, NC, "xc").tolist()
 
     @property
     def steps(self) -> int:

@@ -42,12 +42,13 @@ controller:
   k_xi: 40
   epsilon: 0.01
   # v_s3 = −φ_dᵀΓτ feeds Γ φ_d φ_α z_u back: backstepping needs a much smaller Γ
-  # than the normal-form loop (math page §6)
+  # than the normal-form loop (theory §6)
   gamma: {b: 1, fc: 1, d: 5, r: 0.2}
   backstepping:
     epsilon_u: 100         # the robust term's gain is h_u²/(4ε_u) with h_u ≈ 500 here:
                            # a small ε_u asks for more than the 10 kHz loop bears
-    # [55] asks for k_su in the 10^3..10^6 range here (it grows with (∂α_s/∂ξ)²):
+    # [55] asks for k_su ≈ 2·10^8 here (`dcarc-gen check` prints the range; it grows
+    # with (∂α_s/∂ξ)²):
     # more than a 10 kHz loop bears. A constant gain the sampled loop does bear
     # is used instead; the report states that Theorem 4 is then NOT certified.
     k_su: 300

@@ -6,14 +6,14 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_pendulum_actuator.c dcarc_pendulum_actuator_kernel.c
+SRCS = dcarc_pendulum_actuator.c dcarc_pendulum_actuator__kernel.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean
 
 all: libdcarc_pendulum_actuator.a libdcarc_pendulum_actuator.so
 
-%.o: %.c dcarc_pendulum_actuator.h dcarc_pendulum_actuator_kernel.h
+%.o: %.c dcarc_pendulum_actuator.h dcarc_pendulum_actuator__kernel.h
 	$(CC) $(WARN) $(CFLAGS) -fPIC -c $< -o $@
 
 libdcarc_pendulum_actuator.a: $(OBJS)

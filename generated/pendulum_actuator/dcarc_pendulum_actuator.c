@@ -1,34 +1,39 @@
-/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit */
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
 #include <math.h>
 
 #include "dcarc_pendulum_actuator.h"
-#include "dcarc_pendulum_actuator_kernel.h"
+#include "dcarc_pendulum_actuator__kernel.h"
 
-static const dcarc_real dcarc_pendulum_actuator_theta0[4] = { 10.0, 0.3, 25.0, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
+static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 25.0, 0.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
-static const dcarc_real dcarc_pendulum_actuator_x_lo[3] = { -12.6, -16.8, -252.0 };
-static const dcarc_real dcarc_pendulum_actuator_x_hi[3] = { 12.6, 16.8, 252.0 };
-static const dcarc_real dcarc_pendulum_actuator_yd_abs[4] = { 4.99553248523449, 6.300000000000001, 9.2836695891079, 16.166999999999998 };
+static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -252.0 };
+static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 252.0 };
+static const dcarc_real dcarc_yd_abs[DCARC_PENDULUM_ACTUATOR_NYD] = { 4.99553248523449,
+    6.300000000000001, 9.2836695891079, 16.166999999999998 };
 
-static int dcarc_pendulum_actuator_plausible(const dcarc_real x[], const dcarc_real yd[])
+/* 1 when x (and yd, unless NULL) lie within the plausibility limits */
+static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
     int i;
     for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NX; ++i) {
-        if (x[i] < dcarc_pendulum_actuator_x_lo[i] || x[i] > dcarc_pendulum_actuator_x_hi[i]) {
+        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
             return 0;
         }
     }
     for (i = 0; yd != NULL && i < DCARC_PENDULUM_ACTUATOR_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_pendulum_actuator_yd_abs[i]) {
+        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
             return 0;
         }
     }
     return 1;
 }
 
-static int dcarc_pendulum_actuator_finite(const dcarc_real *v, int count)
+/* 1 when v[0..count-1] are all finite */
+static int dcarc_finite(const dcarc_real *v, int count)
 {
     int i;
     for (i = 0; i < count; ++i) {
@@ -44,23 +49,25 @@ size_t dcarc_pendulum_actuator_state_size(void)
     return sizeof(dcarc_pendulum_actuator_state);
 }
 
-int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_real x0[], const dcarc_real yd0[])
+int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_real x0[],
+                                 const dcarc_real yd0[])
 {
     dcarc_real xc0[1];
     int i;
     if (s == NULL || x0 == NULL || yd0 == NULL) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
     }
-    if (!dcarc_pendulum_actuator_finite(x0, DCARC_PENDULUM_ACTUATOR_NX) || !dcarc_pendulum_actuator_finite(yd0, DCARC_PENDULUM_ACTUATOR_NYD)) {
+    if (!dcarc_finite(x0, DCARC_PENDULUM_ACTUATOR_NX) ||
+        !dcarc_finite(yd0, DCARC_PENDULUM_ACTUATOR_NYD)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
     }
     xc0[0] = 0.0;
-    dcarc_pendulum_actuator_kernel_xc0(x0, yd0, xc0);
-    if (!dcarc_pendulum_actuator_finite(xc0, DCARC_PENDULUM_ACTUATOR_NC)) {
+    dcarc_pendulum_actuator__k_xc0(x0, yd0, xc0);
+    if (!dcarc_finite(xc0, DCARC_PENDULUM_ACTUATOR_NC)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NP; ++i) {
-        s->theta_hat[i] = dcarc_pendulum_actuator_theta0[i];
+        s->theta_hat[i] = dcarc_theta0[i];
     }
     for (i = 0; i < 1; ++i) {
         s->xc[i] = xc0[i];
@@ -69,12 +76,14 @@ int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_r
     return DCARC_PENDULUM_ACTUATOR_OK;
 }
 
-static int dcarc_pendulum_actuator_commit(dcarc_pendulum_actuator_state *s, dcarc_real u_new, const dcarc_real th_new[],
-                              const dcarc_real xc_new[], dcarc_real *u)
+/* The end of step and step_k: the new values into *s and *u when all are finite. */
+static int dcarc_commit(dcarc_pendulum_actuator_state *s, dcarc_real u_new,
+                        const dcarc_real th_new[], const dcarc_real xc_new[], dcarc_real *u)
 {
     int i;
-    if (!isfinite(u_new) || !dcarc_pendulum_actuator_finite(th_new, DCARC_PENDULUM_ACTUATOR_NP) ||
-        !dcarc_pendulum_actuator_finite(xc_new, DCARC_PENDULUM_ACTUATOR_NC)) {
+    if (!isfinite(u_new) ||
+        !dcarc_finite(th_new, DCARC_PENDULUM_ACTUATOR_NP) ||
+        !dcarc_finite(xc_new, DCARC_PENDULUM_ACTUATOR_NC)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NP; ++i) {
@@ -88,11 +97,11 @@ static int dcarc_pendulum_actuator_commit(dcarc_pendulum_actuator_state *s, dcar
     return DCARC_PENDULUM_ACTUATOR_OK;
 }
 
-int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t, const dcarc_real x[],
-                     const dcarc_real yd[], dcarc_real *u)
+int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t,
+                                 const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
 {
     dcarc_real u_new = 0.0;
-    dcarc_real th_new[4];
+    dcarc_real th_new[DCARC_PENDULUM_ACTUATOR_NP];
     dcarc_real xc_new[1];
     if (u != NULL) {
         *u = DCARC_PENDULUM_ACTUATOR_SAFE_U;
@@ -100,21 +109,22 @@ int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t,
     if (s == NULL || x == NULL || yd == NULL || u == NULL) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
     }
-    if (!isfinite(t) || !dcarc_pendulum_actuator_finite(x, DCARC_PENDULUM_ACTUATOR_NX) ||
-        !dcarc_pendulum_actuator_finite(yd, DCARC_PENDULUM_ACTUATOR_NYD)) {
+    if (!isfinite(t) ||
+        !dcarc_finite(x, DCARC_PENDULUM_ACTUATOR_NX) ||
+        !dcarc_finite(yd, DCARC_PENDULUM_ACTUATOR_NYD)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
     }
-    if (!dcarc_pendulum_actuator_plausible(x, yd)) {
+    if (!dcarc_plausible(x, yd)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE;
     }
     xc_new[0] = 0.0;
-    dcarc_pendulum_actuator_kernel_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-    return dcarc_pendulum_actuator_commit(s, u_new, th_new, xc_new, u);
+    dcarc_pendulum_actuator__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+    return dcarc_commit(s, u_new, th_new, xc_new, u);
 }
 
 void dcarc_pendulum_actuator_reference(dcarc_real t, dcarc_real yd[])
 {
     if (yd != NULL) {
-        dcarc_pendulum_actuator_kernel_reference(&t, yd);
+        dcarc_pendulum_actuator__k_reference(&t, yd);
     }
 }

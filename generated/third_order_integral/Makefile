@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 2b210bb89e386e41f0ed658a3650cf95ab2426302a3cb80feaf7dcc329185cc7; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_third_order_integral.a and libdcarc_third_order_integral.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_third_order_integral.a
@@ -6,14 +6,14 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_third_order_integral.c dcarc_third_order_integral_kernel.c
+SRCS = dcarc_third_order_integral.c dcarc_third_order_integral__kernel.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean
 
 all: libdcarc_third_order_integral.a libdcarc_third_order_integral.so
 
-%.o: %.c dcarc_third_order_integral.h dcarc_third_order_integral_kernel.h
+%.o: %.c dcarc_third_order_integral.h dcarc_third_order_integral__kernel.h
 	$(CC) $(WARN) $(CFLAGS) -fPIC -c $< -o $@
 
 libdcarc_third_order_integral.a: $(OBJS)

@@ -1,4 +1,4 @@
-# Third-order plant with an integral compensator (math page §3, [24]).
+# Third-order plant with an integral compensator (theory §3, [24]).
 #
 # A positioning axis commanded in jerk: x1 position, x2 velocity,
 # x3 acceleration (x2 = x1', x3 = x2'),
@@ -32,7 +32,7 @@ controller:
   # G_ξ has n - 1 + n_c = 3 poles; l_1, l_2 and the integral gain C_c follow.
   poles: [-15, -20, -25]
   compensator: integral     # A_c = 0, B_c = 1 up to the state scaling chosen
-                            # to maximise λ_V (realisation: auto, math page §6)
+                            # to maximise λ_V (realisation: auto, theory §6)
   k_xi: 30
   epsilon: 0.01
   gamma: {a: 20, b: 20, g: 20}

@@ -1,0 +1,36 @@
+/* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 48fe2912d379d3268750ef61d8c5617ac198ae6d86456e365bbdb351bf19c80b */
+#ifndef DCARC_FIRST_ORDER__KERNEL_H
+#define DCARC_FIRST_ORDER__KERNEL_H
+
+/* Internal: the control law printed from CasADi's instruction list, for dcarc_first_order.c.
+ * Not part of the API: every symbol here is named dcarc_first_order__k_* (two underscores, so
+ * that no other controller's names can collide with them) and hidden from a shared library's
+ * exports where the compiler supports it. */
+#include "dcarc_first_order.h"
+
+#if defined(__GNUC__) && !defined(_WIN32) && !defined(__CYGWIN__)
+#define DCARC_FIRST_ORDER__INTERNAL __attribute__((visibility("hidden")))
+#else
+#define DCARC_FIRST_ORDER__INTERNAL
+#endif
+
+/* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
+ * [4], ZOH of [24] */
+/* control: (t, x[1], xc[0], theta_hat[3], yd[2]) -> (u, theta_next[3], xc_next[0]) */
+DCARC_FIRST_ORDER__INTERNAL
+void dcarc_first_order__k_control(const dcarc_real *t, const dcarc_real *x, const dcarc_real *xc,
+                                  const dcarc_real *theta_hat, const dcarc_real *yd,
+                                  dcarc_real *u, dcarc_real *theta_next, dcarc_real *xc_next);
+
+/* x_c(0) of [27] */
+/* xc0: (x0[1], yd0[2]) -> (xc0[0]) */
+DCARC_FIRST_ORDER__INTERNAL
+void dcarc_first_order__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc_real *xc0);
+
+/* y_d(t) and its derivatives */
+/* reference: (t) -> (yd[2]) */
+DCARC_FIRST_ORDER__INTERNAL
+void dcarc_first_order__k_reference(const dcarc_real *t, dcarc_real *yd);
+
+#endif /* DCARC_FIRST_ORDER__KERNEL_H */

@@ -1,0 +1,130 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8 */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
+ * after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_linear_motor__kernel.h"
+
+/* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
+ * [4], ZOH of [24] (67 CasADi instructions) */
+/* control: (t, x[2], xc[0], theta_hat[3], yd[3]) -> (u, theta_next[3], xc_next[0]) */
+void dcarc_linear_motor__k_control(const dcarc_real *t, const dcarc_real *x, const dcarc_real *xc,
+                                   const dcarc_real *theta_hat, const dcarc_real *yd,
+                                   dcarc_real *u, dcarc_real *theta_next, dcarc_real *xc_next)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (42) */
+    w0 = yd_1 * theta_hat_0;
+    w1 = yd_1 + yd_1;
+    w1 = tanh(w1);
+    w2 = w1 * theta_hat_1;
+    w0 = w0 + w2;
+    w0 = w0 + theta_hat_2;
+    w0 = yd_2 + w0;
+    w2 = x_0 - yd_0;
+    w3 = 40.0 * w2;
+    w4 = x_1 - yd_1;
+    w3 = w3 + w4;
+    w5 = (-61.88854381999832) * w3;
+    w4 = 40.0 * w4;
+    w4 = w5 - w4;
+    w2 = 17.88854381999832 * w2;
+    w2 = w4 - w2;
+    w0 = w0 + w2;
+    w2 = fabs(yd_1);
+    w2 = 1.5 * w2;
+    w4 = fabs(w1);
+    w4 = 0.9 * w4;
+    w2 = w2 + w4;
+    w2 = w2 + 2.0;
+    w2 = w2 + 0.2;
+    w2 = w2 * w2;
+    w2 = w2 * w3;
+    w2 = w2 / 0.04;
+    w0 = w0 - w2;
+    w2 = yd_1 * w3;
+    w2 = 0.05 * w2;
+    w2 = theta_hat_0 - w2;
+    w2 = fmax(w2, 0.5);
+    w2 = fmin(w2, 2.0);
+    w1 = w1 * w3;
+    w1 = 0.05 * w1;
+    w1 = theta_hat_1 - w1;
+    w1 = fmax(w1, 0.1);
+    w1 = fmin(w1, 1.0);
+    w3 = 0.2 * w3;
+    w3 = theta_hat_2 - w3;
+    w3 = fmax(w3, (-1.0));
+    w3 = fmin(w3, 1.0);
+    /* outputs */
+    u[0] = w0;
+    theta_next[0] = w2;
+    theta_next[1] = w1;
+    theta_next[2] = w3;
+    (void)xc_next;
+}
+
+/* x_c(0) of [27] (0 CasADi instructions) */
+/* xc0: (x0[2], yd0[3]) -> (xc0[0]) */
+void dcarc_linear_motor__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc_real *xc0)
+{
+    /* inputs */
+    (void)x0;
+    (void)yd0;
+    /* intermediate terms (0) */
+    /* outputs */
+    (void)xc0;
+}
+
+/* y_d(t) and its derivatives (38 CasADi instructions) */
+/* reference: (t) -> (yd[3]) */
+void dcarc_linear_motor__k_reference(const dcarc_real *t, dcarc_real *yd)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9;
+    /* inputs */
+    const dcarc_real t_0 = t[0];
+    /* intermediate terms (27) */
+    w0 = 3.141592653589793 * t_0;
+    w1 = sin(w0);
+    w2 = 0.1 * w1;
+    w3 = t_0 * t_0;
+    w3 = (-4.0) * w3;
+    w3 = exp(w3);
+    w4 = 1.0 - w3;
+    w5 = w2 * w4;
+    w0 = cos(w0);
+    w0 = 0.3141592653589793 * w0;
+    w6 = w4 * w0;
+    w7 = (-8.0) * t_0;
+    w8 = w3 * w7;
+    w9 = w2 * w8;
+    w6 = w6 - w9;
+    w9 = w0 * w8;
+    w1 = 0.9869604401089358 * w1;
+    w1 = w4 * w1;
+    w1 = w9 + w1;
+    w0 = w8 * w0;
+    w4 = w7 * w8;
+    w3 = (-8.0) * w3;
+    w3 = w4 + w3;
+    w2 = w2 * w3;
+    w0 = w0 + w2;
+    w0 = w1 + w0;
+    w0 = -w0;
+    /* outputs */
+    yd[0] = w5;
+    yd[1] = w6;
+    yd[2] = w0;
+}

@@ -1,0 +1,237 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
+ * after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_linear_motor_force__kernel.h"
+
+/* v of [46] (backstepping), theta_hat and x_c after one sample from (t, x, x_c, theta_hat,
+ * y_d): projection [4], ZOH of [24] (169 CasADi instructions) */
+/* control: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0]) */
+void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *x,
+                                         const dcarc_real *xc, const dcarc_real *theta_hat,
+                                         const dcarc_real *yd, dcarc_real *u,
+                                         dcarc_real *theta_next, dcarc_real *xc_next)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real x_2 = x[2];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real theta_hat_3 = theta_hat[3];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    const dcarc_real yd_3 = yd[3];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (125) */
+    w0 = yd_1 + yd_1;
+    w0 = tanh(w0);
+    w1 = w0 * w0;
+    w2 = 1.0 - w1;
+    w2 = w2 + w2;
+    w3 = theta_hat_1 * w2;
+    w3 = theta_hat_0 + w3;
+    w3 = w3 * yd_2;
+    w3 = w3 + yd_3;
+    w4 = yd_1 * theta_hat_0;
+    w5 = w0 * theta_hat_1;
+    w4 = w4 + w5;
+    w4 = w4 + theta_hat_2;
+    w4 = yd_2 + w4;
+    w5 = w4 * theta_hat_3;
+    w3 = w3 + w5;
+    w5 = x_0 - yd_0;
+    w6 = 40.0 * w5;
+    w7 = x_1 - yd_1;
+    w8 = w6 + w7;
+    w9 = (-61.88854381999832) * w8;
+    w7 = 40.0 * w7;
+    w7 = w9 - w7;
+    w9 = 17.88854381999832 * w5;
+    w7 = w7 - w9;
+    w10 = yd_1 * yd_1;
+    w10 = w10 + 1e-06;
+    w10 = sqrt(w10);
+    w11 = 1.5 * w10;
+    w1 = w1 + 1e-06;
+    w1 = sqrt(w1);
+    w12 = 0.9 * w1;
+    w11 = w11 + w12;
+    w11 = w11 + 1.000000499999875;
+    w11 = w11 + 0.02;
+    w11 = w11 + 0.2;
+    w12 = w11 * w11;
+    w13 = w12 * w8;
+    w13 = w13 / 0.04;
+    w7 = w7 - w13;
+    w7 = w4 + w7;
+    w7 = x_2 - w7;
+    w14 = (-300.0) * w7;
+    w14 = w14 - w8;
+    w5 = (-40.0) * w5;
+    w5 = w5 + w8;
+    w6 = w6 + w5;
+    w11 = w11 + w11;
+    w10 = yd_1 / w10;
+    w10 = 1.5 * w10;
+    w15 = w0 + w0;
+    w2 = w15 * w2;
+    w1 = w1 + w1;
+    w1 = w2 / w1;
+    w1 = 0.9 * w1;
+    w1 = w10 + w1;
+    w1 = w11 * w1;
+    w1 = w6 * w1;
+    w1 = 25.0 * w1;
+    w1 = w1 * yd_2;
+    w1 = w14 - w1;
+    w2 = 1582.1114561800016 * w5;
+    w1 = w1 + w2;
+    w2 = 25.0 * w12;
+    w2 = (-101.88854381999832) - w2;
+    w5 = 61.88854381999832 * w8;
+    w5 = w7 - w5;
+    w5 = w5 - w9;
+    w5 = w5 - w13;
+    w5 = w2 * w5;
+    w1 = w1 + w5;
+    w1 = w3 + w1;
+    w3 = w2 * yd_1;
+    w5 = fabs(w3);
+    w5 = 1.5 * w5;
+    w6 = w2 * w0;
+    w9 = fabs(w6);
+    w9 = 0.9 * w9;
+    w5 = w5 + w9;
+    w9 = fabs(w2);
+    w5 = w5 + w9;
+    w10 = fabs(w4);
+    w10 = 20.0 * w10;
+    w5 = w5 + w10;
+    w5 = w5 + 0.1;
+    w9 = 0.2 * w9;
+    w5 = w5 + w9;
+    w5 = w5 * w5;
+    w5 = w5 * w7;
+    w5 = w5 / 400.0;
+    w1 = w1 - w5;
+    w3 = w3 * w7;
+    w5 = yd_1 * w8;
+    w3 = w3 - w5;
+    w3 = 0.0001 * w3;
+    w3 = theta_hat_0 + w3;
+    w3 = fmax(w3, 0.5);
+    w3 = fmin(w3, 2.0);
+    w5 = w3 - theta_hat_0;
+    w5 = yd_1 * w5;
+    w6 = w6 * w7;
+    w9 = w0 * w8;
+    w6 = w6 - w9;
+    w6 = 0.0001 * w6;
+    w6 = theta_hat_1 + w6;
+    w6 = fmax(w6, 0.1);
+    w6 = fmin(w6, 1.0);
+    w9 = w6 - theta_hat_1;
+    w0 = w0 * w9;
+    w0 = w5 + w0;
+    w2 = w2 * w7;
+    w2 = w2 - w8;
+    w2 = 0.0005 * w2;
+    w2 = theta_hat_2 + w2;
+    w2 = fmax(w2, (-0.5));
+    w2 = fmin(w2, 0.5);
+    w5 = w2 - theta_hat_2;
+    w0 = w0 + w5;
+    w0 = w0 / 0.0001;
+    w0 = w1 + w0;
+    w1 = w4 * w7;
+    w1 = 2e-05 * w1;
+    w1 = theta_hat_3 - w1;
+    w1 = fmax(w1, 50.0);
+    w1 = fmin(w1, 70.0);
+    /* outputs */
+    u[0] = w0;
+    theta_next[0] = w3;
+    theta_next[1] = w6;
+    theta_next[2] = w2;
+    theta_next[3] = w1;
+    (void)xc_next;
+}
+
+/* x_c(0) of [27] (0 CasADi instructions) */
+/* xc0: (x0[3], yd0[4]) -> (xc0[0]) */
+void dcarc_linear_motor_force__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc_real *xc0)
+{
+    /* inputs */
+    (void)x0;
+    (void)yd0;
+    /* intermediate terms (0) */
+    /* outputs */
+    (void)xc0;
+}
+
+/* y_d(t) and its derivatives (58 CasADi instructions) */
+/* reference: (t) -> (yd[4]) */
+void dcarc_linear_motor_force__k_reference(const dcarc_real *t, dcarc_real *yd)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12;
+    /* inputs */
+    const dcarc_real t_0 = t[0];
+    /* intermediate terms (45) */
+    w0 = 3.141592653589793 * t_0;
+    w1 = sin(w0);
+    w2 = 0.1 * w1;
+    w3 = t_0 * t_0;
+    w3 = (-4.0) * w3;
+    w3 = exp(w3);
+    w4 = 1.0 - w3;
+    w5 = w2 * w4;
+    w0 = cos(w0);
+    w6 = 0.3141592653589793 * w0;
+    w7 = w4 * w6;
+    w8 = (-8.0) * t_0;
+    w9 = w3 * w8;
+    w10 = w2 * w9;
+    w7 = w7 - w10;
+    w10 = w6 * w9;
+    w1 = 0.9869604401089358 * w1;
+    w11 = w4 * w1;
+    w10 = w10 + w11;
+    w11 = w9 * w6;
+    w12 = w8 * w9;
+    w3 = (-8.0) * w3;
+    w3 = w12 + w3;
+    w12 = w2 * w3;
+    w11 = w11 + w12;
+    w10 = w10 + w11;
+    w10 = -w10;
+    w11 = w6 * w3;
+    w12 = w9 * w1;
+    w11 = w11 - w12;
+    w0 = 3.100627668029982 * w0;
+    w0 = w4 * w0;
+    w1 = w1 * w9;
+    w0 = w0 - w1;
+    w0 = w11 + w0;
+    w1 = w3 * w6;
+    w4 = (-8.0) * w9;
+    w3 = w8 * w3;
+    w3 = w4 + w3;
+    w3 = w3 + w4;
+    w2 = w2 * w3;
+    w1 = w1 + w2;
+    w1 = w11 + w1;
+    w0 = w0 + w1;
+    w0 = -w0;
+    /* outputs */
+    yd[0] = w5;
+    yd[1] = w7;
+    yd[2] = w10;
+    yd[3] = w0;
+}

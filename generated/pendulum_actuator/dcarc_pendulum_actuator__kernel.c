@@ -1,0 +1,208 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
+ * after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_pendulum_actuator__kernel.h"
+
+/* v of [46] (backstepping), theta_hat and x_c after one sample from (t, x, x_c, theta_hat,
+ * y_d): projection [4], ZOH of [24] (166 CasADi instructions) */
+/* control: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0]) */
+void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x,
+                                        const dcarc_real *xc, const dcarc_real *theta_hat,
+                                        const dcarc_real *yd, dcarc_real *u,
+                                        dcarc_real *theta_next, dcarc_real *xc_next)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real x_2 = x[2];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real theta_hat_3 = theta_hat[3];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    const dcarc_real yd_3 = yd[3];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (124) */
+    w0 = cos(yd_0);
+    w1 = w0 * theta_hat_0;
+    w1 = w1 * yd_1;
+    w2 = theta_hat_1 * yd_2;
+    w1 = w1 + w2;
+    w1 = w1 + yd_3;
+    w2 = sin(yd_0);
+    w3 = w2 * theta_hat_0;
+    w4 = yd_1 * theta_hat_1;
+    w3 = w3 + w4;
+    w3 = yd_2 + w3;
+    w4 = w3 * theta_hat_2;
+    w4 = theta_hat_3 - w4;
+    w1 = w1 - w4;
+    w4 = x_0 - yd_0;
+    w5 = 20.0 * w4;
+    w6 = x_1 - yd_1;
+    w7 = w5 + w6;
+    w8 = (-24.452847075210475) * w7;
+    w6 = 20.0 * w6;
+    w6 = w8 - w6;
+    w8 = 3.9528470752104736 * w4;
+    w6 = w6 - w8;
+    w9 = w2 * w2;
+    w9 = w9 + 1e-06;
+    w9 = sqrt(w9);
+    w10 = 10.0 * w9;
+    w11 = yd_1 * yd_1;
+    w11 = w11 + 1e-06;
+    w11 = sqrt(w11);
+    w12 = 0.4 * w11;
+    w10 = w10 + w12;
+    w10 = w10 + 0.01;
+    w10 = w10 + 0.002;
+    w10 = w10 + 0.1;
+    w12 = w10 * w10;
+    w13 = w12 * w7;
+    w13 = w13 / 0.08;
+    w6 = w6 - w13;
+    w6 = w3 + w6;
+    w6 = x_2 - w6;
+    w14 = (-200.0) * w6;
+    w14 = w14 - w7;
+    w4 = (-20.0) * w4;
+    w4 = w4 + w7;
+    w5 = w5 + w4;
+    w10 = w10 + w10;
+    w15 = w2 + w2;
+    w0 = w15 * w0;
+    w9 = w9 + w9;
+    w0 = w0 / w9;
+    w0 = 10.0 * w0;
+    w0 = w10 * w0;
+    w0 = w5 * w0;
+    w0 = 12.5 * w0;
+    w0 = w0 * yd_1;
+    w9 = yd_1 / w11;
+    w9 = 0.4 * w9;
+    w9 = w10 * w9;
+    w5 = w5 * w9;
+    w5 = 12.5 * w5;
+    w5 = w5 * yd_2;
+    w0 = w0 + w5;
+    w0 = w14 - w0;
+    w4 = 396.04715292478954 * w4;
+    w0 = w0 + w4;
+    w4 = 12.5 * w12;
+    w4 = (-44.45284707521047) - w4;
+    w5 = 24.452847075210475 * w7;
+    w5 = w6 - w5;
+    w5 = w5 - w8;
+    w5 = w5 - w13;
+    w5 = w4 * w5;
+    w0 = w0 + w5;
+    w0 = w1 + w0;
+    w1 = w4 * w2;
+    w5 = fabs(w1);
+    w5 = 10.0 * w5;
+    w8 = w4 * yd_1;
+    w9 = fabs(w8);
+    w9 = 0.4 * w9;
+    w5 = w5 + w9;
+    w9 = fabs(w3);
+    w9 = 10.0 * w9;
+    w5 = w5 + w9;
+    w5 = w5 + 2.0;
+    w5 = w5 + 0.1;
+    w4 = fabs(w4);
+    w4 = 0.1 * w4;
+    w4 = w5 + w4;
+    w4 = w4 * w4;
+    w4 = w4 * w6;
+    w4 = w4 / 800.0;
+    w0 = w0 - w4;
+    w1 = w1 * w6;
+    w4 = w2 * w7;
+    w1 = w1 - w4;
+    w1 = 0.0001 * w1;
+    w1 = theta_hat_0 + w1;
+    w1 = fmax(w1, 5.0);
+    w1 = fmin(w1, 15.0);
+    w4 = w1 - theta_hat_0;
+    w2 = w2 * w4;
+    w4 = w8 * w6;
+    w5 = yd_1 * w7;
+    w4 = w4 - w5;
+    w4 = 0.0001 * w4;
+    w4 = theta_hat_1 + w4;
+    w4 = fmax(w4, 0.1);
+    w4 = fmin(w4, 0.5);
+    w5 = w4 - theta_hat_1;
+    w5 = yd_1 * w5;
+    w2 = w2 + w5;
+    w2 = w2 / 0.0001;
+    w0 = w0 + w2;
+    w2 = w3 * w6;
+    w2 = 0.02 * w2;
+    w2 = theta_hat_2 - w2;
+    w2 = fmax(w2, 20.0);
+    w2 = fmin(w2, 30.0);
+    w3 = 0.1 * w6;
+    w3 = theta_hat_3 + w3;
+    w3 = fmax(w3, (-1.0));
+    w3 = fmin(w3, 1.0);
+    /* outputs */
+    u[0] = w0;
+    theta_next[0] = w1;
+    theta_next[1] = w4;
+    theta_next[2] = w2;
+    theta_next[3] = w3;
+    (void)xc_next;
+}
+
+/* x_c(0) of [27] (0 CasADi instructions) */
+/* xc0: (x0[3], yd0[4]) -> (xc0[0]) */
+void dcarc_pendulum_actuator__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc_real *xc0)
+{
+    /* inputs */
+    (void)x0;
+    (void)yd0;
+    /* intermediate terms (0) */
+    /* outputs */
+    (void)xc0;
+}
+
+/* y_d(t) and its derivatives (28 CasADi instructions) */
+/* reference: (t) -> (yd[4]) */
+void dcarc_pendulum_actuator__k_reference(const dcarc_real *t, dcarc_real *yd)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5;
+    /* inputs */
+    const dcarc_real t_0 = t[0];
+    /* intermediate terms (17) */
+    w0 = sin(t_0);
+    w0 = 0.3 * w0;
+    w1 = 2.3 * t_0;
+    w2 = sin(w1);
+    w3 = 0.1 * w2;
+    w3 = w0 + w3;
+    w4 = cos(t_0);
+    w4 = 0.3 * w4;
+    w1 = cos(w1);
+    w5 = 0.22999999999999998 * w1;
+    w5 = w4 + w5;
+    w2 = 0.5289999999999999 * w2;
+    w0 = w0 + w2;
+    w0 = -w0;
+    w1 = 1.2166999999999997 * w1;
+    w1 = w4 + w1;
+    w1 = -w1;
+    /* outputs */
+    yd[0] = w3;
+    yd[1] = w5;
+    yd[2] = w0;
+    yd[3] = w1;
+}

@@ -1,0 +1,37 @@
+/* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+#ifndef DCARC_PENDULUM_ACTUATOR__KERNEL_H
+#define DCARC_PENDULUM_ACTUATOR__KERNEL_H
+
+/* Internal: the control law printed from CasADi's instruction list, for
+ * dcarc_pendulum_actuator.c. Not part of the API: every symbol here is named
+ * dcarc_pendulum_actuator__k_* (two underscores, so that no other controller's names can
+ * collide with them) and hidden from a shared library's exports where the compiler supports it. */
+#include "dcarc_pendulum_actuator.h"
+
+#if defined(__GNUC__) && !defined(_WIN32) && !defined(__CYGWIN__)
+#define DCARC_PENDULUM_ACTUATOR__INTERNAL __attribute__((visibility("hidden")))
+#else
+#define DCARC_PENDULUM_ACTUATOR__INTERNAL
+#endif
+
+/* v of [46] (backstepping), theta_hat and x_c after one sample from (t, x, x_c, theta_hat,
+ * y_d): projection [4], ZOH of [24] */
+/* control: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0]) */
+DCARC_PENDULUM_ACTUATOR__INTERNAL
+void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x,
+                                        const dcarc_real *xc, const dcarc_real *theta_hat,
+                                        const dcarc_real *yd, dcarc_real *u,
+                                        dcarc_real *theta_next, dcarc_real *xc_next);
+
+/* x_c(0) of [27] */
+/* xc0: (x0[3], yd0[4]) -> (xc0[0]) */
+DCARC_PENDULUM_ACTUATOR__INTERNAL
+void dcarc_pendulum_actuator__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc_real *xc0);
+
+/* y_d(t) and its derivatives */
+/* reference: (t) -> (yd[4]) */
+DCARC_PENDULUM_ACTUATOR__INTERNAL
+void dcarc_pendulum_actuator__k_reference(const dcarc_real *t, dcarc_real *yd);
+
+#endif /* DCARC_PENDULUM_ACTUATOR__KERNEL_H */

@@ -1,0 +1,155 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
+ * after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_third_order_integral__kernel.h"
+
+/* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
+ * [4], ZOH of [24] (94 CasADi instructions) */
+/* control: (t, x[3], xc[1], theta_hat[3], yd[4]) -> (u, theta_next[3], xc_next[1]) */
+void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real *x,
+                                           const dcarc_real *xc, const dcarc_real *theta_hat,
+                                           const dcarc_real *yd, dcarc_real *u,
+                                           dcarc_real *theta_next, dcarc_real *xc_next)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real x_2 = x[2];
+    const dcarc_real xc_0 = xc[0];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    const dcarc_real yd_3 = yd[3];
+    (void)t;
+    /* intermediate terms (60) */
+    w0 = yd_2 * theta_hat_0;
+    w1 = yd_1 * theta_hat_1;
+    w0 = w0 + w1;
+    w1 = sin(yd_0);
+    w2 = w1 * theta_hat_2;
+    w0 = w0 + w2;
+    w0 = yd_3 + w0;
+    w2 = x_0 - yd_0;
+    w3 = 1175.0 * w2;
+    w4 = x_1 - yd_1;
+    w5 = 60.0 * w4;
+    w3 = w3 + w5;
+    w5 = x_2 - yd_2;
+    w3 = w3 + w5;
+    w6 = 216.38031989369705 * xc_0;
+    w3 = w3 + w6;
+    w6 = (-1257.333481724852) * w3;
+    w7 = 7499.999999999999 * w2;
+    w6 = w6 - w7;
+    w7 = 1175.0 * w4;
+    w5 = 60.0 * w5;
+    w5 = w7 + w5;
+    w5 = w6 - w5;
+    w6 = 43.28990078144146 * xc_0;
+    w7 = 1209.7916009441474 * w2;
+    w6 = w6 + w7;
+    w4 = 176.28123633665348 * w4;
+    w4 = w6 + w4;
+    w4 = w5 - w4;
+    w0 = w0 + w4;
+    w4 = fabs(yd_2);
+    w4 = 3.0 * w4;
+    w5 = fabs(yd_1);
+    w5 = w5 + w5;
+    w4 = w4 + w5;
+    w5 = fabs(w1);
+    w5 = w5 + w5;
+    w4 = w4 + w5;
+    w4 = w4 + 0.1;
+    w4 = w4 * w4;
+    w4 = w4 * w3;
+    w4 = w4 / 0.04;
+    w0 = w0 - w4;
+    w4 = yd_2 * w3;
+    w4 = 0.002 * w4;
+    w4 = theta_hat_0 - w4;
+    w4 = fmax(w4, 1.0);
+    w4 = fmin(w4, 4.0);
+    w5 = yd_1 * w3;
+    w5 = 0.002 * w5;
+    w5 = theta_hat_1 - w5;
+    w5 = fmax(w5, 0.0);
+    w5 = fmin(w5, 2.0);
+    w1 = w1 * w3;
+    w1 = 0.002 * w1;
+    w1 = theta_hat_2 - w1;
+    w1 = fmax(w1, (-1.0));
+    w1 = fmin(w1, 1.0);
+    w2 = 0.0034661192864880626 * w2;
+    w2 = xc_0 + w2;
+    /* outputs */
+    u[0] = w0;
+    theta_next[0] = w4;
+    theta_next[1] = w5;
+    theta_next[2] = w1;
+    xc_next[0] = w2;
+}
+
+/* x_c(0) of [27] (18 CasADi instructions) */
+/* xc0: (x0[3], yd0[4]) -> (xc0[1]) */
+void dcarc_third_order_integral__k_xc0(const dcarc_real *x0, const dcarc_real *yd0,
+                                       dcarc_real *xc0)
+{
+    dcarc_real w0, w1;
+    /* inputs */
+    const dcarc_real x0_0 = x0[0];
+    const dcarc_real x0_1 = x0[1];
+    const dcarc_real x0_2 = x0[2];
+    const dcarc_real yd0_0 = yd0[0];
+    const dcarc_real yd0_1 = yd0[1];
+    const dcarc_real yd0_2 = yd0[2];
+    /* intermediate terms (8) */
+    w0 = x0_0 - yd0_0;
+    w0 = 1175.0 * w0;
+    w1 = x0_1 - yd0_1;
+    w1 = 60.0 * w1;
+    w0 = w0 + w1;
+    w1 = x0_2 - yd0_2;
+    w0 = w0 + w1;
+    w0 = (-0.004621492381984084) * w0;
+    /* outputs */
+    xc0[0] = w0;
+}
+
+/* y_d(t) and its derivatives (26 CasADi instructions) */
+/* reference: (t) -> (yd[4]) */
+void dcarc_third_order_integral__k_reference(const dcarc_real *t, dcarc_real *yd)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5;
+    /* inputs */
+    const dcarc_real t_0 = t[0];
+    /* intermediate terms (16) */
+    w0 = sin(t_0);
+    w0 = 0.5 * w0;
+    w1 = t_0 + t_0;
+    w2 = cos(w1);
+    w3 = 0.2 * w2;
+    w3 = w0 - w3;
+    w4 = cos(t_0);
+    w4 = 0.5 * w4;
+    w1 = sin(w1);
+    w5 = 0.4 * w1;
+    w5 = w4 + w5;
+    w2 = 0.8 * w2;
+    w0 = w2 - w0;
+    w1 = 1.6 * w1;
+    w1 = w1 + w4;
+    w1 = -w1;
+    /* outputs */
+    yd[0] = w3;
+    yd[1] = w5;
+    yd[2] = w0;
+    yd[3] = w1;
+}

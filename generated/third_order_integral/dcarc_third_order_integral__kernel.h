@@ -1,0 +1,38 @@
+/* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+#ifndef DCARC_THIRD_ORDER_INTEGRAL__KERNEL_H
+#define DCARC_THIRD_ORDER_INTEGRAL__KERNEL_H
+
+/* Internal: the control law printed from CasADi's instruction list, for
+ * dcarc_third_order_integral.c. Not part of the API: every symbol here is named
+ * dcarc_third_order_integral__k_* (two underscores, so that no other controller's names can
+ * collide with them) and hidden from a shared library's exports where the compiler supports it. */
+#include "dcarc_third_order_integral.h"
+
+#if defined(__GNUC__) && !defined(_WIN32) && !defined(__CYGWIN__)
+#define DCARC_THIRD_ORDER_INTEGRAL__INTERNAL __attribute__((visibility("hidden")))
+#else
+#define DCARC_THIRD_ORDER_INTEGRAL__INTERNAL
+#endif
+
+/* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
+ * [4], ZOH of [24] */
+/* control: (t, x[3], xc[1], theta_hat[3], yd[4]) -> (u, theta_next[3], xc_next[1]) */
+DCARC_THIRD_ORDER_INTEGRAL__INTERNAL
+void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real *x,
+                                           const dcarc_real *xc, const dcarc_real *theta_hat,
+                                           const dcarc_real *yd, dcarc_real *u,
+                                           dcarc_real *theta_next, dcarc_real *xc_next);
+
+/* x_c(0) of [27] */
+/* xc0: (x0[3], yd0[4]) -> (xc0[1]) */
+DCARC_THIRD_ORDER_INTEGRAL__INTERNAL
+void dcarc_third_order_integral__k_xc0(const dcarc_real *x0, const dcarc_real *yd0,
+                                       dcarc_real *xc0);
+
+/* y_d(t) and its derivatives */
+/* reference: (t) -> (yd[4]) */
+DCARC_THIRD_ORDER_INTEGRAL__INTERNAL
+void dcarc_third_order_integral__k_reference(const dcarc_real *t, dcarc_real *yd);
+
+#endif /* DCARC_THIRD_ORDER_INTEGRAL__KERNEL_H */
