@@ -64,7 +64,12 @@ def test_zero_delta_gives_asymptotic_tracking(stem):
     assert r.checks["asymptotic_tracking"][0] is True
 
 
-@pytest.mark.parametrize("stem", IDS)
+# a whole run through the Python backend takes seconds: one example in the fast subset
+BACKEND_CASES = [pytest.param(s, marks=() if s == "first_order" else pytest.mark.slow)
+                 for s in IDS]
+
+
+@pytest.mark.parametrize("stem", BACKEND_CASES)
 def test_c_and_python_backends_agree(stem):
     d = design_for(str(ROOT / "examples" / f"{stem}.yaml"))
     sc = Scenario(name="agree", theta="random", delta="random", duration=1.0,
