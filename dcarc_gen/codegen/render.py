@@ -331,11 +331,13 @@ def plausibility_limits(d: Design) -> Limits:
 
 
 def _limit_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
-    """README rows: one interval per measured state and per reference derivative."""
-    rows = [(s, f"[{lo:.6g}, {hi:.6g}]") for s, lo, hi in zip(lim.names, lim.x_lo, lim.x_hi)]
+    """README rows: one interval per measured state and per reference derivative, with the
+    exact limits the C compares against (shortest round-trip decimal)."""
+    rows = [(s, f"[{float(lo)!r}, {float(hi)!r}]")
+            for s, lo, hi in zip(lim.names, lim.x_lo, lim.x_hi)]
     for k, a in enumerate(lim.yd_abs):
         label = "y_d" if k == 0 else f"y_d^({k})"
-        rows.append((f"yd[{k}] ({label})", f"[{-a:.6g}, {a:.6g}]"))
+        rows.append((f"yd[{k}] ({label})", f"[{-float(a)!r}, {float(a)!r}]"))
     return rows
 
 
