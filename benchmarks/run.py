@@ -372,7 +372,7 @@ ARM_MISSING = {"skipped": "arm-none-eabi-gcc not installed"}
 
 
 def bench_footprint(work) -> dict:
-    """Cortex-M4 text/data/bss, stack of step and soft-double calls (codegen.measure_footprint)."""
+    """Cortex-M4 text/data/bss, stack of step and soft-double calls (render.measure_footprint)."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return ARM_MISSING
     from dcarc_gen.codegen.render import measure_footprint

@@ -1,7 +1,9 @@
 """dcarc-gen: Desired Compensation Adaptive Robust Control (B. Yao) code generator.
 
-Pipeline: spec (:mod:`dcarc_gen.spec`) -> symbolic model (:mod:`dcarc_gen.model`)
--> design (:mod:`dcarc_gen.design`) -> report (:mod:`dcarc_gen.report`).
+Pipeline, one subpackage a stage: spec (:mod:`dcarc_gen.spec`) -> design
+(:mod:`dcarc_gen.design`) -> code generation (:mod:`dcarc_gen.codegen`) ->
+verification (:mod:`dcarc_gen.verify`); then :mod:`dcarc_gen.tune` and the
+command line :mod:`dcarc_gen.cli`. The theory is in ``docs/theory.md``.
 """
 
 __version__ = "0.1.0"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -20,7 +21,33 @@ from dcarc_gen.errors import DcarcError
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL = 3
-POSITIVE = click.FloatRange(min=0, min_open=True)  # finite: click rejects nan; inf below
+MAX_GAMMA_SCALE = 1e6  # a larger scale of Γ only overflows the adaptation step
+
+
+class _FinitePositive(click.ParamType):
+    """A finite number > 0 (click's FloatRange lets nan and inf through)."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not (math.isfinite(v) and v > 0):
+            self.fail(f"must be a finite number > 0, got {value!r}", param, ctx)
+        return v
+
+
+POSITIVE = _FinitePositive()
+
+
+def _writable_parent(path: Path, hint: str) -> None:
+    """Refuse an output path whose folder cannot be written, before any work is done."""
+    parent = path.resolve().parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise click.BadParameter(f"cannot write {path}: the folder {parent} does not exist "
+                                 "or is not writable", param_hint=hint)
 
 
 def _resolve_spec(spec: str) -> Path:
@@ -47,6 +74,10 @@ class _Group(click.Group):
             ctx.exit(EXIT_USER_ERROR)
         except (click.exceptions.Exit, click.ClickException, click.Abort):
             raise
+        except OSError as exc:  # the user's file system: a path that cannot be written or read
+            where = f" ({exc.filename})" if exc.filename else ""
+            click.echo(f"error: {exc.strerror or exc}{where}", err=True)
+            ctx.exit(EXIT_USER_ERROR)
         except Exception as exc:  # an internal bug: say so, briefly
             if ctx.params.get("debug"):
                 traceback.print_exc()
@@ -133,8 +164,8 @@ def _scenarios(spec_obj, d, scenarios_file):
               help="YAML file with a 'scenarios:' list (default: the spec's scenarios).")
 @click.option("--runs", type=click.IntRange(1, 100000), default=None,
               help="Monte Carlo: this many random scenarios instead.")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=2.0,
-              show_default=True, help="Duration of each Monte Carlo run [s].")
+@click.option("--duration", type=POSITIVE, default=2.0,
+              show_default=True, help="Duration of each Monte Carlo run [s] (with --runs).")
 @click.option("--jobs", type=click.IntRange(1, 256), default=None,
               help="Parallel processes for --runs (default: all cores).")
 @click.option("--backend", type=click.Choice(["c", "python"]), default="c", show_default=True,
@@ -143,10 +174,14 @@ def _scenarios(spec_obj, d, scenarios_file):
               default=None, help="Write signals (NPZ), plots (PNG) and report.md here.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
 def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed) -> None:
-    """Simulate SPEC in closed loop and check it against Theorem 3.
+    """Simulate SPEC in closed loop and check it against Theorem 3 (Theorem 4 with input
+    dynamics).
 
     Exit status 1 when any check fails or a scenario breaks the spec's assumptions.
     """
+    if runs is not None and backend != "c":
+        raise click.UsageError("--runs (Monte Carlo) runs the compiled C controller; "
+                               "--backend python is for scenario runs")
     from dcarc_gen.design import design
     from dcarc_gen.spec import load_spec
     from dcarc_gen.verify.harness import monte_carlo, simulate_scenarios
@@ -171,8 +206,8 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
               help="Comma-separated scale factors applied to the spec's Γ.")
 @click.option("--noise", "noise_items", multiple=True, metavar="STATE=SIGMA",
               help="Measurement noise σ per state (default: 0.2 % of the last state's range).")
-@click.option("--duration", type=click.FloatRange(min=0, min_open=True), default=3.0,
-              show_default=True)
+@click.option("--duration", type=POSITIVE, default=3.0, show_default=True,
+              help="Duration of each run [s].")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Write comparison.csv, comparison.png and report.md here.")
 def compare(spec, gammas, noise_items, duration, out_dir) -> None:
@@ -187,16 +222,29 @@ def compare(spec, gammas, noise_items, duration, out_dir) -> None:
     except ValueError:
         raise click.BadParameter(f"expected numbers separated by commas, got {gammas!r}",
                                  param_hint="--gammas") from None
+    if not all(math.isfinite(g) and 0 <= g <= MAX_GAMMA_SCALE for g in scales):
+        raise click.BadParameter(f"each scale must be a finite number in [0, "
+                                 f"{MAX_GAMMA_SCALE:g}], got {gammas!r}", param_hint="--gammas")
     noise = None
     if noise_items:
         noise = {}
+        states = list(spec_obj.plant.states)
+        if spec_obj.has_input_dynamics:
+            states.append(spec_obj.plant.input)
         for item in noise_items:
             key, _, val = item.partition("=")
             try:
-                noise[key] = float(val)
+                sigma = float(val)
             except ValueError:
                 raise click.BadParameter(f"expected STATE=SIGMA, got {item!r}",
                                          param_hint="--noise") from None
+            if key not in states:
+                raise click.BadParameter(f"{key!r} is not a measured state (states: "
+                                         f"{', '.join(states)})", param_hint="--noise")
+            if not (math.isfinite(sigma) and sigma >= 0):
+                raise click.BadParameter(f"σ must be a finite number ≥ 0, got {item!r}",
+                                         param_hint="--noise")
+            noise[key] = sigma
     width = spec_obj.domain[spec_obj.plant.states[0]]
     base = Scenario(name="compare", theta="random", delta="random", duration=duration,
                     initial_error=0.02 * (width[1] - width[0]), seed=3)
@@ -227,11 +275,9 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
     from dcarc_gen.tune import report_text, tradeoff_plot, tuned_yaml
     from dcarc_gen.tune import tune as run_tune
 
-    for name, value in (("--accuracy", accuracy), ("--rate", rate), ("--u-max", u_max)):
-        if value is not None and not math.isfinite(value):
-            raise click.BadParameter(f"must be a finite number, got {value!r}",
-                                     param_hint=name)
     path = _resolve_spec(spec)
+    if out is not None:
+        _writable_parent(out, "-o/--out")
     result = run_tune(load_spec(path), accuracy, rate, u_max, seed=seed, maxiter=maxiter,
                       progress=not quiet)
     click.echo(report_text(result, accuracy, rate, u_max), nl=False)

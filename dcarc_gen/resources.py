@@ -1,7 +1,8 @@
-"""Files shipped with the package: bundled examples (and, later, templates).
+"""Files shipped with the package: the bundled examples and the Jinja2 templates.
 
-In a wheel they live inside the package (``dcarc_gen/examples``); in a source
-checkout they are the top-level ``examples/`` folder.
+In a wheel they live inside the package (``dcarc_gen/examples``,
+``dcarc_gen/templates``); in a source checkout they are the top-level
+``examples/`` and ``templates/`` folders.
 """
 
 from __future__ import annotations

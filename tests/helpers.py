@@ -1,14 +1,18 @@
-"""Plain helpers for the tests: build specs in code, design them, find the examples."""
+"""Plain helpers for the tests: build specs in code, design them, find the examples,
+generate, build and import generated controllers."""
 
 from __future__ import annotations
 
 import copy
+import importlib.util
 import io
+import sys
 from functools import cache
 from pathlib import Path
 
 from ruamel.yaml import YAML
 
+from dcarc_gen.codegen import CConfig, generate
 from dcarc_gen.design import Design, design
 from dcarc_gen.spec import load_spec, load_spec_text
 
@@ -67,3 +71,22 @@ def design_of(data: dict):
 def design_for(spec_path: str) -> Design:
     """The design of a spec file, computed once per test session."""
     return design(load_spec(spec_path))
+
+
+def generate_into(spec_path, out_dir, precision="double", table_end=None):
+    """Generate a spec's controller into ``out_dir``: (design, folder)."""
+    d = design_for(str(spec_path))
+    folder = generate(d, Path(spec_path).read_bytes(), out_dir,
+                      CConfig(precision=precision, table_end=table_end))
+    return d, folder
+
+
+def import_wrapper(folder: Path):
+    """Import the generated <name>.py under a unique module name."""
+    name = folder.name
+    mod_name = f"gen_{name}_{abs(hash(str(folder)))}"
+    spec = importlib.util.spec_from_file_location(mod_name, folder / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[mod_name] = mod
+    spec.loader.exec_module(mod)
+    return mod

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 from click.testing import CliRunner
-from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper
 
 from dcarc_gen.cli import main
 from dcarc_gen.codegen import CConfig, build, render

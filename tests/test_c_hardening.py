@@ -9,7 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper
 
 from dcarc_gen.codegen import build
 from dcarc_gen.spec.scenario import Scenario

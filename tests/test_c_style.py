@@ -9,8 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
-from helpers import base_spec, design_of
+from helpers import ROOT, base_spec, design_for, design_of, generate_into, import_wrapper
 
 from dcarc_gen.codegen import CConfig, build, render
 from dcarc_gen.verify import simulate

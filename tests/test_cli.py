@@ -1,6 +1,7 @@
 """The check / schema / examples commands on the bundled examples."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -94,3 +95,15 @@ def test_schema_accepts_the_examples(example_path):
 
     data, _ = load_yaml_file(example_path)
     jsonschema.validate(data, json_schema())
+
+
+@pytest.mark.parametrize("name", ["linear_motor", "linear_motor_force"])
+def test_design_report_doc_lists_every_json_key(name):
+    """docs/design-report.md names every key `check --json` prints (top level, gains, stage)."""
+    res = CliRunner().invoke(main, ["check", "--json", name])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "design-report.md").read_text()
+    keys = set(data) | set(data["gains"]) | set(data["backstepping"] or {})
+    missing = sorted(k for k in keys if f"`{k}`" not in doc)
+    assert not missing, missing

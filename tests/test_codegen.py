@@ -9,7 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

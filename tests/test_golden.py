@@ -12,7 +12,7 @@ import subprocess
 import sys
 
 import pytest
-from codegen_helpers import ROOT, design_for
+from helpers import ROOT, design_for
 
 from dcarc_gen.codegen import CConfig, render, write_folder
 

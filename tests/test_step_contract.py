@@ -14,7 +14,7 @@ import ctypes
 
 import numpy as np
 import pytest
-from codegen_helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper
 
 from dcarc_gen.codegen import status
 from dcarc_gen.spec.scenario import Scenario

@@ -34,8 +34,8 @@ THEORY = ROOT / "docs" / "theory.md"
 # not a value (after '=' or ':'), not a Markdown link label ([1](url)).
 CITATION = re.compile(r"(?<![\w)\]}'\"`])(?<![=:])(?<![=:] )\[(\d{1,2})\](?!\()")
 TAG = re.compile(r"\\tag\{(\d+)\}")
-THEORY_REF = re.compile(r"theory\s+§\s*(\d+)")
-PAPER_REF = re.compile(r"paper\s+§\s*(\d+)")
+THEORY_REF = re.compile(r"theory\s+§\s*(\d+)", re.IGNORECASE)
+PAPER_REF = re.compile(r"paper\s+§\s*(\d+)", re.IGNORECASE)
 PAPER_SECTIONS = range(1, 7)  # paper §1 introduction … paper §6 conclusions
 
 _STRING_TOKENS = {tokenize.STRING, tokenize.COMMENT}
@@ -277,3 +277,31 @@ def test_readme_and_every_generated_readme_cite_the_paper():
         assert "Desired Compensation Adaptive Robust Control" in text, path
         assert "IMECE 1998" in text and "061001" in text, path
         assert "docs/theory.md" in text, path
+
+
+def bare_section_signs(text: str) -> list[str]:
+    """Every '§' not preceded by 'paper' or 'theory' (any case) nor continuing a range (–§)."""
+    out = []
+    for m in re.finditer("§", text):
+        before = text[max(0, m.start() - 8):m.start()]
+        if not re.search(r"(paper|theory)\s+$", before, re.IGNORECASE) and \
+                not before.endswith("–"):
+            out.append(text[max(0, m.start() - 20):m.end() + 3].replace("\n", " "))
+    return out
+
+
+def test_bare_section_sign_is_found():
+    found = bare_section_signs("see §3 and theory §4, Paper §5–§6")
+    assert len(found) == 1 and found[0].startswith("see §3")
+
+
+def test_no_bare_section_sign_anywhere():
+    """A bare '§' is ambiguous (the paper's or docs/theory.md's?): none in any cited file."""
+    bad = []
+    for path in cited_files() + [THEORY]:
+        rel = path.relative_to(ROOT)
+        text = path.read_text(encoding="utf-8")
+        if path.name == "test_theory_doc.py":
+            continue
+        bad += [f"{rel}: {b}" for b in bare_section_signs(text)]
+    assert not bad, bad

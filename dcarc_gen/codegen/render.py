@@ -331,8 +331,9 @@ def plausibility_limits(d: Design) -> Limits:
 
 
 def _limit_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
-    """README rows: one interval per measured state and per reference derivative, with the
-    exact limits the C compares against (shortest round-trip decimal)."""
+    """README rows: one interval per measured state and per reference derivative (the
+    double-precision limits, shortest round-trip decimal; a single-precision build
+    compares against them rounded to float)."""
     rows = [(s, f"[{float(lo)!r}, {float(hi)!r}]")
             for s, lo, hi in zip(lim.names, lim.x_lo, lim.x_hi)]
     for k, a in enumerate(lim.yd_abs):

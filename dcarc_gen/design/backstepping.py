@@ -232,6 +232,7 @@ def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, ada
         hint_auto="give an explicit k_su that the sampled loop bears (Theorem 4 is then not "
                   "certified), a shorter sample time, or a smaller domain",
         hint_given="lower k_su or shorten the sample time", show_required=True,
+        grid=options.grid_zu,
         info={"epsilon_u": eps_u, "g_u": g_u, "d2": d2, "d_xi": d_xi,
               "delta_phi_u_auto": dphiu_auto, "nodes": nodes})
 
@@ -383,7 +384,7 @@ def frozen_time_check(spec: Spec, model: SymbolicModel, control: ca.Function,
             C[N:, 0] = loop.Bd.ravel()
             C[N:, N:] = loop.Ad
         worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(C)))))
-    return LoopCheck(rho_at_min=float("nan"), rho_at_max=worst)
+    return LoopCheck(rho_at_min=float("nan"), rho_at_max=worst, rho_worst=worst)
 
 
 def check_input_domain(spec: Spec, model: SymbolicModel, adapt: Adaptation,

@@ -19,6 +19,7 @@ from dcarc_gen.design.adaptation import Adaptation, alpha_a, saturate
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi, transformed
 from dcarc_gen.design.linear import SampledLoop, SlidingDesign
 from dcarc_gen.design.model import SymbolicModel
+from dcarc_gen.design.options import DesignOptions
 from dcarc_gen.design.robust import regressor_bound, robust_term
 from dcarc_gen.design.sampled_check import linear_loop_check
 from dcarc_gen.design.stage import LawStage
@@ -104,7 +105,7 @@ def compensator_update(loop: SampledLoop, xc: ca.SX, e1: ca.SX) -> ca.SX:
 
 def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
                       adapt: Adaptation, bounds: RegressorBounds, loop: SampledLoop,
-                      gain_sweep: int) -> LawStage:
+                      options: DesignOptions) -> LawStage:
     """The ξ stage: CasADi functions of [33] (or ARC), its gains and Theorem 3 [38]."""
     c = spec.controller
     law = c.law
@@ -176,8 +177,8 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
                    "xc0": _xc0_function(lin, n)},
         grid_function=grid_function, grid_axes=tuple(model.state_names),
         lambda_V=float(min(lin.lambda_V_x, 2.0 * c.k_xi)), epsilon_V=float(c.epsilon),
-        loop_check=linear_loop_check(loop, gain_sweep),
+        loop_check=linear_loop_check(loop, options.gain_sweep), grid=options.grid_xi,
         hint_auto="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
                   "sample time, or an explicit gain k_s1",
-        hint_given="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
-                   "sample time, or an explicit gain k_s1")
+        hint_given="lower the explicit k_s1 (the certificate then says whether [34] still "
+                   "holds), use a smoother model, a smaller domain or a shorter sample time")

@@ -53,7 +53,8 @@ class Design:
     """Everything the code generator and the verifier need (plain numbers + CasADi).
 
     Matrices are numpy arrays; ``functions["control"]`` is the CasADi Function
-    of the last stage, ``(t, x, xc, theta_hat, yd) -> (u, theta_next, xc_next, ...)``.
+    of the last stage, ``(t, x, xc, theta_hat, yd) -> (u, ...)``, the outputs named
+    (``f.name_out()``: ``tau``, ``theta_next``, ``xc_next``, ``xi``, ...).
     """
 
     spec: Spec
@@ -132,10 +133,23 @@ class Design:
         return np.array(self.functions["xc0"](x0, yd0), dtype=float).ravel()
 
 
-def linear_part(spec: Spec, model: SymbolicModel, law: str, warnings: list[str]) -> tuple[
-        FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, str, ComplexArray,
-        RegressorBounds]:
-    """Steps 2–3: the linear design, its sampled loop and the regressor bounds."""
+@dataclass(frozen=True)
+class LinearChoice:
+    """The linear part as chosen from the spec: the realised compensator [24], the gains
+    l, the requested poles, and the regressor bounds that depend on them [32]."""
+
+    A_c: FloatArray
+    B_c: FloatArray
+    C_c: FloatArray
+    l: FloatArray
+    scaling: FloatArray
+    realisation: str
+    requested_poles: ComplexArray
+    bounds: RegressorBounds
+
+
+def linear_part(spec: Spec, model: SymbolicModel, law: str) -> LinearChoice:
+    """Poles or l → K = [C_c, l] [26], the compensator realisation, and δ_φ with [32]."""
     smap = source_map(spec)
     n = spec.n
     A_c, B_c, C_given, realisation = linear_spec.compensator_from_spec(spec)
@@ -153,15 +167,15 @@ def linear_part(spec: Spec, model: SymbolicModel, law: str, warnings: list[str])
         A_c, B_c, C_c = linear.rescale(A_c, B_c, C_c, scaling)
     K_norm = float(np.linalg.norm(np.concatenate([C_c.ravel(), l])))
     bounds = regressor_bounds(spec, model, law, K_norm, m)
-    return A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds
+    return LinearChoice(A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds)
 
 
-def lyapunov_part(spec: Spec, model: SymbolicModel, A_c: FloatArray, B_c: FloatArray,
-                  C_c: FloatArray, l: FloatArray, scaling: FloatArray, bounds: RegressorBounds,
+def lyapunov_part(spec: Spec, model: SymbolicModel, choice: LinearChoice,
                   options: DesignOptions, warnings: list[str]) -> linear.SlidingDesign:
     """Q_ξ (given or auto), k_0 and the assembled :class:`SlidingDesign` with P_ξ [30]."""
     smap = source_map(spec)
     c = spec.controller
+    A_c, B_c, C_c, l = choice.A_c, choice.B_c, choice.C_c, choice.l
     n, nc = spec.n, A_c.shape[0]
     m = nc + n - 1
     Q = linear_spec.q_from_spec(spec, m)
@@ -171,7 +185,8 @@ def lyapunov_part(spec: Spec, model: SymbolicModel, A_c: FloatArray, B_c: FloatA
             warnings.append("n = 1 without a compensator has no x_ξ: Q_xi and k0 are unused")
     else:
         if Q is None:
-            dx = sampled_check.max_over_domain(bounds.delta_x, model, spec, options.grid_xi)
+            dx = sampled_check.max_over_domain(choice.bounds.delta_x, model, spec,
+                                               options.grid_xi)
             Q = linear_spec.auto_q(n, A_c, B_c, C_c, l, dx, spec)
         lam_q = float(np.linalg.eigvalsh(Q).min())
         if c.k0 == "auto":
@@ -181,7 +196,7 @@ def lyapunov_part(spec: Spec, model: SymbolicModel, A_c: FloatArray, B_c: FloatA
             if not 0 < k0 < lam_q:
                 raise smap.error(("controller", "k0"), f"k_0 = {k0:g} must satisfy "
                                  f"0 < k_0 < λ_min(Q_ξ) = {lam_q:.6g} [34]")
-    lin = linear.assemble(n, A_c, B_c, C_c, l, Q, k0, scaling)
+    lin = linear.assemble(n, A_c, B_c, C_c, l, Q, k0, choice.scaling)
     if m and not np.all(lin.poles.real < 0):
         raise smap.error(("controller", "l" if c.l is not None else "poles"),
                          "A_ξ is not Hurwitz (eigenvalues "
@@ -219,6 +234,29 @@ def regressor_certificate(law: str, bounds: RegressorBounds) -> str:
     return "δ_φ [23]: given explicitly; the guarantee assumes it is a valid bound."
 
 
+def certificate(law: str, bounds: RegressorBounds, stages: list[LawStage]
+                ) -> tuple[bool, list[str]]:
+    """Whether the theorem of the design is certified, with one line per reason:
+    δ_φ, each stage's gain condition, and what the continuous-time guarantee covers."""
+    ok, lines = True, [regressor_certificate(law, bounds)]
+    for i, stage in enumerate(stages):
+        stage_ok, text = sampled_check.certify(stage)
+        ok = ok and stage_ok
+        lines += text
+        if i == 0:
+            lines.append(CONTINUOUS_TIME_NOTE)
+    return ok, lines
+
+
+def design_warnings(spec: Spec, lin: linear.SlidingDesign, stages: list[LawStage]
+                    ) -> list[str]:
+    """The ξ stage's warnings, the linear part's, then the later stages'."""
+    out = sampled_check.warnings_for(stages[0], spec, lin) + linear_warnings(spec, lin)
+    for stage in stages[1:]:
+        out += sampled_check.warnings_for(stage, spec, lin)
+    return out
+
+
 CONTINUOUS_TIME_NOTE = ("The guarantee is for continuous time and holds while the state stays "
                         "in the operating domain; the sampled loop is checked separately.")
 
@@ -249,12 +287,12 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     model = build_model(spec)
     adapt = Adaptation.from_spec(spec, law)
 
-    A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds = linear_part(
-        spec, model, law, warnings)
-    lin = lyapunov_part(spec, model, A_c, B_c, C_c, l, scaling, bounds, options, warnings)
+    choice = linear_part(spec, model, law)
+    bounds = choice.bounds
+    lin = lyapunov_part(spec, model, choice, options, warnings)
     loop = linear.sampled_loop(lin, c.sample_time)
 
-    stages = [normal_form_stage(spec, model, lin, adapt, bounds, loop, options.gain_sweep)]
+    stages = [normal_form_stage(spec, model, lin, adapt, bounds, loop, options)]
     if spec.has_input_dynamics:
         check_smooth(spec, model)
         stages.append(backstepping_stage(spec, model, lin, adapt, stages[0], bounds, loop,
@@ -267,27 +305,16 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
 
     sampled_check.check_reference_in_domain(spec, model, options.reference_samples)
     sampled_check.check_plant_values(spec, model, options.grid_xi)
+    if bounds.auto is None and law != "arc":
+        sampled_check.check_explicit_delta_phi(spec, model, bounds.delta_phi, options.grid_xi)
     if len(stages) > 1:
         check_input_domain(spec, model, adapt, options.feedforward_samples)
-    grids = [options.grid_xi, options.grid_zu]
-    certified = True
-    lines = [regressor_certificate(law, bounds)]
-    stage_warnings: list[str] = []
-    unbearable: str | None = None
-    for i, stage in enumerate(stages):
-        stage.gains = sampled_check.gain_report(stage, spec, grids[min(i, 1)])
-        ok, text = sampled_check.certify(stage)
-        certified = certified and ok
-        lines += text
-        if i == 0:
-            lines.append(CONTINUOUS_TIME_NOTE)
-    for i, stage in enumerate(stages):
-        stage_warnings += sampled_check.warnings_for(stage, spec, lin)
-        if i == 0:
-            stage_warnings += linear_warnings(spec, lin)
+    for stage in stages:
+        stage.gains = sampled_check.gain_report(stage, spec)
+    certified, lines = certificate(law, bounds, stages)
+    warnings += design_warnings(spec, lin, stages)
     # the stage that drives the plant input decides whether the loop is bearable
     unbearable = sampled_check.refuse_if_unbearable(last, spec)
-    warnings += stage_warnings
     if unbearable:
         warnings.append(unbearable)
         certified = False
@@ -302,6 +329,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                             "reached and the guarantee does not apply")
 
     return Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
-                  stages=stages, law=law, realisation=realisation, requested_poles=req_poles,
+                  stages=stages, law=law, realisation=choice.realisation,
+                  requested_poles=choice.requested_poles,
                   functions=functions, lambda_V=last.lambda_V, epsilon_V=last.epsilon_V,
                   certified=certified, certificate=lines, warnings=warnings)

@@ -117,6 +117,26 @@ def check_plant_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> N
                          f"{np.min(vals[0]):.4g} somewhere in the domain")
 
 
+def check_explicit_delta_phi(spec: Spec, model: SymbolicModel, delta_phi: list[ca.SX],
+                             grid: GridOptions) -> None:
+    """An explicit δ_φ of [23] bounds an absolute value: it must be finite and ≥ 0.
+
+    Checked on the domain grid: a negative value found there is refused (a grid
+    cannot prove the bound valid between its points; the certificate says the
+    guarantee assumes it).
+    """
+    smap = source_map(spec)
+    vals, _ = eval_on_grid(_model_function(list(delta_phi), model), spec, model.state_names,
+                           grid)
+    for i, v in enumerate(vals):
+        path = ("controller", "delta_phi", i)
+        if not np.all(np.isfinite(v)):
+            raise smap.error(path, "δ_φ is not finite somewhere in the operating domain")
+        if np.min(v) < 0:
+            raise smap.error(path, f"δ_φ bounds |φ̃ᵀθ| [23] and must be ≥ 0; it is "
+                             f"{np.min(v):.4g} somewhere in the domain")
+
+
 def bearable_gain(loop: SampledLoop, g_lo: float) -> float:
     """Largest total gain ≥ g_lo for which the sampled linear loop is stable."""
     g = max(g_lo, MIN_GAIN)
@@ -147,7 +167,7 @@ def linear_loop_check(loop: SampledLoop, sweep: int) -> Callable[[float, float],
         gains = np.geomspace(max(g_lo, MIN_GAIN), max(g_hi, MIN_GAIN), sweep)
         rhos = [loop.spectral_radius(g) for g in gains]
         start = g_lo if max(rhos) < 1 else MIN_GAIN
-        return LoopCheck(rho_at_min=rhos[0], rho_at_max=rhos[-1],
+        return LoopCheck(rho_at_min=rhos[0], rho_at_max=rhos[-1], rho_worst=max(rhos),
                          gain_bearable=bearable_gain(loop, start), swept=True)
 
     return check
@@ -157,10 +177,10 @@ def _range(v: FloatArray) -> tuple[float, float]:
     return float(np.min(v)), float(np.max(v))
 
 
-def gain_report(stage: LawStage, spec: Spec, grid: GridOptions) -> GainReport:
+def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     """The stage's gains over the domain grid and its sampled-loop check."""
     (gain, req, h, total), count = eval_on_grid(stage.grid_function, spec, stage.grid_axes,
-                                                grid)
+                                                stage.grid)
     g_lo, g_hi = _range(total)
     if not (math.isfinite(g_lo) and math.isfinite(g_hi)):
         raise source_map(spec).error(("controller",), "the feedback gain is not finite "
@@ -235,10 +255,10 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
         problem = (f"total feedback gain on {stage.error} reaches {r.gain_total[1]:.4g} "
                    f"({stage.gain_name} up to {r.gain[1]:.4g}{asks}, h up to {r.h[1]:.4g}); "
                    f"× T = {r.gain_T:.3g} > {c.limits.max_gain_T:g}")
-    elif r.rho_at_max >= 1 or r.rho_at_min >= 1:
+    elif r.rho_worst >= 1:
         problem = (f"the sampled loop is unstable over the gain range "
                    f"{r.gain_total[0]:.4g}..{r.gain_total[1]:.4g} on {stage.error} (spectral "
-                   f"radius {max(r.rho_at_max, r.rho_at_min):.4f})")
+                   f"radius up to {r.rho_worst:.4f})")
     if problem is None:
         return None
     if not c.limits.enforce:

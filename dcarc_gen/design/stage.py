@@ -1,4 +1,4 @@
-"""The typed shape every stage of the law has (theory §3 and §4).
+"""The typed shape every stage of the law has (theory §3 and theory §4).
 
 A DCARC design is a chain of stages: the normal-form stage drives ξ [25] to
 zero with the gain k_s1 of [34]; with input dynamics a backstepping stage
@@ -18,6 +18,8 @@ from typing import Any
 
 import casadi as ca
 
+from dcarc_gen.design.options import GridOptions
+
 
 @dataclass(frozen=True)
 class LoopCheck:
@@ -30,6 +32,7 @@ class LoopCheck:
 
     rho_at_min: float
     rho_at_max: float
+    rho_worst: float
     gain_bearable: float = float("nan")
     swept: bool = False
 
@@ -50,7 +53,9 @@ class GainReport:
         (+ the adaptation's gain through v_s3 for z_u).
     gain_T : float
         max gain_total × T.
-    rho_at_min, rho_at_max, gain_bearable, swept
+    samples : int
+        Grid points the ranges were taken over.
+    rho_at_min, rho_at_max, rho_worst, gain_bearable, swept
         The stage's :class:`LoopCheck`.
     """
 
@@ -62,6 +67,7 @@ class GainReport:
     samples: int
     rho_at_min: float
     rho_at_max: float
+    rho_worst: float
     gain_bearable: float
     swept: bool
 
@@ -94,6 +100,10 @@ class LawStage:
         Decay rate and ε of the stage's theorem ([38] or [56]).
     loop_check : callable
         ``(g_lo, g_hi) -> LoopCheck`` for the sampled loop.
+    grid : GridOptions
+        The domain grid the stage's gains are evaluated on.
+    hint_auto, hint_given : str
+        What a refusal suggests with an automatic or an explicit gain.
     show_required : bool
         Name the condition's range in a refusal even for an automatic gain (the
         right-hand side of [55] is what makes a backstepping design impractical).
@@ -118,6 +128,7 @@ class LawStage:
     loop_check: Callable[[float, float], LoopCheck]
     hint_auto: str
     hint_given: str
+    grid: GridOptions = field(default_factory=GridOptions)
     show_required: bool = False
     info: dict[str, Any] = field(default_factory=dict)
     gains: GainReport | None = None

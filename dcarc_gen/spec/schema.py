@@ -1,8 +1,8 @@
 """The plant spec: a pydantic v2 description of what the user wrote in YAML.
 
 This module only checks the *shape* of the spec (types, ranges, names, sizes).
-Expressions stay strings here; :mod:`dcarc_gen.model` parses them with the
-whitelist of :mod:`dcarc_gen.expressions`. Every error becomes a
+Expressions stay strings here; :mod:`dcarc_gen.design.model` parses them with
+the whitelist of :mod:`dcarc_gen.spec.expressions`. Every error becomes a
 :class:`~dcarc_gen.errors.SpecError` that names the field path and YAML line.
 
 The format is documented in ``docs/spec-format.md``; ``dcarc-gen schema``

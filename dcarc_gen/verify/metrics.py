@@ -1,6 +1,6 @@
 """Metrics and theorem checks of a closed-loop run (theory §3, Theorem 3 [38]).
 
-From a :class:`~dcarc_gen.simulate.RunLog`: the tracking error e_1, the
+From a :class:`~dcarc_gen.verify.simulate.RunLog`: the tracking error e_1, the
 switching function ξ [25], V_ξ = ½x_ξᵀP_ξx_ξ + ½ξ² [37] against the bound
 e^(−λ_V t)V(0) + (ε/λ_V)(1 − e^(−λ_V t)) [38], control effort and chatter,
 parameter-estimate error, and whether the scenario kept to the spec (θ in

@@ -8,6 +8,7 @@ initial state and the noise are fixed.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -99,10 +100,13 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
         if k not in names:
             raise SpecError(("scenarios", sc.name, "noise", k), "not a measured state "
                             f"(states: {', '.join(names)})")
-        if v < 0:
-            raise SpecError(("scenarios", sc.name, "noise", k), "σ must be ≥ 0")
+        if not (math.isfinite(v) and v >= 0):
+            raise SpecError(("scenarios", sc.name, "noise", k), "σ must be a finite number ≥ 0")
         sigma[names.index(k)] = v
     steps = int(round(sc.duration / design.sample_time))
+    if steps < 1:
+        raise SpecError(("scenarios", sc.name, "duration"), f"{sc.duration:g} s is shorter "
+                        f"than one sample (T = {design.sample_time:g} s)")
     if steps * sc.substeps > MAX_SIM_STEPS * 10 or steps > MAX_SIM_STEPS:
         raise SpecError(("scenarios", sc.name, "duration"), f"{steps} samples × "
                         f"{sc.substeps} substeps is more than this tool simulates "

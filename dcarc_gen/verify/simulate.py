@@ -226,6 +226,13 @@ def _scenario_noise(design: Design, rs: ResolvedScenario, noise: np.ndarray | No
     return out
 
 
+def _init_refused(rs: ResolvedScenario, code: int) -> SpecError:
+    """The controller's init refused the scenario's first measurement: the scenario's fault."""
+    return SpecError(("scenarios", rs.name), f"the controller's init refused the initial "
+                     f"measurement (status {code}, {name_of(code)}): the initial state or its "
+                     "noise is not finite or lies outside the plausibility limits")
+
+
 def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
           noise: np.ndarray | None = None) -> RunLog:
     """One run through the compiled C controller (the code that runs on the target).
@@ -254,8 +261,7 @@ def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
             *(logs[k].ctypes.data_as(P) for k in ("x", "u", "th", "xc", "D", "d")),
             codes.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
     if rc != OK:
-        raise RuntimeError(f"simulation of {rs.name}: init failed with status {rc} "
-                           f"({name_of(rc)})")
+        raise _init_refused(rs, rc)
     t = np.arange(N + 1) * design.sample_time
     return RunLog(t=t, x=logs["x"], u=logs["u"], theta_hat=logs["th"], xc=logs["xc"][:, :nc],
                   Delta=logs["D"], delta=logs["d"], codes=codes, noise=nz, backend="c")
@@ -378,8 +384,7 @@ def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = 
     x = np.asarray(rs.x0, dtype=float).copy()
     code = ctl.init(x + nz[0], ctl.reference(0.0))
     if code != OK:
-        raise RuntimeError(f"simulation of {rs.name}: init failed with status {code} "
-                           f"({name_of(code)})")
+        raise _init_refused(rs, code)
     X, U = np.zeros((N + 1, n)), np.zeros(N)
     TH, XC = np.zeros((N + 1, p)), np.zeros((N + 1, nc))
     D, d = np.zeros(N + 1), np.zeros(N + 1)

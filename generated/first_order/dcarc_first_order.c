@@ -9,7 +9,8 @@
 static const dcarc_real dcarc_theta0[DCARC_FIRST_ORDER_NP] = { 0.5, 0.25, 0.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+ * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
+ * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_FIRST_ORDER_NX] = { -20.0 };
 static const dcarc_real dcarc_x_hi[DCARC_FIRST_ORDER_NX] = { 22.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 17.963126184154195, 24.9 };

@@ -9,7 +9,8 @@
 static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_FORCE_NP] = { 1.0, 0.5, 0.0, 60.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+ * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
+ * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_LINEAR_MOTOR_FORCE_NX] = { -4.2, -21.0, -840.0 };
 static const dcarc_real dcarc_x_hi[DCARC_LINEAR_MOTOR_FORCE_NX] = { 4.2, 21.0, 840.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_FORCE_NYD] = { 2.0, 4.141592653589793,

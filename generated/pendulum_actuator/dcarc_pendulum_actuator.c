@@ -9,7 +9,8 @@
 static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 25.0, 0.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+ * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
+ * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -252.0 };
 static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 252.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_PENDULUM_ACTUATOR_NYD] = { 4.99553248523449,

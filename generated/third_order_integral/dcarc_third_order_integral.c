@@ -9,7 +9,8 @@
 static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0, 0.0 };
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * the same for the reference derivatives; beyond them a measurement is a sensor fault. */
+ * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
+ * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -42.0 };
 static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 42.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 7.999995878114253,
