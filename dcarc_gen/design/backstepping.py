@@ -162,7 +162,7 @@ def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, ada
 
     z_u = u - alpha
     A_xi, B_xi = ca.DM(lin.A_xi), ca.DM(lin.B_xi)
-    cross = ca.mtimes(ca.DM(lin.B_xi.T @ lin.P_xi), x_xi) if m else 0
+    cross = ca.mtimes(ca.DM(lin.BtP), x_xi) if m else 0
     xi_known = z_u - k_s1 * xi - cross + alpha_s2
     move = ca.mtimes(da_dxxi, ca.mtimes(A_xi, x_xi) + B_xi * xi) if m else 0
 
@@ -245,7 +245,7 @@ def _k_su_required(spec: Spec, model: SymbolicModel, lin: SlidingDesign, delta_x
     auto bounds δ_φu of [44] it used (None when they were given)."""
     smap = source_map(spec)
     b = spec.controller.backstepping
-    n, nc, m = spec.n, lin.n_c, lin.m
+    nc, m = lin.n_c, lin.m
     auto: list[AutoBound] | None = None
     if b.delta_phi_u == "auto":
         try:
@@ -270,16 +270,12 @@ def _k_su_required(spec: Spec, model: SymbolicModel, lin: SlidingDesign, delta_x
             vals.append(to_casadi(e, syms))
         d1, d2u = vals
     # |α_s| ≤ c ‖x_e‖: the coefficients of the linear part of α_s1 in x_e (k_s1 at the
-    # current state), the slope of α_s2 and, with measured f_0, its Lipschitz bound
+    # current state; α_s1 + k_s1 ξ = −F_e e − F_c x_c with e = C_e x_e), the slope of α_s2
+    # and, with measured f_0, its Lipschitz bound
     Ce = lin.C_e
-    a0 = np.zeros(m + 1)
-    if nc:
-        a0[:nc] -= (lin.C_c @ lin.A_c).ravel()
-        a0 -= (lin.C_c @ lin.B_c).item() * Ce[0]
-    if n >= 2:
-        a0 -= lin.l @ Ce[1:n]
-    if m:
-        a0[:m] -= (lin.B_xi.T @ lin.P_xi).ravel()
+    F_e, F_c = lin.feedback_row
+    a0 = -(F_e @ Ce)
+    a0[:nc] -= F_c
     a_sq = ca.SX(float(np.sum(a0[:m] ** 2))) + (a0[m] - k_s1) ** 2
     c_bound = ca.sqrt(a_sq) + g_robust
     if spec.controller.known_term == "measured":

@@ -160,6 +160,12 @@ class SlidingDesign:
         return float(row @ np.linalg.solve(W, row))
 
     @property
+    def BtP(self) -> FloatArray:
+        """B_ξᵀP_ξ (1 × m), the gain on x_ξ in α_s1 [33] that cancels the cross term of [40]."""
+        BtP: FloatArray = self.B_xi.T @ self.P_xi
+        return BtP
+
+    @property
     def feedback_row(self) -> tuple[FloatArray, FloatArray]:
         """(F_e, F_c): the linear part of α_s1 without k_s1 ξ, as −F_e e − F_c x_c.
 
@@ -174,7 +180,7 @@ class SlidingDesign:
         if n >= 2:
             F_e[1:] += self.l
         if self.m:
-            r = (self.B_xi.T @ self.P_xi).ravel()
+            r = self.BtP.ravel()
             F_c += r[:nc]
             F_e[: n - 1] += r[nc:]
         return F_e, F_c

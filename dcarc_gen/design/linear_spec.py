@@ -202,7 +202,7 @@ def auto_q(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray, l: FloatAr
     """
     m = A_c.shape[0] + n - 1
     base = linear.assemble(n, A_c, B_c, C_c, l, np.eye(m), 0.5)
-    cross = float(np.linalg.norm(base.B_xi.T @ base.P_xi))
+    cross = float(np.linalg.norm(base.BtP))
     c = spec.controller
     dx = delta_x_max
     if c.k0 != "auto":

@@ -143,7 +143,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     if n >= 2:
         alpha_s1 -= ca.dot(ca.DM(lin.l), e[1:n])
     if lin.m:
-        alpha_s1 -= ca.mtimes(ca.DM(lin.B_xi.T @ lin.P_xi), x_xi)
+        alpha_s1 -= ca.mtimes(ca.DM(lin.BtP), x_xi)
     alpha_s2, g_robust = robust_term(h, xi, c.epsilon, c.robust_term)
     u = saturate(a_a + alpha_s1 + alpha_s2, c.u_limit)
     tau = phi_r * xi

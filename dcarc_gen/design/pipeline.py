@@ -208,7 +208,7 @@ def linear_warnings(spec: Spec, lin: linear.SlidingDesign) -> list[str]:
     """Warnings about the linear part: a long sample time for the fastest pole, a small λ_V."""
     c = spec.controller
     out: list[str] = []
-    fast = max(float(np.max(np.abs(lin.poles))) if lin.m else 0.0, c.k_xi)
+    fast = sampled_check.fastest_rate(spec, lin)
     if fast * c.sample_time > c.limits.warn_pole_T:
         out.append(f"the sample time is long for the fastest pole / k_ξ: |p|·T = "
                    f"{fast * c.sample_time:.3g} > {c.limits.warn_pole_T:g} (the guarantees are "

@@ -10,6 +10,7 @@ import numpy.typing as npt
 
 from dcarc_gen import __version__
 from dcarc_gen.design.pipeline import Design
+from dcarc_gen.design.sampled_check import fastest_rate
 
 if TYPE_CHECKING:
     import sympy as sp
@@ -29,14 +30,12 @@ def _mat(a: npt.ArrayLike) -> list[float | None] | list[list[float | None]]:
 
 def cross_gain(d: Design) -> float:
     """‖B_ξᵀ P_ξ‖, the gain on x_ξ in α_s1 [33]."""
-    return float(np.linalg.norm(d.lin.B_xi.T @ d.lin.P_xi)) if d.lin.m else 0.0
+    return float(np.linalg.norm(d.lin.BtP)) if d.lin.m else 0.0
 
 
 def fastest_pole_T(d: Design) -> float:
     """max(|eig A_ξ|, k_ξ) × T."""
-    lin = d.lin
-    fast = float(np.max(np.abs(lin.poles))) if lin.m else 0.0
-    return max(fast, d.spec.controller.k_xi) * d.sample_time
+    return fastest_rate(d.spec, d.lin) * d.sample_time
 
 
 def design_json(d: Design) -> dict[str, Any]:

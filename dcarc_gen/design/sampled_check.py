@@ -213,6 +213,12 @@ def decay_rate(rho: float, T: float) -> float:
     return -math.log(rho) / T if 0 < rho < 1 else (math.inf if rho == 0 else 0.0)
 
 
+def fastest_rate(spec: Spec, lin: SlidingDesign) -> float:
+    """The fastest designed rate: max(|p| of A_ξ, k_ξ) (its product with T should be small)."""
+    fast = float(np.max(np.abs(lin.poles))) if lin.m else 0.0
+    return max(fast, spec.controller.k_xi)
+
+
 def slowest_rate(spec: Spec, lin: SlidingDesign) -> float:
     """The slowest designed decay rate: min(|Re p| of A_ξ, k_ξ)."""
     rates = [spec.controller.k_xi]
