@@ -23,8 +23,7 @@ import casadi as ca
 import numpy as np
 
 from dcarc_gen.design.adaptation import alpha_a, saturate
-from dcarc_gen.design.bounds import AutoBound, interval_box
-from dcarc_gen.design.intervals import Box, NotLipschitz, SupBound, Unsupported, sup_abs
+from dcarc_gen.design.bounds import AutoBound, gradient_sup, interval_box
 from dcarc_gen.design.normal_form import compensator_update
 from dcarc_gen.design.robust import regressor_bound, robust_term
 from dcarc_gen.design.sampled_check import feedforward_range
@@ -34,8 +33,6 @@ from dcarc_gen.spec.expressions import NONSMOOTH, ExpressionError, parse_express
 from dcarc_gen.spec.schema import source_map
 
 if TYPE_CHECKING:
-    import sympy as sp
-
     from dcarc_gen.design.adaptation import Adaptation
     from dcarc_gen.design.linear import SampledLoop, SlidingDesign
     from dcarc_gen.design.model import SymbolicModel
@@ -43,7 +40,7 @@ if TYPE_CHECKING:
     from dcarc_gen.design.options import DesignOptions
     from dcarc_gen.spec.schema import Spec
 
-# The input-dynamics members of SymbolicModel (u, phi_u, fu0, delta_u, sym_phi_u) are
+# The input-dynamics members of SymbolicModel (u, phi_u, fu0, delta_u) are
 # Optional; build_model sets them whenever there are input dynamics, the only case in
 # which this module is used, so they are cast to their set types here.
 
@@ -79,40 +76,22 @@ def design_values(spec: Spec, lin: SlidingDesign) -> tuple[float, float, float, 
 
 def auto_delta_phi_u(model: SymbolicModel, spec: Spec) -> list[AutoBound]:
     """δ_φu1 ≥ sup‖∇_x(φ_uᵀθ)‖, δ_φu2 ≥ sup|∂(φ_uᵀθ)/∂u| over domain × Ω_θ [44]."""
-    import sympy as sp
-
-    sym_phi_u = cast("list[sp.Expr]", model.sym_phi_u)
-    g = sum((th * ph for th, ph in zip(model.sym_theta, sym_phi_u)), sp.Integer(0))
+    g = ca.dot(model.theta, cast(ca.SX, model.phi_u))
     box = interval_box(model, spec, u=True)
     sq = 0.0
     samp = 0.0
     boxes = 0
-    for xs in model.sym_x:
-        grad = sp.diff(g, xs)
-        if grad != 0:
-            r = _sup(grad, box, xs)
+    for i, name in enumerate(model.state_names):
+        r = gradient_sup(g, model.x[i], name, model, box, "φ_u", "delta_phi_u", "φ_uᵀθ")
+        if r is not None:
             sq += r.upper ** 2
             samp += r.lower ** 2
             boxes += r.boxes
-    du = sp.diff(g, model.sym_u)
-    r2 = _sup(du, box, model.sym_u) if du != 0 else None
+    r2 = gradient_sup(g, cast(ca.SX, model.u), spec.plant.input, model, box, "φ_u",
+                      "delta_phi_u", "φ_uᵀθ")
     return [AutoBound("x", math.sqrt(sq), math.sqrt(samp), boxes),
             AutoBound(spec.plant.input, r2.upper if r2 else 0.0, r2.lower if r2 else 0.0,
                       r2.boxes if r2 else 0)]
-
-
-def _sup(expr: sp.Expr, box: Box, wrt: sp.Symbol) -> SupBound:
-    try:
-        res = sup_abs(expr, box)
-    except NotLipschitz:
-        raise ValueError(f"φ_u is not Lipschitz in {wrt}; use a smooth model or give "
-                         "delta_phi_u explicitly") from None
-    except Unsupported as exc:
-        raise ValueError(f"cannot bound ∂(φ_uᵀθ)/∂{wrt} automatically ({exc}); give "
-                         "delta_phi_u explicitly") from None
-    if not math.isfinite(res.upper):
-        raise ValueError(f"∂(φ_uᵀθ)/∂{wrt} is unbounded over the domain")
-    return res
 
 
 def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, adapt: Adaptation,
@@ -291,14 +270,12 @@ def _k_su_required(spec: Spec, model: SymbolicModel, lin: SlidingDesign, delta_x
 
 
 def _f0_lipschitz(model: SymbolicModel, spec: Spec) -> float:
-    import sympy as sp
-
     box = interval_box(model, spec, theta=False)
     sq = 0.0
-    for xs in model.sym_x:
-        g = sp.diff(model.sym_f0, xs)
-        if g != 0:
-            sq += sup_abs(g, box).upper ** 2
+    for i, name in enumerate(model.state_names):
+        r = gradient_sup(model.f0, model.x[i], name, model, box, "f_0", "delta_phi", "f_0")
+        if r is not None:
+            sq += r.upper ** 2
     return math.sqrt(sq)
 
 
@@ -335,7 +312,7 @@ def frozen_time_check(spec: Spec, model: SymbolicModel, control: ca.Function,
     the plant is discretised with zero-order hold on v (its Jacobian changes with
     t_j, so this is one matrix exponential per time), x_c by its exact ZOH.
     """
-    import scipy.linalg as sla
+    from dcarc_gen.design.linear import expm
 
     n, nc = spec.n, loop.Ad.shape[0]
     T = spec.controller.sample_time
@@ -371,7 +348,7 @@ def frozen_time_check(spec: Spec, model: SymbolicModel, control: ca.Function,
         M[n - 1, n] += 1.0
         M[n, :N] = Ju.ravel()
         M[n, N] = 1.0
-        E = sla.expm(M * T)
+        E = expm(M * T)
         Phi, Gam = E[:N, :N], E[:N, N:]
         C = np.zeros((N + nc, N + nc))
         C[:N, :N] = Phi + Gam @ Kx.reshape(1, -1)

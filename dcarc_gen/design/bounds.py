@@ -13,14 +13,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
-import sympy as sp
+import casadi as ca
 
 from dcarc_gen.design.intervals import Box, NotLipschitz, SupBound, Unsupported, sup_abs
 from dcarc_gen.design.model import SymbolicModel
 
 if TYPE_CHECKING:
-    import casadi as ca
-
     from dcarc_gen.spec.schema import Spec
 
 
@@ -37,17 +35,54 @@ class AutoBound:
 def interval_box(model: SymbolicModel, spec: Spec, theta: bool = True,
                  u: bool = False) -> Box:
     """The box the interval bounds range over: states (and u) in the domain, θ in Ω_θ
-    (when ``theta``), t in the time window (sympy symbol -> (low, high))."""
+    (when ``theta``), t in the time window (symbol name -> (low, high))."""
     # every domain entry is a validated [low, high] pair
-    box: Box = {sym: cast("tuple[float, float]", tuple(spec.domain[name]))
-                for sym, name in zip(model.sym_x, model.state_names)}
+    box: Box = {name: cast("tuple[float, float]", tuple(spec.domain[name]))
+                for name in model.state_names}
     if u:
-        box[model.sym_u] = cast("tuple[float, float]", tuple(spec.domain[spec.plant.input]))
+        box[spec.plant.input] = cast("tuple[float, float]", tuple(spec.domain[spec.plant.input]))
     if theta:
-        box.update({th: (par.min, par.max) for th, par in
-                    zip(model.sym_theta, spec.plant.parameters.values())})
-    box[model.sym_t] = spec.time_window()
+        box.update({name: (par.min, par.max) for name, par in spec.plant.parameters.items()})
+    box["t"] = spec.time_window()
     return box
+
+
+def gradient_sup(g: ca.SX, wrt: ca.SX, wrt_name: str, model: SymbolicModel, box: Box,
+                 what: str, field: str, symbol: str = "φᵀθ") -> SupBound | None:
+    """Sound sup over ``box`` of |∂g/∂wrt| (None when the derivative is identically 0).
+
+    ``what`` names g in messages (``symbol`` is its formula), ``field`` the spec field
+    that can replace the bound.
+
+    Raises
+    ------
+    ValueError
+        When ``g`` jumps in ``wrt`` (a ``sign`` of it: the derivative is an impulse),
+        cannot be bounded, or is unbounded over the box.
+    """
+    from dcarc_gen.design.intervals import IntervalProgram
+
+    symbols = model.named_symbols()
+    grad = ca.densify(ca.jacobian(g, wrt))
+    if grad.is_zero():
+        return None
+    try:
+        if wrt_name in IntervalProgram(g, symbols).jumps:
+            raise NotLipschitz(wrt_name)
+        res: SupBound = sup_abs(grad, symbols, box)
+    except NotLipschitz:
+        raise ValueError(f"{what} is not Lipschitz in {wrt_name} (it has a sign() of "
+                         f"{wrt_name}: its derivative is an impulse); DCARC needs a bound "
+                         "δ_φ of [23]: use a smooth model (e.g. tanh(v/v_s) for sign(v)) or "
+                         f"give {field} explicitly") from None
+    except Unsupported as exc:
+        raise ValueError(f"cannot bound ∂({symbol})/∂{wrt_name} automatically ({exc}); give "
+                         f"{field} explicitly") from None
+    if res.upper != res.upper or res.upper == float("inf"):
+        raise ValueError(f"∂({symbol})/∂{wrt_name} is unbounded over the domain (division by "
+                         "zero or a log/sqrt of a non-positive value?); shrink the "
+                         f"domain or give {field} explicitly")
+    return res
 
 
 def auto_delta_phi(model: SymbolicModel, spec: Spec, include_f0: bool) -> list[AutoBound]:
@@ -59,31 +94,18 @@ def auto_delta_phi(model: SymbolicModel, spec: Spec, include_f0: bool) -> list[A
         When the regressor is not Lipschitz in some state (e.g. ``sign``),
         with the state named, or when a function cannot be bounded.
     """
-    g_total = sum((th * ph for th, ph in zip(model.sym_theta, model.sym_phi)), sp.Integer(0))
+    g_total = ca.dot(model.theta, model.phi)
     if include_f0:
-        g_total = g_total + model.sym_f0
+        g_total = g_total + model.f0
     box = interval_box(model, spec)
     out: list[AutoBound] = []
-    for xs, name in zip(model.sym_x, model.state_names):
-        grad = sp.diff(g_total, xs)
-        if grad == 0:
+    for i, name in enumerate(model.state_names):
+        res = gradient_sup(g_total, model.x[i], name, model, box, "the regressor",
+                           "delta_phi")
+        if res is None:
             out.append(AutoBound(name, 0.0, 0.0, 0))
-            continue
-        try:
-            res: SupBound = sup_abs(grad, box)
-        except NotLipschitz:
-            raise ValueError(f"the regressor is not Lipschitz in {name} (its derivative has an "
-                             f"impulse: ∂(φᵀθ)/∂{name} = {sp.sstr(grad)}); DCARC needs a "
-                             "bound δ_φ of [23]: use a smooth model (e.g. tanh(v/v_s) for "
-                             "sign(v)) or give delta_phi explicitly") from None
-        except Unsupported as exc:
-            raise ValueError(f"cannot bound ∂(φᵀθ)/∂{name} automatically ({exc}); give "
-                             "delta_phi explicitly") from None
-        if res.upper != res.upper or res.upper == float("inf"):
-            raise ValueError(f"∂(φᵀθ)/∂{name} is unbounded over the domain (division by "
-                             "zero or a log/sqrt of a non-positive value?); shrink the "
-                             "domain or give delta_phi explicitly")
-        out.append(AutoBound(name, res.upper, res.lower, res.boxes))
+        else:
+            out.append(AutoBound(name, res.upper, res.lower, res.boxes))
     return out
 
 

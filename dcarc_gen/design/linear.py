@@ -19,7 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-import scipy.linalg as sla
 
 from dcarc_gen.design.types import FloatArray, InexactArray
 
@@ -187,8 +186,15 @@ class SlidingDesign:
 
 
 def lyapunov(A: FloatArray, Q: FloatArray) -> FloatArray:
-    """P with AᵀP + PA = −Q [30] (scipy), symmetrised."""
-    P: FloatArray = sla.solve_continuous_lyapunov(A.T, -Q)
+    """P with AᵀP + PA = −Q [30], symmetrised.
+
+    Solved as the linear system (I ⊗ Aᵀ + Aᵀ ⊗ I) vec P = −vec Q (A is at most
+    (n−1+n_c)-square here, so the Kronecker form is small and exact enough).
+    """
+    m = A.shape[0]
+    eye = np.eye(m)
+    K = np.kron(eye, A.T) + np.kron(A.T, eye)
+    P: FloatArray = np.linalg.solve(K, -Q.reshape(-1)).reshape(m, m)
     symmetric: FloatArray = 0.5 * (P + P.T)
     return symmetric
 
@@ -286,11 +292,22 @@ def best_scaling(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray,
 def zoh(A_c: FloatArray, B_c: FloatArray, T: float) -> tuple[FloatArray, FloatArray]:
     """Exact zero-order-hold discretisation of ẋ_c = A_c x_c + B_c e_1 [24]."""
     nc = A_c.shape[0]
+    if nc == 0:
+        return np.zeros((0, 0)), np.zeros((0, 1))
     M = np.zeros((nc + 1, nc + 1))
     M[:nc, :nc] = A_c
     M[:nc, nc:] = B_c.reshape(nc, 1)
-    E = sla.expm(M * T)
+    E = expm(M * T)
     return E[:nc, :nc], E[:nc, nc:]
+
+
+def expm(M: FloatArray) -> FloatArray:
+    """Matrix exponential of a small square matrix (mpmath's double-precision ``expm``:
+    scipy's import alone costs more than a whole design)."""
+    import mpmath
+
+    E = mpmath.fp.expm(mpmath.fp.matrix(np.asarray(M, dtype=float).tolist()))
+    return np.array(E.tolist(), dtype=float).reshape(M.shape)
 
 
 def is_observable(A: FloatArray, C: FloatArray) -> bool:

@@ -1,19 +1,20 @@
-"""Symbolic model: the spec's expressions as CasADi SX (and sympy) objects.
+"""Symbolic model: the spec's expressions as CasADi SX objects.
 
 Builds the plant [22] ``ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ(x,t) + u``: from one
 dynamics expression f(x, θ, t) it extracts the regressor φ = ∂f/∂θ, proves
-linearity in θ (every ∂²f/∂θ_i∂θ_j simplifies to 0 in sympy) and keeps the
-θ-free remainder f_0 = f(x, 0, t). It also differentiates the reference y_d(t)
-symbolically as often as the design needs.
+linearity in θ (a syntactic degree bound, else every ∂²f/∂θ_i∂θ_j simplifies to
+0 in sympy, imported only then) and keeps the θ-free remainder f_0 = f(x, 0, t).
+It also differentiates the reference y_d(t) symbolically as often as the design
+needs.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import casadi as ca
-import sympy as sp
 
 from dcarc_gen.design.types import FloatArray, SpecPath
 from dcarc_gen.spec.expressions import (
@@ -22,11 +23,12 @@ from dcarc_gen.spec.expressions import (
     ExpressionError,
     parse_expression,
     to_casadi,
-    to_sympy,
 )
 from dcarc_gen.spec.schema import InputDynamics, Spec, source_map
 
 if TYPE_CHECKING:
+    import sympy as sp
+
     from dcarc_gen.errors import SpecError
     from dcarc_gen.spec.yaml_source import SourceMap
 
@@ -48,7 +50,8 @@ class SymbolicModel:
         Regressor φ(x,t) (p×1), known term f_0(x,t), bound δ(x,t).
     yd : list of casadi.SX
         y_d, y_d', …, y_d^(n_derivs) as expressions of t.
-    sym_* : sympy counterparts (real symbols), used for proofs and intervals.
+    exprs : dict
+        The checked spec expressions by role (for the report and the checks).
     """
 
     n: int
@@ -62,20 +65,23 @@ class SymbolicModel:
     f0: ca.SX
     delta: ca.SX
     yd: list[ca.SX]
-    sym_t: sp.Symbol
-    sym_x: list[sp.Symbol]
-    sym_theta: list[sp.Symbol]
-    sym_phi: list[sp.Expr]
-    sym_f0: sp.Expr
-    sym_delta: sp.Expr
-    sym_yd: sp.Expr
     exprs: dict[str, Expr] = field(default_factory=dict)
     u: ca.SX | None = None          # the input as a state (input dynamics only)
     phi_u: ca.SX | None = None      # φ_u(x, u, t) of [42] (p×1)
     fu0: ca.SX | None = None        # f_u0(x, u, t)
     delta_u: ca.SX | None = None    # δ_u(x, u, t) [43]
-    sym_u: sp.Symbol | None = None
-    sym_phi_u: list[sp.Expr] | None = None
+    input_name: str = "u"
+
+    def named_symbols(self, theta: bool = True) -> list[tuple[str, ca.SX]]:
+        """(spec name, scalar symbol) of x, (θ,) t and, with input dynamics, u: what
+        the interval bounds range over."""
+        out = [(name, self.x[i]) for i, name in enumerate(self.state_names)]
+        if theta:
+            out += [(name, self.theta[j]) for j, name in enumerate(self.param_names)]
+        out.append(("t", self.t))
+        if self.u is not None:
+            out.append((self.input_name, self.u))
+        return out
 
     def at(self, expr: ca.SX, x: ca.SX, t: ca.SX, u: ca.SX | None = None) -> ca.SX:
         """``expr`` (in the model's x, t and u) with x, t (and u) replaced."""
@@ -86,8 +92,7 @@ class SymbolicModel:
 
     def uses_time(self) -> bool:
         """True when φ or f_0 depends on t explicitly."""
-        return any(sp.Symbol("t", real=True) in e.free_symbols
-                   for e in list(self.sym_phi) + [self.sym_f0])
+        return bool(ca.depends_on(ca.vertcat(self.phi, self.f0), self.t))
 
 
 def _parse(spec: Spec, path: SpecPath, text: str | float, allowed: set[str],
@@ -131,10 +136,6 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
     theta = ca.SX.sym("theta", len(pnames))
     cas = {"t": t, **{s: x[i] for i, s in enumerate(states)},
            **{q: theta[j] for j, q in enumerate(pnames)}}
-    st = sp.Symbol("t", real=True)
-    sx = [sp.Symbol(s, real=True) for s in states]
-    sth = [sp.Symbol(q, real=True) for q in pnames]
-    sym = {"t": st, **dict(zip(states, sx)), **dict(zip(pnames, sth))}
     xt_names = set(states) | {"t"}
 
     if plant.dynamics is not None:
@@ -144,10 +145,9 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         if plant.input in e.symbols:
             raise smap.error(path, f"the input '{plant.input}' must not appear: the plant "
                              "is ẋ_n = f(x, θ, t) + Δ + u with u added by the form [22]")
-        f_sym = to_sympy(e, sym)
         f_cas = to_casadi(e, cas)
         samples = _sample_points(spec, 64)
-        _prove_linear(smap, path, e, f_sym, f_cas, sth, pnames, t, x, theta, samples)
+        _prove_linear(smap, path, e, f_cas, states, pnames, t, x, theta, samples)
         if not any(q in e.symbols for q in pnames):
             raise smap.error(path, "the dynamics do not contain any parameter: the regressor "
                              "would be empty")
@@ -155,21 +155,17 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
         jac = ca.jacobian(f_cas, theta)
         zeros = ca.DM.zeros(len(pnames))
         phi = ca.substitute(jac.T, theta, zeros)
-        for j, (q, th) in enumerate(zip(pnames, sth)):
+        for j, q in enumerate(pnames):
             if q in in_u:
                 continue
             if q not in e.symbols or (_numerically_zero(phi[j], t, x, theta, samples)
-                                      and sp.expand(sp.diff(f_sym, th)) == 0):
+                                      and _sympy_zero(e, states, pnames, q)):
                 raise smap.error(path, f"parameter '{q}' does not appear in the dynamics "
                                  "(its regressor is zero)")
-        zero = {th: 0 for th in sth}
-        sym_phi: list[sp.Expr] = [sp.diff(f_sym, th).subs(zero) for th in sth]
-        sym_f0 = f_sym.subs(zero)
         f0 = ca.substitute(f_cas, theta, zeros)
         exprs: dict[str, Expr] = {"dynamics": e}
     else:
         phis: list[ca.SX] = []
-        sym_phi = []
         exprs = {}
         for q, par in plant.parameters.items():
             path = ("plant", "parameters", q, "regressor")
@@ -177,22 +173,21 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
             text = cast("str | float", par.regressor)
             e = _parse(spec, path, text, xt_names, f"regressor of {q}")
             phis.append(to_casadi(e, cas))
-            sym_phi.append(to_sympy(e, sym))
             exprs[f"regressor.{q}"] = e
         phi = ca.vertcat(*phis)
         samples = _sample_points(spec, 64)
-        if all(_numerically_zero(p_, t, x, theta, samples) and sp.expand(v) == 0
-               for p_, v in zip(phis, sym_phi)):
+        if all(_numerically_zero(p_, t, x, theta, samples)
+               and _sympy_zero(exprs[f"regressor.{q}"], states, pnames, None)
+               for p_, q in zip(phis, pnames)):
             raise smap.error(("plant", "parameters"), "every regressor is zero: nothing to adapt")
         known = plant.known if plant.known is not None else 0.0
         e0 = _parse(spec, ("plant", "known"), known, xt_names, "known term")
         f0 = to_casadi(e0, cas)
-        sym_f0 = to_sympy(e0, sym)
         exprs["known"] = e0
 
     extra: dict[str, Any] = {}
     if indyn is not None:
-        extra = _input_dynamics(spec, indyn, cas, sym, xt_names, pnames, exprs)
+        extra = _input_dynamics(spec, indyn, cas, xt_names, pnames, exprs)
 
     ed = _parse(spec, ("plant", "delta"), plant.delta, xt_names, "delta")
     delta = ca.densify(ca.SX(to_casadi(ed, cas)))
@@ -212,36 +207,30 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
     return SymbolicModel(
         n=n, p=len(pnames), state_names=states, param_names=pnames, t=t, x=x, theta=theta,
         phi=ca.densify(ca.reshape(phi, len(pnames), 1)), f0=ca.densify(ca.SX(f0)),
-        delta=delta, yd=yd, sym_t=st, sym_x=sx,
-        sym_theta=sth, sym_phi=sym_phi, sym_f0=sym_f0, sym_delta=to_sympy(ed, sym),
-        sym_yd=to_sympy(er, {"t": st}), exprs=exprs, **extra)
+        delta=delta, yd=yd, exprs=exprs, input_name=plant.input, **extra)
 
 
 def _input_dynamics(spec: Spec, indyn: InputDynamics, cas: dict[str, ca.SX],
-                    sym: dict[str, sp.Symbol], xt_names: set[str], pnames: list[str],
+                    xt_names: set[str], pnames: list[str],
                     exprs: dict[str, Expr]) -> dict[str, Any]:
-    """φ_u, f_u0, δ_u of [42]–[43] as SX/sympy in (x, u, t)."""
+    """φ_u, f_u0, δ_u of [42]–[43] as SX in (x, u, t)."""
     uname = spec.plant.input
     u = ca.SX.sym(uname)
-    su = sp.Symbol(uname, real=True)
     cas_u = {**{k: v for k, v in cas.items() if k not in pnames}, uname: u}
-    sym_u = {**{k: v for k, v in sym.items() if k not in pnames}, uname: su}
     allowed = xt_names | {uname}
     phis: list[ca.SX] = []
-    sphis: list[sp.Expr] = []
     base: SpecPath = ("plant", "input_dynamics")
     for q in pnames:
         txt = indyn.regressor.get(q, 0.0)
         e = _parse(spec, base + ("regressor", q), txt, allowed, f"φ_u of {q}")
         exprs[f"regressor_u.{q}"] = e
         phis.append(to_casadi(e, cas_u))
-        sphis.append(to_sympy(e, sym_u))
     e0 = _parse(spec, base + ("known",), indyn.known, allowed, "known term")
     ed = _parse(spec, base + ("delta",), indyn.delta, allowed, "delta_u")
     exprs["known_u"], exprs["delta_u"] = e0, ed
     return {"u": u, "phi_u": ca.densify(ca.vertcat(*phis)),
             "fu0": ca.densify(ca.SX(to_casadi(e0, cas_u))),
-            "delta_u": ca.densify(ca.SX(to_casadi(ed, cas_u))), "sym_u": su, "sym_phi_u": sphis}
+            "delta_u": ca.densify(ca.SX(to_casadi(ed, cas_u)))}
 
 
 def _sample_points(spec: Spec, count: int) -> list[Sample]:
@@ -269,8 +258,31 @@ def _numerically_zero(expr: ca.SX, t: ca.SX, x: ca.SX, theta: ca.SX,
     return True
 
 
-def _prove_linear(smap: SourceMap, path: SpecPath, e: Expr, f_sym: sp.Expr, f_cas: ca.SX,
-                  sth: list[sp.Symbol], pnames: list[str], t: ca.SX, x: ca.SX, theta: ca.SX,
+def _sympy_of(states: list[str], pnames: list[str]) -> tuple[dict[str, sp.Symbol],
+                                                            Callable[[Expr], sp.Expr]]:
+    """Real sympy symbols for t, x and θ, and the lowering of a checked expression."""
+    import sympy as sp
+
+    from dcarc_gen.spec.expressions import to_sympy
+
+    sym = {name: sp.Symbol(name, real=True) for name in ["t", *states, *pnames]}
+    return sym, lambda e: to_sympy(e, sym)
+
+
+def _sympy_zero(e: Expr, states: list[str], pnames: list[str], param: str | None) -> bool:
+    """True when sympy expands ``e`` (or its ∂/∂``param``) to 0: the slow, exact check
+    behind a numerical zero (sympy is imported only here)."""
+    import sympy as sp
+
+    sym, to_sym = _sympy_of(states, pnames)
+    f = to_sym(e)
+    if param is not None:
+        f = sp.diff(f, sym[param])
+    return bool(sp.expand(f) == 0)
+
+
+def _prove_linear(smap: SourceMap, path: SpecPath, e: Expr, f_cas: ca.SX, states: list[str],
+                  pnames: list[str], t: ca.SX, x: ca.SX, theta: ca.SX,
                   samples: list[Sample]) -> None:
     """Prove ∂²f/∂θ_i∂θ_j ≡ 0, or raise naming the parameter(s).
 
@@ -290,18 +302,26 @@ def _prove_linear(smap: SourceMap, path: SpecPath, e: Expr, f_sym: sp.Expr, f_ca
         for i in range(p):
             for j in range(i, p):
                 if abs(Hk[i, j]) > 1e-9 * max(1.0, abs(Hk).max()):
-                    raise _nonlinear(smap, path, sth[i], sth[j], f_sym, Hk[i, j])
-    for i, a in enumerate(sth):
-        for b in sth[i:]:
-            if sp.expand(sp.diff(f_sym, a, b)) != 0:
-                raise _nonlinear(smap, path, a, b, f_sym, None)
+                    raise _nonlinear(smap, path, e, states, pnames, i, j, Hk[i, j])
+    import sympy as sp
+
+    sym, to_sym = _sympy_of(states, pnames)
+    f_sym = to_sym(e)
+    for i, a in enumerate(pnames):
+        for j in range(i, p):
+            if sp.expand(sp.diff(f_sym, sym[a], sym[pnames[j]])) != 0:
+                raise _nonlinear(smap, path, e, states, pnames, i, j, None)
 
 
-def _nonlinear(smap: SourceMap, path: SpecPath, a: sp.Symbol, b: sp.Symbol, f_sym: sp.Expr,
-               value: float | None) -> SpecError:
+def _nonlinear(smap: SourceMap, path: SpecPath, e: Expr, states: list[str], pnames: list[str],
+               i: int, j: int, value: float | None) -> SpecError:
+    import sympy as sp
+
+    a, b = pnames[i], pnames[j]
+    sym, to_sym = _sympy_of(states, pnames)
     which = f"∂²f/∂{a}²" if a == b else f"∂²f/∂{a}∂{b}"
     who = f"parameter '{a}'" if a == b else f"parameters '{a}' and '{b}'"
-    text = sp.sstr(sp.diff(f_sym, a, b))
+    text = sp.sstr(sp.diff(to_sym(e), sym[a], sym[b]))
     if len(text) > 80:
         text = text[:77] + "..."
     where = f" (= {value:.4g} at a point of the domain)" if value is not None else ""

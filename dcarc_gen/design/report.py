@@ -13,7 +13,7 @@ from dcarc_gen.design.pipeline import Design
 from dcarc_gen.design.sampled_check import fastest_rate
 
 if TYPE_CHECKING:
-    import sympy as sp
+    from dcarc_gen.design.model import SymbolicModel
 
 
 def _num(v: SupportsFloat) -> float | None:
@@ -138,11 +138,21 @@ def _pole(z: complex) -> str:
     return f"{z.real:.6g}{z.imag:+.6g}j"
 
 
-def _sym(e: sp.Expr) -> str:
-    import sympy as sp
+def plant_texts(model: SymbolicModel) -> tuple[dict[str, str], str]:
+    """φ_i by parameter name and f_0 as text: the spec's own expressions, or f split
+    into f_0 + Σ θ_i φ_i on its tree (CasADi's text when the split does not apply)."""
+    from dcarc_gen.design.expr_text import split_linear, to_text
 
-    text: str = sp.sstr(e.evalf(6)) if e.free_symbols or not e.is_Integer else sp.sstr(e)
-    return text
+    ex = model.exprs
+    if "dynamics" in ex:
+        try:
+            f0, coeffs = split_linear(ex["dynamics"].tree, model.param_names)
+            return ({q: to_text(coeffs.get(q, ("num", 0.0))) for q in model.param_names},
+                    to_text(f0))
+        except ValueError:
+            return ({q: str(model.phi[j]) for j, q in enumerate(model.param_names)},
+                    str(model.f0))
+    return ({q: ex[f"regressor.{q}"].text for q in model.param_names}, ex["known"].text)
 
 
 def _rng(r: tuple[float, float]) -> str:
@@ -164,13 +174,14 @@ def design_text(d: Design) -> str:
     w(f"law: {law}; n = {d.n}, n_c = {d.n_c}, {d.n_p} parameter(s); T = {d.sample_time:g} s")
     w("")
     w("Plant  ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ + u,  |Δ| ≤ δ")
-    for name, phi in zip(d.model.param_names, d.model.sym_phi):
+    phis, f0_text = plant_texts(d.model)
+    for name, phi in phis.items():
         p = spec.plant.parameters[name]
-        w(f"  φ_{name} = {_sym(phi)}    θ ∈ [{p.min:g}, {p.max:g}], θ̂(0) = {p.theta0:g}, "
+        w(f"  φ_{name} = {phi}    θ ∈ [{p.min:g}, {p.max:g}], θ̂(0) = {p.theta0:g}, "
           f"Γ = {d.adaptation.gamma[d.model.param_names.index(name)]:g}")
-    w(f"  f_0 = {_sym(d.model.sym_f0)}  ({c.known_term} compensation)")
-    w(f"  δ = {_sym(d.model.sym_delta)}")
-    w(f"  y_d(t) = {_sym(d.model.sym_yd)}")
+    w(f"  f_0 = {f0_text}  ({c.known_term} compensation)")
+    w(f"  δ = {d.model.exprs['delta'].text}")
+    w(f"  y_d(t) = {d.model.exprs['reference'].text}")
     w("")
     w("Sliding dynamics G_ξ [26] and compensator [24]")
     w(f"  L_ξ = {np.array2string(lin.L_xi, precision=6)}")

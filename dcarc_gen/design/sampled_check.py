@@ -40,6 +40,7 @@ MIN_GAIN = 1e-9            # floor of a gain sweep (a zero gain has no log-spaci
 GAIN_GROWTH = 1.5          # bracketing factor of the bearable-gain search
 MAX_GROWTH_STEPS = 200     # 1.5^200 ≈ 1e35: beyond that the loop bears any gain
 BISECTION_STEPS = 60       # halvings of the bracket (relative width 2^-60)
+MAP_CHUNK = 4096           # columns per CasADi map call in the grid evaluations
 NEAR_INSTABILITY = 0.25    # warn when the sampled loop decays slower than this × designed
 
 
@@ -61,11 +62,38 @@ def eval_on_grid(f: ca.Function, spec: Spec, axes: Sequence[str],
     t_sym = f.sx_in(0)
     time_dep = any(ca.depends_on(e, t_sym) for e in f.call([t_sym, f.sx_in(1)]))
     tt, XX = domain_grid(spec, axes, grid, time_dep)
-    # a tuple when f has several outputs (the casadi stubs say DM)
-    out: ca.DM | list[ca.DM] | tuple[ca.DM, ...] = f.map(tt.size, "serial")(ca.DM(tt).T, ca.DM(XX))
-    if not isinstance(out, (list, tuple)):
-        out = [out]
-    return [np.array(o, dtype=float).ravel() for o in out], tt.size
+    return map_in_chunks(f, tt[None, :], XX), tt.size
+
+
+def map_in_chunks(f: ca.Function, *columns: FloatArray) -> list[FloatArray]:
+    """Every (scalar) output of ``f`` evaluated at each column of the inputs.
+
+    One ``map`` of at most :data:`MAP_CHUNK` columns, called chunk by chunk through
+    CasADi's numpy buffers: building a map over all columns at once, or converting
+    DM results element by element, costs more than the evaluation itself.
+    """
+    total = columns[0].shape[1]
+    size = min(total, MAP_CHUNK)
+    if any(f.size1_out(i) * f.size2_out(i) != 1 for i in range(f.n_out())):
+        raise ValueError("map_in_chunks: every output must be scalar")
+    buf, run = f.map(size, "serial").buffer()
+    results = [np.empty(total) for _ in range(f.n_out())]
+    out = [np.empty(size) for _ in range(f.n_out())]
+    # the stubs say set_res(i, buffer, size); CasADi's Python form is set_res(i, memoryview)
+    for i, o in enumerate(out):
+        buf.set_res(i, o.data)  # type: ignore[call-arg]
+    for k in range(0, total, size):
+        short = min(size, total - k)
+        # column-major chunks, padded with the last column; kept alive until run()
+        chunk = [np.pad(c[:, k:k + short], ((0, 0), (0, size - short)), mode="edge")
+                 .ravel(order="F") for c in columns]
+        views = [c.data for c in chunk]
+        for i, v in enumerate(views):
+            buf.set_arg(i, v)  # type: ignore[call-arg]
+        run()
+        for r, o in zip(results, out):
+            r[k:k + short] = o[:short]
+    return results
 
 
 def _model_function(exprs: Sequence[ca.SX], model: SymbolicModel) -> ca.Function:

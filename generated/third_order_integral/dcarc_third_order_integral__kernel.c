@@ -43,19 +43,19 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
     w3 = w3 + w5;
     w5 = x_2 - yd_2;
     w3 = w3 + w5;
-    w6 = 216.38031989369705 * xc_0;
+    w6 = 216.38031989373934 * xc_0;
     w3 = w3 + w6;
-    w6 = (-1257.333481724852) * w3;
-    w7 = 7499.999999999999 * w2;
+    w6 = (-1257.3334817248488) * w3;
+    w7 = 7500.0 * w2;
     w6 = w6 - w7;
     w7 = 1175.0 * w4;
     w5 = 60.0 * w5;
     w5 = w7 + w5;
     w5 = w6 - w5;
-    w6 = 43.28990078144146 * xc_0;
-    w7 = 1209.7916009441474 * w2;
+    w6 = 43.28990078143531 * xc_0;
+    w7 = 1209.791600944144 * w2;
     w6 = w6 + w7;
-    w4 = 176.28123633665348 * w4;
+    w4 = 176.28123633665587 * w4;
     w4 = w6 + w4;
     w4 = w5 - w4;
     w0 = w0 + w4;
@@ -87,7 +87,7 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
     w1 = theta_hat_2 - w1;
     w1 = fmax(w1, (-1.0));
     w1 = fmin(w1, 1.0);
-    w2 = 0.0034661192864880626 * w2;
+    w2 = 0.0034661192864873856 * w2;
     w2 = xc_0 + w2;
     /* outputs */
     u[0] = w0;
@@ -118,7 +118,7 @@ void dcarc_third_order_integral__k_xc0(const dcarc_real *x0, const dcarc_real *y
     w0 = w0 + w1;
     w1 = x0_2 - yd0_2;
     w0 = w0 + w1;
-    w0 = (-0.004621492381984084) * w0;
+    w0 = (-0.00462149238198318) * w0;
     /* outputs */
     xc0[0] = w0;
 }

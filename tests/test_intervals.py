@@ -1,0 +1,147 @@
+"""The CasADi interval evaluator, the tree split of f into f_0 + Σθφ, and the numpy-only
+linear algebra (Lyapunov, expm), each against an independent computation."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from dcarc_gen.design.expr_text import split_linear, to_text
+from dcarc_gen.design.intervals import IntervalProgram, Undefined, bound_abs, sup_abs
+from dcarc_gen.design.linear import expm, lyapunov
+from dcarc_gen.design.sampled_check import MAP_CHUNK, map_in_chunks
+from dcarc_gen.spec.expressions import parse_expression, to_casadi
+
+X, Y, T = ca.SX.sym("x"), ca.SX.sym("y"), ca.SX.sym("t")
+SYMS = [("x", X), ("y", Y), ("t", T)]
+BOX = {"x": (-0.7, 1.3), "y": (0.2, 2.5), "t": (0.0, 3.0)}
+
+EXPRESSIONS = [
+    X * ca.sin(3 * T) - Y ** 2,
+    ca.tanh(4 * X) * ca.exp(-Y) + ca.atan(X * Y),
+    ca.sqrt(Y) * ca.log(Y) + ca.cos(X) / Y,
+    ca.fabs(X - 0.3) + ca.fmin(X, Y) - ca.fmax(X * X, 0.5),
+    ca.sign(X) * Y + X ** 3 - Y ** 1.5 + Y ** -0.5,
+    ca.tan(X / 2) + 1 / (Y + 1) + Y ** X,
+    ca.jacobian(ca.fmin(X, Y) * ca.fabs(X) + ca.tanh(X) * ca.sqrt(Y), X),
+    ca.jacobian(ca.atan(X * Y) + ca.tan(X / 3) + Y ** 2.5, Y),
+]
+
+
+def _dense(expr: ca.SX, box: dict, n: int = 40) -> np.ndarray:
+    """expr on an n³ grid of the box (values the enclosure must contain)."""
+    f = ca.Function("f", [X, Y, T], [expr])
+    g = np.meshgrid(*[np.linspace(*box[k], n) for k in ("x", "y", "t")], indexing="ij")
+    cols = [c.ravel()[None, :] for c in g]
+    return np.array(f.map(g[0].size)(*cols), dtype=float).ravel()
+
+
+@pytest.mark.parametrize("k", range(len(EXPRESSIONS)))
+def test_enclosure_contains_every_sampled_value(k):
+    expr = EXPRESSIONS[k]
+    prog = IntervalProgram(expr, SYMS)
+    val = prog.evaluate(BOX)
+    lo, hi = float(val.a), float(val.b)
+    v = _dense(expr, BOX)
+    assert np.all(v >= lo) and np.all(v <= hi), (lo, hi, v.min(), v.max())
+    # and branch and bound is sound and close to the sampled maximum
+    res = sup_abs(prog, SYMS, BOX, max_boxes=600)
+    assert res.upper >= np.abs(v).max() * (1 - 1e-12)
+    assert res.lower <= res.upper
+
+
+def test_min_derivative_is_bounded():
+    # ∂min(x, y)/∂x = (x<=y)/((x<=y)+(y<=x)) in CasADi: the sum is in [1, 2], never 0
+    g = ca.jacobian(ca.fmin(X, Y), X)
+    assert bound_abs(IntervalProgram(g, SYMS), BOX) == 1.0
+
+
+def test_sign_is_a_jump_in_its_argument_only():
+    prog = IntervalProgram(ca.sign(X * T) + Y, SYMS)
+    assert prog.jumps == {"x", "t"}
+    assert prog.depends == ("t", "x", "y")
+
+
+def test_unbounded_or_undefined_is_infinite_not_wrong():
+    for expr in (1 / X, ca.log(X), ca.sqrt(X), X ** Y, X ** 1.5, ca.sin(ca.log(X)) * Y):
+        assert bound_abs(IntervalProgram(expr, SYMS), BOX) == np.inf, expr
+    with pytest.raises(Undefined):
+        IntervalProgram(ca.cos(ca.sqrt(X)), SYMS).evaluate(BOX)
+
+
+@pytest.mark.parametrize("text", [
+    "-b*x2 - fc*tanh(2*x2) - d",
+    "(a + 2*b)*sin(x1)/3 - c*x2**2 + 0.5*x1 - (x2 - a)*exp(-t)",
+    "-(b*x2) + 4 - b*(x1 + 1) + x2*c/7",
+])
+def test_split_linear_matches_casadi_jacobian(text):
+    params = ["a", "b", "c", "d", "fc"]
+    names = ["x1", "x2", "t"] + params
+    e = parse_expression(text, set(names))
+    syms = {n: ca.SX.sym(n) for n in names}
+    f = to_casadi(e, syms)
+    th = ca.vertcat(*[syms[p] for p in params])
+    xs = ca.vertcat(syms["x1"], syms["x2"], syms["t"])
+    phi = ca.Function("phi", [xs, th], [ca.jacobian(f, th)])
+    f0 = ca.Function("f0", [xs, th], [ca.substitute(f, th, ca.DM.zeros(len(params)))])
+    tree_f0, coeffs = split_linear(e.tree, params)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        pt = rng.uniform(-2, 2, 3)
+        env = dict(zip(["x1", "x2", "t"], pt))
+        J = np.array(phi(pt, np.zeros(len(params))), dtype=float).ravel()
+        for j, p in enumerate(params):
+            # the printed coefficient, parsed back, evaluates to ∂f/∂θ_j
+            txt = to_text(coeffs.get(p, ("num", 0.0)))
+            got = float(ca.Function("c", [xs], [to_casadi(parse_expression(txt, set(env)),
+                                                          {k: syms[k] for k in env})])(pt))
+            assert got == pytest.approx(J[j], rel=1e-12, abs=1e-12), (p, txt)
+        txt0 = to_text(tree_f0)
+        got0 = float(ca.Function("c", [xs], [to_casadi(parse_expression(txt0, set(env)),
+                                                       {k: syms[k] for k in env})])(pt))
+        assert got0 == pytest.approx(float(f0(pt, np.zeros(len(params)))), rel=1e-12, abs=1e-12)
+
+
+def test_split_linear_refuses_nonlinear_trees():
+    for text in ["a*b*x1", "sin(a*x1)", "x1/a", "x1**a"]:
+        e = parse_expression(text, {"a", "b", "x1"})
+        with pytest.raises(ValueError):
+            split_linear(e.tree, ["a", "b"])
+
+
+def test_lyapunov_and_expm_match_scipy():
+    rng = np.random.default_rng(11)
+    for m in (1, 2, 3, 5):
+        A = rng.normal(size=(m, m)) - 3 * np.eye(m)
+        Q = np.eye(m) * rng.uniform(1, 10)
+        P = lyapunov(A, Q)
+        assert np.abs(A.T @ P + P @ A + Q).max() <= 1e-9 * np.abs(Q).max()
+        assert np.allclose(P, sla.solve_continuous_lyapunov(A.T, -Q), rtol=1e-10, atol=0)
+        M = rng.normal(size=(m + 1, m + 1)) * 2
+        assert np.allclose(expm(M), sla.expm(M), rtol=1e-12, atol=1e-13)
+
+
+def test_map_in_chunks_equals_one_evaluation_per_column():
+    f = ca.Function("g", [T, ca.vertcat(X, Y)], [X * ca.sin(T) + Y, ca.exp(-X * Y)])
+    n = MAP_CHUNK + 37   # one full chunk and a padded one
+    rng = np.random.default_rng(5)
+    tt, zz = rng.uniform(0, 1, (1, n)), rng.uniform(-1, 1, (2, n))
+    a, b = map_in_chunks(f, tt, zz)
+    for k in (0, 1, MAP_CHUNK - 1, MAP_CHUNK, n - 1):
+        ra, rb = (float(v) for v in f(tt[0, k], zz[:, k]))
+        assert (a[k], b[k]) == (ra, rb)
+
+
+def test_check_imports_neither_sympy_nor_scipy():
+    """The design path stays off the two slowest imports (the speed of ``check``)."""
+    code = ("import sys\nfrom dcarc_gen.cli import main\n"
+            "try:\n    main(['check', 'pendulum_actuator'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('sympy', 'scipy') if m in sys.modules), file=sys.stderr)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stderr.strip().splitlines()[-1] == "[]", out.stderr
