@@ -14,6 +14,7 @@ depend on the feedback gain, computed once per design.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -21,6 +22,8 @@ import numpy as np
 import numpy.typing as npt
 
 from dcarc_gen.design.types import FloatArray, InexactArray
+
+EXPM_TAYLOR_ORDER = 18   # terms of the Taylor series in expm (after scaling to norm ≤ 1/2)
 
 
 class SlidingError(ValueError):
@@ -302,12 +305,26 @@ def zoh(A_c: FloatArray, B_c: FloatArray, T: float) -> tuple[FloatArray, FloatAr
 
 
 def expm(M: FloatArray) -> FloatArray:
-    """Matrix exponential of a small square matrix (mpmath's double-precision ``expm``:
-    scipy's import alone costs more than a whole design)."""
-    import mpmath
+    """Matrix exponential of a small square matrix: scaling and squaring of the Taylor
+    series (‖M/2^s‖₁ ≤ 1/2, terms to order 18: truncation below 1e-22 relative).
 
-    E = mpmath.fp.expm(mpmath.fp.matrix(np.asarray(M, dtype=float).tolist()))
-    return np.array(E.tolist(), dtype=float).reshape(M.shape)
+    The matrices here are small and ‖M‖·T is usually far below 1 (no squaring). Not
+    scipy's Padé: importing scipy costs more than a whole design. Tested against
+    ``scipy.linalg.expm``.
+    """
+    A = np.asarray(M, dtype=float)
+    eye = np.eye(A.shape[0])
+    norm = float(np.abs(A).sum(axis=0).max()) if A.size else 0.0
+    s = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
+    A = A / 2.0 ** s
+    E, term = eye.copy(), eye
+    for k in range(1, EXPM_TAYLOR_ORDER + 1):
+        term = term @ A / k
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    result: FloatArray = E
+    return result
 
 
 def is_observable(A: FloatArray, C: FloatArray) -> bool:
