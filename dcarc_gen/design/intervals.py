@@ -163,12 +163,12 @@ class _Instr:
 
 
 class IntervalProgram:
-    """A scalar CasADi expression compiled for repeated interval evaluation.
+    """A CasADi expression (scalar or column) compiled for repeated interval evaluation.
 
     Parameters
     ----------
     expr : casadi.SX
-        Scalar expression.
+        Scalar or column expression.
     symbols : sequence of (str, casadi.SX)
         The named scalar symbols it may depend on.
 
@@ -187,6 +187,8 @@ class IntervalProgram:
             raise Unsupported(f"free symbol ({str(exc).splitlines()[0][:80]})") from None
         names = [n for n, _ in symbols]
         self._n_work = f.sz_w()
+        self.n_out = int(f.nnz_out(0))
+        """Number of (scalar) outputs."""
         prog: list[_Instr] = []
         deps: dict[int, int] = {}          # work slot -> bit mask of the symbols it uses
         cmp_of: dict[int, tuple[int, int, int]] = {}
@@ -203,7 +205,7 @@ class IntervalProgram:
                 cmp_of.pop(out[0], None)
                 continue
             if op == ca.OP_OUTPUT:
-                prog.append(_Instr(op, -1, ins[0], -1, 0.0, False))
+                prog.append(_Instr(op, out[1], ins[0], -1, 0.0, False))
                 continue
             if op == ca.OP_CONST:
                 prog.append(_Instr(op, out[0], -1, -1, float(f.instruction_constant(k)), False))
@@ -235,7 +237,7 @@ class IntervalProgram:
         """Names of the symbols that reach a ``sign``: its derivative in them has an impulse."""
 
     def evaluate(self, box: Mapping[str, tuple[float, float]]) -> IvValue:
-        """Interval value with each symbol ranging over ``box[name]``.
+        """Interval value (of the first output) with each symbol ranging over ``box[name]``.
 
         Returns
         -------
@@ -246,10 +248,18 @@ class IntervalProgram:
         Undefined
             When the expression may be undefined somewhere in the box.
         """
+        result = self.evaluate_all(box)[0]
+        if result is None:
+            raise Undefined("the expression may be undefined in the box")
+        return result
+
+    def evaluate_all(self, box: Mapping[str, tuple[float, float]]) -> list[IvValue | None]:
+        """Interval value of every output over the box; None where an output may be
+        undefined (log or sqrt of a negative part, ...)."""
         vals = [iv.mpf([float(box[n][0]), float(box[n][1])]) if n in box else None
                 for n in self._names]
         w: list[IvValue] = [None] * self._n_work
-        result: IvValue = iv.mpf(0)
+        results: list[IvValue | None] = [iv.mpf(0)] * self.n_out
         for ins in self._prog:
             op = ins.op
             if op == ca.OP_INPUT:
@@ -263,7 +273,7 @@ class IntervalProgram:
                 else:
                     w[ins.out] = iv.mpf(ins.const)
             elif op == ca.OP_OUTPUT:
-                result = w[ins.a]
+                results[ins.out] = None if w[ins.a] is _UNDEF else w[ins.a]
             elif ins.b >= 0:
                 a, b = w[ins.a], w[ins.b]
                 if a is _UNDEF or b is _UNDEF:
@@ -276,9 +286,7 @@ class IntervalProgram:
             else:
                 a = w[ins.a]
                 w[ins.out] = _UNDEF if a is _UNDEF else _UNARY[op](a)
-        if result is _UNDEF:
-            raise Undefined("the expression may be undefined in the box")
-        return result
+        return results
 
 
 def bound_abs(prog: IntervalProgram, box: Mapping[str, tuple[float, float]]) -> float:

@@ -22,7 +22,7 @@ from typing import Generic, TypeVar, cast
 import casadi as ca
 import numpy as np
 
-from dcarc_gen.design import linear, linear_spec, sampled_check
+from dcarc_gen.design import domain_checks, linear, linear_spec, sampled_check
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
 from dcarc_gen.design.model import SymbolicModel, build_model
@@ -285,6 +285,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     law = c.law
     warnings: list[str] = []
     model = build_model(spec)
+    unproved = domain_checks.check_plant_values(spec, model, options.grid_xi)
+    unproved += domain_checks.check_reference_in_domain(spec, model, options.reference_samples)
     adapt = Adaptation.from_spec(spec, law)
 
     choice = linear_part(spec, model, law)
@@ -303,15 +305,17 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if len(stages) > 1:
         functions["normal_control"] = stages[0].functions["control"]
 
-    sampled_check.check_reference_in_domain(spec, model, options.reference_samples)
-    sampled_check.check_plant_values(spec, model, options.grid_xi)
     if bounds.auto is None and law != "arc":
-        sampled_check.check_explicit_delta_phi(spec, model, bounds.delta_phi, options.grid_xi)
+        unproved += domain_checks.check_explicit_delta_phi(spec, model, bounds.delta_phi,
+                                                           options.grid_xi)
     if len(stages) > 1:
         check_input_domain(spec, model, adapt, options.feedforward_samples)
     for stage in stages:
         stage.gains = sampled_check.gain_report(stage, spec)
     certified, lines = certificate(law, bounds, stages)
+    if unproved:
+        certified = False
+        lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
     warnings += design_warnings(spec, lin, stages)
     # the stage that drives the plant input decides whether the loop is bearable
     unbearable = sampled_check.refuse_if_unbearable(last, spec)

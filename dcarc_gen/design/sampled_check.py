@@ -27,7 +27,7 @@ import numpy as np
 from dcarc_gen.design.linear import SampledLoop
 from dcarc_gen.design.options import GridOptions
 from dcarc_gen.design.stage import GainReport, LawStage, LoopCheck
-from dcarc_gen.design.types import FloatArray, SpecPath
+from dcarc_gen.design.types import FloatArray
 from dcarc_gen.spec.schema import source_map
 
 if TYPE_CHECKING:
@@ -105,64 +105,6 @@ def max_over_domain(expr: ca.SX, model: SymbolicModel, spec: Spec,
     """Max of |expr(x, t)| over the domain grid (expr in the model's x and t)."""
     (vals,), _ = eval_on_grid(_model_function([expr], model), spec, model.state_names, grid)
     return float(np.max(np.abs(vals)))
-
-
-def check_reference_in_domain(spec: Spec, model: SymbolicModel, samples: int) -> None:
-    """x_d(t) must stay in the domain box: the δ_φ bound [23] relies on it."""
-    smap = source_map(spec)
-    t0, t1 = spec.time_window()
-    ts = np.linspace(t0, t1, samples)
-    ref = ca.Function("r", [model.t], [ca.vertcat(*model.yd[: model.n])])
-    vals = np.array(ref.map(ts.size)(ca.DM(ts).T), dtype=float)
-    for i, name in enumerate(model.state_names):
-        lo, hi = spec.domain[name]
-        row = vals[i]
-        if not np.all(np.isfinite(row)):
-            raise smap.error(("reference",), f"y_d^({i}) is not finite on the time window "
-                             f"[{t0:g}, {t1:g}]")
-        k = int(np.argmax(np.maximum(row - hi, lo - row)))
-        if row[k] < lo or row[k] > hi:
-            raise smap.error(("domain", name), f"the reference leaves the domain: the desired "
-                             f"{name} is {row[k]:.4g} at t = {ts[k]:.4g} s, outside "
-                             f"[{lo:g}, {hi:g}]; widen the domain or slow the reference")
-
-
-def check_plant_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> None:
-    """δ, f_0 and φ must be finite on the domain, and δ ≥ 0 [2]."""
-    smap = source_map(spec)
-    exprs = [model.delta, model.f0] + [model.phi[i] for i in range(model.p)]
-    vals, _ = eval_on_grid(_model_function(exprs, model), spec, model.state_names, grid)
-    dyn = spec.plant.dynamics is not None
-    names: list[SpecPath] = [("plant", "delta"), ("plant", "dynamics" if dyn else "known")] + \
-        [("plant", "dynamics") if dyn else ("plant", "parameters", q, "regressor")
-         for q in model.param_names]
-    for v, path in zip(vals, names):
-        if not np.all(np.isfinite(v)):
-            raise smap.error(path, "the expression is not finite somewhere in the operating "
-                             "domain (division by zero, log or sqrt of a negative value?)")
-    if np.min(vals[0]) < 0:
-        raise smap.error(("plant", "delta"), f"δ(x, t) must be ≥ 0 (it bounds |Δ|); it is "
-                         f"{np.min(vals[0]):.4g} somewhere in the domain")
-
-
-def check_explicit_delta_phi(spec: Spec, model: SymbolicModel, delta_phi: list[ca.SX],
-                             grid: GridOptions) -> None:
-    """An explicit δ_φ of [23] bounds an absolute value: it must be finite and ≥ 0.
-
-    Checked on the domain grid: a negative value found there is refused (a grid
-    cannot prove the bound valid between its points; the certificate says the
-    guarantee assumes it).
-    """
-    smap = source_map(spec)
-    vals, _ = eval_on_grid(_model_function(list(delta_phi), model), spec, model.state_names,
-                           grid)
-    for i, v in enumerate(vals):
-        path = ("controller", "delta_phi", i)
-        if not np.all(np.isfinite(v)):
-            raise smap.error(path, "δ_φ is not finite somewhere in the operating domain")
-        if np.min(v) < 0:
-            raise smap.error(path, f"δ_φ bounds |φ̃ᵀθ| [23] and must be ≥ 0; it is "
-                             f"{np.min(v):.4g} somewhere in the domain")
 
 
 def bearable_gain(loop: SampledLoop, g_lo: float) -> float:

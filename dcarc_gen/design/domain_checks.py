@@ -1,0 +1,161 @@
+"""What the certificate assumes of the spec, proved over the whole box (theory §7).
+
+* x_d(t) = (y_d, …, y_d^(n−1)) stays in the domain over the time window (the
+  δ_φ bound [23] and the mean-value argument behind it rely on it);
+* δ, f_0 and φ are finite on the domain × window, and δ ≥ 0 (it bounds |Δ|, [2]);
+* an explicit δ_φ of [23] is finite and ≥ 0.
+
+Each claim is first sampled (a fast counter-example with a readable point),
+then decided by interval branch and bound (:mod:`dcarc_gen.design.proofs`).
+A refuted claim or an expression that is not finite is a refusal naming the
+field and a point; a claim the budget could not decide is returned as a reason
+and makes the design NOT CERTIFIED.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import casadi as ca
+import numpy as np
+
+from dcarc_gen.design import proofs
+from dcarc_gen.design.bounds import interval_box
+from dcarc_gen.design.intervals import Unsupported
+from dcarc_gen.design.options import GridOptions
+from dcarc_gen.design.sampled_check import eval_on_grid
+from dcarc_gen.design.types import SpecPath
+from dcarc_gen.spec.schema import source_map
+
+if TYPE_CHECKING:
+    from dcarc_gen.design.model import SymbolicModel
+    from dcarc_gen.spec.schema import Spec
+
+
+def _function(exprs: Sequence[ca.SX], model: SymbolicModel) -> ca.Function:
+    return ca.Function("g", [model.t, model.x], [ca.SX(e) for e in exprs])
+
+
+def check_reference_in_domain(spec: Spec, model: SymbolicModel, samples: int) -> list[str]:
+    """x_d(t) must stay in the domain box over the time window; returns what could not
+    be proved (each a reason for NOT CERTIFIED)."""
+    smap = source_map(spec)
+    t0, t1 = spec.time_window()
+    ts = np.linspace(t0, t1, samples)
+    ref = ca.Function("r", [model.t], [ca.vertcat(*model.yd[: model.n])])
+    vals = np.array(ref.map(ts.size)(ca.DM(ts).T), dtype=float)
+
+    def leaves(name: str, value: float, t: float) -> None:
+        lo, hi = spec.domain[name]
+        raise smap.error(("domain", name), f"the reference leaves the domain: the desired "
+                         f"{name} is {value:.4g} at t = {t:.4g} s, outside [{lo:g}, {hi:g}]; "
+                         "widen the domain or slow the reference")
+
+    for i, name in enumerate(model.state_names):
+        lo, hi = spec.domain[name]
+        row = vals[i]
+        if not np.all(np.isfinite(row)):
+            raise smap.error(("reference",), f"y_d^({i}) is not finite on the time window "
+                             f"[{t0:g}, {t1:g}]")
+        k = int(np.argmax(np.maximum(row - hi, lo - row)))
+        if row[k] < lo or row[k] > hi:
+            leaves(name, float(row[k]), float(ts[k]))
+    unproved: list[str] = []
+    syms = [("t", model.t)]
+    box = {"t": (t0, t1)}
+    for i, name in enumerate(model.state_names):
+        lo, hi = spec.domain[name]
+        what = "y_d" if i == 0 else f"y_d^({i})"
+        for m, bound in ((proofs.maximum(model.yd[i], syms, box, limit=hi), hi),
+                         (proofs.minimum(model.yd[i], syms, box, limit=lo), lo)):
+            if m.status == "refuted":
+                t = m.at.get("t", t0)
+                leaves(name, float(ref(t)[i]), t)
+            if m.status == "undecided":
+                unproved.append(f"could not prove that {what} stays within {bound:g} (the "
+                                f"domain of {name}) over t in [{t0:g}, {t1:g}] "
+                                f"({m.boxes} interval boxes)")
+    return unproved
+
+
+def _paths(spec: Spec, model: SymbolicModel) -> list[SpecPath]:
+    dyn = spec.plant.dynamics is not None
+    return [("plant", "delta"), ("plant", "dynamics" if dyn else "known")] + \
+        [("plant", "dynamics") if dyn else ("plant", "parameters", q, "regressor")
+         for q in model.param_names]
+
+
+def _prove_finite(spec: Spec, model: SymbolicModel, expr: ca.SX, path: SpecPath,
+                  what: str) -> None:
+    """Refuse (at ``path``) unless ``expr`` is proved finite on the domain × window."""
+    expr = ca.SX(expr)
+    symbols = model.named_symbols(theta=False)
+    try:
+        m = proofs.finite(expr, symbols, interval_box(model, spec, theta=False))
+    except Unsupported as exc:
+        raise source_map(spec).error(path, f"{what}: cannot be bounded ({exc})") from None
+    if m.status != "proved":
+        near = proofs.describe(m.at) or "everywhere"
+        raise source_map(spec).error(path, f"{what} is not finite on the operating domain: "
+                                     f"it is undefined or unbounded near {near} (division by "
+                                     "zero, log or sqrt of a negative value?); shrink the "
+                                     "domain or change the expression")
+
+
+def check_plant_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> list[str]:
+    """δ, f_0 and φ must be finite on the domain, and δ ≥ 0 [2]; returns what could not
+    be proved."""
+    smap = source_map(spec)
+    exprs = [model.delta, model.f0] + [model.phi[i] for i in range(model.p)]
+    names = ["δ", "f_0"] + [f"φ_{q}" for q in model.param_names]
+    paths = _paths(spec, model)
+    vals, _ = eval_on_grid(_function(exprs, model), spec, model.state_names, grid)
+    for v, path, what in zip(vals, paths, names):
+        if not np.all(np.isfinite(v)):
+            raise smap.error(path, f"{what} is not finite somewhere in the operating domain "
+                             "(division by zero, log or sqrt of a negative value?)")
+    if np.min(vals[0]) < 0:
+        raise smap.error(("plant", "delta"), f"δ(x, t) must be ≥ 0 (it bounds |Δ|); it is "
+                         f"{np.min(vals[0]):.4g} somewhere in the domain")
+    for e, path, what in zip(exprs, paths, names):
+        _prove_finite(spec, model, e, path, what)
+    return _prove_nonnegative(spec, model, model.delta, ("plant", "delta"), "δ(x, t)",
+                              "it bounds |Δ|")
+
+
+def _prove_nonnegative(spec: Spec, model: SymbolicModel, expr: ca.SX, path: SpecPath,
+                       what: str, why: str) -> list[str]:
+    expr = ca.SX(expr)
+    m = proofs.minimum(expr, model.named_symbols(theta=False),
+                       interval_box(model, spec, theta=False), limit=0.0)
+    if m.status == "refuted":
+        f = ca.Function("v", [model.t, model.x], [expr])
+        x = [m.at.get(s, 0.5 * sum(spec.domain[s])) for s in model.state_names]
+        value = float(f(m.at.get("t", spec.time_window()[0]), x))
+        raise source_map(spec).error(path, f"{what} must be ≥ 0 ({why}); it is {value:.4g} "
+                                     f"at {proofs.describe(m.at)}")
+    if m.status == "undecided":
+        return [f"could not prove {what} ≥ 0 over the whole domain ({m.boxes} interval "
+                f"boxes; lowest bound {m.upper:.4g})"]
+    return []
+
+
+def check_explicit_delta_phi(spec: Spec, model: SymbolicModel, delta_phi: list[ca.SX],
+                             grid: GridOptions) -> list[str]:
+    """An explicit δ_φ of [23] bounds an absolute value: finite and ≥ 0 over the domain;
+    returns what could not be proved."""
+    smap = source_map(spec)
+    vals, _ = eval_on_grid(_function(list(delta_phi), model), spec, model.state_names, grid)
+    unproved: list[str] = []
+    for i, v in enumerate(vals):
+        path = ("controller", "delta_phi", i)
+        if not np.all(np.isfinite(v)):
+            raise smap.error(path, "δ_φ is not finite somewhere in the operating domain")
+        if np.min(v) < 0:
+            raise smap.error(path, f"δ_φ bounds |φ̃ᵀθ| [23] and must be ≥ 0; it is "
+                             f"{np.min(v):.4g} somewhere in the domain")
+        _prove_finite(spec, model, delta_phi[i], path, "δ_φ")
+        unproved += _prove_nonnegative(spec, model, delta_phi[i], path,
+                                       f"δ_φ,{model.state_names[i]}", "it bounds |φ̃ᵀθ| [23]")
+    return unproved

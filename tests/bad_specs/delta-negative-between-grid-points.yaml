@@ -1,0 +1,21 @@
+# expect: 9: plant.delta: δ(x, t) must be ≥ 0 (it bounds |Δ|); it is -0.1567 at x2 = 0.0117188
+name: motor
+plant:
+  states: [x1, x2]
+  input: u
+  parameters:
+    b:  {min: 0.5, max: 2.0, initial: 1.0}
+    fc: {min: 0.1, max: 1.0}
+  dynamics: "-b*x2 - fc*tanh(x2/0.5)"
+  delta: "0.2 - 0.5*exp(-((x2-0.0123)/0.001)**2)"
+reference: "0.01*sin(t)"
+domain:
+  x1: [-0.05, 0.05]
+  x2: [-1.0, 1.0]
+controller:
+  law: dcarc
+  sample_time: 1.0e-4
+  poles: [-40]
+  k_xi: 40
+  epsilon: 0.01
+  gamma: {b: 10, fc: 10}
