@@ -7,6 +7,7 @@ status 2; nothing prints a traceback unless ``--debug`` is given.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -128,9 +129,16 @@ def check(spec: str, as_json: bool) -> None:
               help="Also emit an off-line table of y_d and φ_d for t = 0..T_END and step_k().")
 @click.option("--footprint", is_flag=True,
               help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc) into the README.")
+@click.option("--force", is_flag=True,
+              help="Overwrite generated files edited by hand (and your files of the same "
+                   "names); write into a folder dcarc-gen did not generate.")
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
-             footprint: bool) -> None:
-    """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/."""
+             footprint: bool, force: bool) -> None:
+    """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/.
+
+    Regenerating replaces only the files dcarc-gen wrote (listed in
+    OUT/<name>/dcarc-manifest.sha256) and keeps every other file there.
+    """
     from dcarc_gen.codegen.render import CConfig, float32_notes
     from dcarc_gen.codegen.render import generate as gen
     from dcarc_gen.design import design
@@ -145,7 +153,7 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
             click.echo(f"note: {line}", err=True)
     folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
                                                          table_end=table_end,
-                                                         footprint=footprint))
+                                                         footprint=footprint), force)
     click.echo(str(folder))
 
 
@@ -303,18 +311,71 @@ def schema() -> None:
 @main.command()
 @click.option("--copy", "dest", type=click.Path(file_okay=False, path_type=Path),
               help="Copy the bundled examples into this folder.")
-def examples(dest: Path | None) -> None:
-    """List the bundled example specs (or copy them with --copy DIR)."""
+@click.option("--force", is_flag=True, help="With --copy: overwrite existing files.")
+def examples(dest: Path | None, force: bool) -> None:
+    """List the bundled example specs (or copy them with --copy DIR).
+
+    --copy refuses to overwrite an existing file (unless --force) and never writes
+    through a symbolic link.
+    """
     from dcarc_gen.resources import example_names, example_path
 
-    for name in example_names():
-        if dest is not None:
-            dest.mkdir(parents=True, exist_ok=True)
-            target = dest / f"{name}.yaml"
-            target.write_bytes(example_path(name).read_bytes())
-            click.echo(str(target))
-        else:
+    if dest is None:
+        for name in example_names():
             click.echo(f"{name:20s} {example_path(name)}")
+        return
+    dest.mkdir(parents=True, exist_ok=True)
+    targets = {dest / f"{name}.yaml": example_path(name) for name in example_names()}
+    links = [t for t in targets if t.is_symlink()]
+    if links:
+        raise DcarcError(f"{links[0]} is a symbolic link; dcarc-gen does not write through "
+                         "links: remove it, or copy into another folder")
+    folders = [t for t in targets if t.is_dir()]
+    if folders:
+        raise DcarcError(f"{folders[0]} is a folder; move it away, or copy into another folder")
+    existing = [t for t in targets if t.exists()]
+    if existing and not force:
+        more = f" (and {len(existing) - 1} more)" if len(existing) > 1 else ""
+        raise DcarcError(f"{existing[0]}{more} exists; pass --force to overwrite, or copy "
+                         "into another folder")
+    for target, source in targets.items():
+        _write_whole(target, source.read_bytes(), force)
+        click.echo(str(target))
+
+
+NO_HARD_LINKS = {errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.ENOSYS, errno.EMLINK}
+
+
+def _write_whole(target: Path, data: bytes, overwrite: bool) -> None:
+    """Write ``target`` whole from a temporary file beside it, never through a link.
+
+    Without ``overwrite`` the file is linked into place, which fails if ``target``
+    appeared meanwhile; with it, renamed over ``target`` (a link itself is replaced).
+    """
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o666)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        if overwrite:
+            os.replace(tmp, target)
+        else:
+            try:
+                try:
+                    os.link(tmp, target, follow_symlinks=False)
+                except OSError as exc:  # no hard links here: create it exclusively
+                    if isinstance(exc, FileExistsError) or exc.errno not in NO_HARD_LINKS:
+                        raise
+                    out = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW,
+                                  0o666)
+                    with os.fdopen(out, "wb") as f:
+                        f.write(data)
+            except FileExistsError:
+                raise DcarcError(f"{target} exists; pass --force to overwrite, or copy into "
+                                 "another folder") from None
+    finally:
+        if os.path.lexists(tmp):
+            os.unlink(tmp)
 
 
 def run() -> None:  # pragma: no cover - console-script entry

@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from dcarc_gen import __version__
 from dcarc_gen.codegen import CodegenError, build
+from dcarc_gen.codegen.folder import MANIFEST
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
 IDS = [p.stem for p in EXAMPLES]
@@ -293,8 +294,9 @@ def test_folder_carries_spec_and_hash(generated):
         assert re.search(rf'#define DCARC_{stem.upper()}_SPEC_SHA256\s+"{sha}"', header)
         assert f'"dcarc-gen {__version__}"' in header
         for f in folder.iterdir():
-            if f.name.startswith("spec.") or f.suffix in (".so", ".o") or f.is_dir():
-                continue  # the spec copy, and what the wrapper built
+            if f.name.startswith("spec.") or f.name == MANIFEST or f.suffix in (".so", ".o") \
+                    or f.name.endswith(".so.build") or f.is_dir():
+                continue  # the spec copy, the manifest, and what the wrapper built
             head = " ".join(f.read_text().splitlines()[:2])  # the banner: two lines at most
             assert "do not edit" in head and sha in head and f"dcarc-gen {__version__}" in head
 
@@ -331,9 +333,7 @@ def test_generated_kernel_matches_casadi_codegen(generated, tmp_path):
 
 
 def test_atomic_write_leaves_nothing_on_error(tmp_path, monkeypatch):
-    import importlib
-
-    codegen = importlib.import_module("dcarc_gen.codegen.render")  # the module, not render()
+    from dcarc_gen.codegen import folder as codegen
 
     spec = EXAMPLES[0]
     out = tmp_path / "out"
@@ -342,15 +342,15 @@ def test_atomic_write_leaves_nothing_on_error(tmp_path, monkeypatch):
     assert not out.exists() or list(out.iterdir()) == []
     # a failure half-way through writing
     calls = {"n": 0}
-    real_write = codegen.Path.write_bytes
+    real_write = codegen._write
 
-    def flaky(self, data):
+    def flaky(path, data):
         calls["n"] += 1
         if calls["n"] == 3:
             raise OSError("disk full")
-        return real_write(self, data)
+        return real_write(path, data)
 
-    monkeypatch.setattr(codegen.Path, "write_bytes", flaky)
+    monkeypatch.setattr(codegen, "_write", flaky)
     with pytest.raises(OSError):
         generate_into(spec, out)
     monkeypatch.undo()
@@ -359,7 +359,7 @@ def test_atomic_write_leaves_nothing_on_error(tmp_path, monkeypatch):
     _, folder = generate_into(spec, out)
     before = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
     calls["n"] = 0
-    monkeypatch.setattr(codegen.Path, "write_bytes", flaky)
+    monkeypatch.setattr(codegen, "_write", flaky)
     with pytest.raises(OSError):
         generate_into(spec, out)
     monkeypatch.undo()

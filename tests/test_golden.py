@@ -7,6 +7,7 @@ The test regenerates each example in memory and requires byte-identical files
 """
 
 import difflib
+import hashlib
 import os
 import subprocess
 import sys
@@ -15,10 +16,11 @@ import pytest
 from helpers import ROOT, design_for
 
 from dcarc_gen.codegen import CConfig, render, write_folder
+from dcarc_gen.codegen.folder import MANIFEST
 
 GOLDEN = ROOT / "generated"
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
-IGNORED_SUFFIXES = (".so", ".o", ".a", ".pyc")
+IGNORED_SUFFIXES = (".so", ".so.build", ".o", ".a", ".pyc")  # what the drivers and make build
 
 
 def _rendered(spec):
@@ -35,7 +37,14 @@ def test_generated_folder_is_up_to_date(spec, request):
     assert folder.is_dir(), f"{folder} missing: run pytest {__file__} --update-golden"
     on_disk = {p.name for p in folder.iterdir()
                if p.is_file() and not p.name.endswith(IGNORED_SUFFIXES)}
-    assert on_disk == set(files), f"file sets differ: {sorted(on_disk ^ set(files))}"
+    assert on_disk == set(files) | {MANIFEST}, \
+        f"file sets differ: {sorted(on_disk ^ (set(files) | {MANIFEST}))}"
+    listed = {}  # the manifest: 'sha256  name' for exactly the rendered files
+    for line in (folder / MANIFEST).read_text().splitlines():
+        if not line.startswith("#"):
+            digest, name = line.split("  ")
+            listed[name] = digest
+    assert listed == {name: hashlib.sha256(data).hexdigest() for name, data in files.items()}
     problems = []
     for name, data in files.items():
         old = (folder / name).read_bytes()

@@ -2,8 +2,12 @@
 """Python driver of the generated C controller ``dcarc_pendulum_actuator`` (ctypes).
 
 Builds ``libdcarc_pendulum_actuator.so`` from the C sources beside this file with the system
-C compiler (``$CC``, default ``cc``) when it is missing or older than the
-sources, then loads it with explicit argtypes. numpy in, numpy out.
+C compiler (``$CC``, default ``cc``) once per content (sources, compiler, flags),
+then loads it with explicit argtypes. numpy in, numpy out. The library goes
+beside this file; when this folder is not writable, into a private cache
+(``$XDG_CACHE_HOME/dcarc-gen``, default ``~/.cache/dcarc-gen``: created 0700,
+refused unless it is yours and only yours). Its SHA-256, recorded at build time
+in ``<library>.build``, is checked before every load.
 
     from pendulum_actuator import Controller
     c = Controller()
@@ -17,8 +21,8 @@ import ctypes
 import hashlib
 import os
 import shutil
+import stat
 import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -61,50 +65,134 @@ class State(ctypes.Structure):
                 ("steps", ctypes.c_ulong)]
 
 
-def _sources_digest() -> str:
+_LIB = "libdcarc_pendulum_actuator.so"
+_HEADERS = ["dcarc_pendulum_actuator.h", "dcarc_pendulum_actuator__kernel.h"]
+_CFLAGS = ("-O2",)
+
+
+def _build_key(cc: str, cflags) -> str:
+    """SHA-256 of what the library is built from: sources, compiler and flags."""
     h = hashlib.sha256()
-    for name in SOURCES + ["dcarc_pendulum_actuator.h", "dcarc_pendulum_actuator__kernel.h"]:
-        h.update((_HERE / name).read_bytes())
-    return h.hexdigest()[:16]
+    for name in SOURCES + _HEADERS:
+        h.update(name.encode() + b"\0" + (_HERE / name).read_bytes() + b"\0")
+    h.update("\0".join([cc, *cflags]).encode())
+    return h.hexdigest()
 
 
-def build(out_dir=None, cc=None, cflags=("-O2",)) -> Path:
-    """Compile the shared library; return its path.
+def _file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _stamp(lib: Path) -> Path:
+    """The file beside ``lib`` that records its build key and SHA-256."""
+    return lib.with_name(lib.name + ".build")
+
+
+def _verified(lib: Path, key: str) -> bool:
+    """Whether ``lib`` is, byte for byte, the build of ``key`` its stamp records."""
+    try:
+        lines = _stamp(lib).read_text().splitlines()
+        fields = dict(line.split(" ", 1) for line in lines if " " in line)
+        return fields.get("key") == key and fields.get("sha256") == _file_sha256(lib)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def _private(folder: Path) -> Path:
+    """``folder`` as a folder only you can use: created 0700, else checked first."""
+    try:
+        os.mkdir(folder, 0o700)
+    except FileExistsError:
+        pass
+    st = os.lstat(folder)
+    if not stat.S_ISDIR(st.st_mode):
+        raise RuntimeError(f"{folder} is not a folder (a symbolic link?): remove it, and the "
+                           "driver creates its private cache there")
+    if st.st_uid != os.getuid():
+        raise RuntimeError(f"{folder} belongs to uid {st.st_uid}, not to you: remove it, or "
+                           "set $XDG_CACHE_HOME to a folder of yours")
+    if st.st_mode & 0o022:
+        raise RuntimeError(f"{folder} is writable by others (mode {stat.S_IMODE(st.st_mode):o}"
+                           f"); check what is in it, then remove it or chmod 700 {folder}")
+    if st.st_mode & 0o077:  # yours, readable by others: made private
+        os.chmod(folder, 0o700)
+    return folder
+
+
+def cache_dir() -> Path:
+    """The private build cache: ``$XDG_CACHE_HOME/dcarc-gen`` or ``~/.cache/dcarc-gen``."""
+    base = os.environ.get("XDG_CACHE_HOME", "")
+    if not os.path.isabs(base):
+        base = os.path.join(os.path.expanduser("~"), ".cache")
+    os.makedirs(base, mode=0o700, exist_ok=True)
+    return _private(Path(base) / "dcarc-gen")
+
+
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK)
+
+
+def _default_library(key: str) -> Path:
+    """Beside this file when its folder is writable, else in the private cache."""
+    if _writable(_HERE):
+        return _HERE / _LIB
+    return cache_dir() / f"libdcarc_pendulum_actuator-{key[:16]}.so"
+
+
+def build(out_dir=None, cc=None, cflags=_CFLAGS) -> Path:
+    """Compile the shared library and record its hash; return its path.
 
     Parameters
     ----------
     out_dir : path, optional
-        Where to put it (default: beside this file, or a cache folder when that is
-        not writable).
+        Where to put it (default: beside this file, or the private cache when that
+        is not writable).
     cc : str, optional
         C compiler (default ``$CC`` or ``cc``).
+    cflags : sequence of str, optional
+        Compiler flags (default ``-O2``).
     """
     cc = cc or os.environ.get("CC", "cc")
     if shutil.which(cc) is None:
         raise RuntimeError(f"C compiler '{cc}' not found on PATH: install one (Debian/Ubuntu: "
                            "apt-get install gcc) or set $CC to the C99 compiler to use")
+    key = _build_key(cc, tuple(cflags))
     if out_dir is None:
-        out_dir = _HERE if os.access(_HERE, os.W_OK) else \
-            Path(tempfile.gettempdir()) / f"dcarc-{NAME}-{_sources_digest()}"
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    lib = out_dir / "libdcarc_pendulum_actuator.so"
-    tmp = out_dir / f".libdcarc_pendulum_actuator.{os.getpid()}.so"
+        lib = _default_library(key)
+    else:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        lib = Path(out_dir) / _LIB
+    tmp = lib.with_name(f".{lib.name}.{os.getpid()}.tmp")
+    stamp_tmp = tmp.with_name(tmp.name + ".build")
     cmd = [cc, "-std=c99", *cflags, "-fPIC", "-shared", "-o", str(tmp),
            *[str(_HERE / s) for s in SOURCES], "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"building libdcarc_pendulum_actuator.so failed:\n{' '.join(cmd)}\n{proc.stderr}")
-    os.replace(tmp, lib)
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"building {_LIB} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        stamp_tmp.write_text(f"key {key}\nsha256 {_file_sha256(tmp)}\n")
+        os.replace(tmp, lib)
+        os.replace(stamp_tmp, _stamp(lib))
+    finally:
+        for leftover in (tmp, stamp_tmp):
+            if os.path.lexists(leftover):
+                os.unlink(leftover)
     return lib
 
 
 def _library_path(build_if_needed: bool) -> Path:
-    lib = _HERE / "libdcarc_pendulum_actuator.so"
-    srcs = [_HERE / s for s in SOURCES]
-    fresh = lib.exists() and all(lib.stat().st_mtime >= s.stat().st_mtime for s in srcs)
-    if fresh or not build_if_needed:
+    """The verified library of the current sources, built when missing or stale."""
+    key = _build_key(os.environ.get("CC", "cc"), _CFLAGS)
+    lib = _default_library(key)
+    if _verified(lib, key):
         return lib
+    if not build_if_needed:
+        raise RuntimeError(f"no verified build of the current sources at {lib}: call build(), "
+                           "or pass lib_path to load a library you built")
     return build()
 
 
@@ -125,7 +213,10 @@ class Controller:
     Parameters
     ----------
     lib_path : path, optional
-        A prebuilt shared library; by default it is built beside this file.
+        A prebuilt shared library, loaded as it is; by default the verified build
+        of the sources beside this file (built once, see :func:`build`).
+    build_if_needed : bool
+        Build that library when it is missing or stale (else an error).
     """
 
     NX, NYD, NP, NC, SAMPLE_TIME = NX, NYD, NP, NC, SAMPLE_TIME
