@@ -32,7 +32,7 @@ def test_generated_folder_is_up_to_date(spec, request):
     files = _rendered(spec)
     folder = GOLDEN / spec.stem
     if request.config.getoption("--update-golden"):
-        write_folder(files, folder)
+        write_folder(files, folder, force=True)  # golden files may come from a merge
         return
     assert folder.is_dir(), f"{folder} missing: run pytest {__file__} --update-golden"
     on_disk = {p.name for p in folder.iterdir()
