@@ -451,23 +451,49 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _proved(sampled: Any, proved: Any) -> str:
+    return f"{_fmt(sampled)} sampled; ≤ {_fmt(proved)} proved"
+
+
+def _stage_rows(g: dict[str, Any], gain: str, cond: str, err: str, h: str
+                ) -> list[tuple[str, str]]:
+    label = {"xi": "ξ"}.get(err, err)
+    """A stage's gains: sampled ranges on the named grid, with the proved maxima."""
+    p = g["proved_max"]
+    req = g[f"{gain}_required"]
+    total = g[f"total_gain_on_{err}"]
+    return [(f"grid of the sampled ranges ({gain} stage)", g["grid"]),
+            (f"{gain} over the domain", _fmt(g[gain])),
+            (f"{gain} required by {cond}", _proved(req, p["required"]) + f" ({g['condition']})"),
+            (f"{h} over the domain", _proved(g[h], p["h"])),
+            (f"total gain on {label}", _proved(total, p["total_gain"])),
+            (f"(total gain on {label})·T", _proved(g["total_gain_times_T"],
+                                                 p["total_gain_times_T"]))]
+
+
 def _numbers(d: Design, js: dict[str, Any]) -> list[tuple[str, str]]:
     g = js["gains"]
+    b = js["backstepping"]
     poles = ", ".join(f"{re:.6g}{im:+.6g}j" if im else f"{re:.6g}" for re, im in js["poles"])
-    return [("law", d.law), ("sample time T", f"{d.sample_time:g} s"),
+    final = ("final bound on V_su (ε_V/λ_V)", _fmt(js["final_bound"])) if b else \
+        ("final bound on V (ε/λ_V)", _fmt(js["final_bound"]))
+    rows = [("law", d.law), ("sample time T", f"{d.sample_time:g} s"),
             ("poles of G_ξ", poles or "none (n = 1)"), ("L_ξ", _fmt(js["L_xi"])),
             ("C_c", _fmt(js["C_c"]) if d.n_c else "none"),
             ("k_ξ, ε", f"{d.spec.controller.k_xi:g}, {d.spec.controller.epsilon:g}"),
-            ("λ_V", _fmt(js["lambda_V"])), ("final bound on V (ε/λ_V)", _fmt(js["final_bound"])),
+            ("λ_V", _fmt(js["lambda_V"])), final,
             ("guaranteed final \\|e_1\\|", _fmt(js["e1_final_bound"])),
-            ("δ_φ", _fmt(js["delta_phi"]) if js["delta_phi"] is not None else "explicit"),
-            ("k_s1 over the domain", _fmt(g["k_s1"])), ("h over the domain", _fmt(g["h"])),
-            ("total gain on ξ", _fmt(g["total_gain_on_xi"])),
-            ("(total gain)·T", _fmt(g["total_gain_times_T"])),
-            ("largest total gain the sampled loop bears",
-             _fmt(g["largest_bearable_total_gain"])),
-            ("θ_min", _fmt(js["theta_min"])), ("θ_max", _fmt(js["theta_max"])),
-            ("θ̂(0)", _fmt(js["theta0"])), ("Γ", _fmt(js["gamma"]))]
+            ("δ_φ", _fmt(js["delta_phi"]) if js["delta_phi"] is not None else "explicit")]
+    rows += _stage_rows(g, "k_s1", "[34]", "xi", "h")
+    rows.append(("largest total gain the sampled loop bears",
+                 _fmt(g["largest_bearable_total_gain"])))
+    if b:
+        rows.append(("ε_u, g_u, d_2, d_ξ", ", ".join(_fmt(b[k]) for k in
+                                                     ("epsilon_u", "g_u", "d2", "d_xi"))))
+        rows += _stage_rows(b, "k_su", "[55]", "z_u", "h_u")
+    rows += [("θ_min", _fmt(js["theta_min"])), ("θ_max", _fmt(js["theta_max"])),
+             ("θ̂(0)", _fmt(js["theta0"])), ("Γ", _fmt(js["gamma"]))]
+    return rows
 
 
 def generate(d: Design, spec_bytes: bytes, out_dir: str | os.PathLike[str],

@@ -11,6 +11,7 @@ import numpy.typing as npt
 from dcarc_gen import __version__
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.design.sampled_check import fastest_rate
+from dcarc_gen.design.stage import GainReport
 
 if TYPE_CHECKING:
     from dcarc_gen.design.model import SymbolicModel
@@ -92,6 +93,7 @@ def design_json(d: Design) -> dict[str, Any]:
             "spectral_radius_at_min_gain": g.rho_at_min,
             "largest_bearable_total_gain": _num(g.gain_bearable),
             "fastest_pole_times_T": fastest_pole_T(d), "grid_points": g.samples,
+            "grid": g.grid, **_proved_json(g),
         },
         "certified": d.certified,
         "certificate": list(d.certificate),
@@ -118,7 +120,16 @@ def _backstepping_json(d: Design) -> dict[str, Any] | None:
             "k_su": list(r.gain), "k_su_required": list(r.required),
             "h_u": list(r.h), "total_gain_on_z_u": list(r.gain_total),
             "total_gain_times_T": r.gain_T, "spectral_radius_linearised": r.rho_at_max,
+            "grid_points": r.samples, "grid": r.grid, **_proved_json(r),
             "expression_nodes": dict(i["nodes"])}
+
+
+def _proved_json(g: GainReport) -> dict[str, Any]:
+    """The proved upper bounds of a stage's maxima (interval branch and bound)."""
+    return {"proved_max": {"required": _num(g.required_upper), "h": _num(g.h_upper),
+                           "total_gain": _num(g.gain_total_upper),
+                           "total_gain_times_T": _num(g.gain_T_upper)},
+            "condition": g.condition, "proof_boxes": g.proof_boxes}
 
 
 def _fmt_mat(a: npt.ArrayLike, indent: str = "    ") -> str:
@@ -217,9 +228,13 @@ def design_text(d: Design) -> str:
         w("  δ_φ = " + ", ".join(map(str, c.delta_phi)) + "  (explicit)")
     w(f"  k_ξ = {c.k_xi:g}, ε = {c.epsilon:g}, robust term: {c.robust_term}" +
       (f", output limited to ±{c.u_limit:g}" if c.u_limit is not None else ""))
-    w(f"  k_s1 over the domain: {_rng(g.gain)}   (required by [34]: {_rng(g.required)})")
-    w(f"  h [14] over the domain: {_rng(g.h)}")
-    w(f"  total gain on ξ: {_rng(g.gain_total)};  cross gain ‖B_ξᵀP_ξ‖ = {cross_gain(d):.6g}")
+    w(f"  sampled on a grid of {g.grid}; 'proved ≤' bounds hold over the whole domain "
+      "(interval branch and bound)")
+    w(f"  k_s1 over the domain: {_rng(g.gain)}   (required by [34]: {_rng(g.required)}, "
+      f"proved ≤ {g.required_upper:.6g}; {g.condition})")
+    w(f"  h [14] over the domain: {_rng(g.h)}   (proved ≤ {g.h_upper:.6g})")
+    w(f"  total gain on ξ: {_rng(g.gain_total)} (proved ≤ {g.gain_total_upper:.6g});  cross "
+      f"gain ‖B_ξᵀP_ξ‖ = {cross_gain(d):.6g}")
     b = d.backstepping
     if b is not None:
         r, i = b.gains, b.info
@@ -232,9 +247,13 @@ def design_text(d: Design) -> str:
               f"(|∂(φ_uᵀθ)/∂u|)  [44], interval bounds")
         w(f"  ε_u = {i['epsilon_u']:g}, g_u = {i['g_u']:g}, d_2 = {i['d2']:.6g}, "
           f"d_ξ = {i['d_xi']:g}")
-        w(f"  k_su used: {_rng(r.gain)};  required by [55]: {_rng(r.required)}")
-        w(f"  h_u [52]: {_rng(r.h)};  total gain on z_u: {_rng(r.gain_total)}")
-        w(f"  (total gain on z_u)·T = {r.gain_T:.4g};  spectral radius of the "
+        w(f"  sampled on a grid of {r.grid}")
+        w(f"  k_su used: {_rng(r.gain)};  required by [55]: {_rng(r.required)} (proved ≤ "
+          f"{r.required_upper:.6g}; {r.condition})")
+        w(f"  h_u [52]: {_rng(r.h)} (proved ≤ {r.h_upper:.6g});  total gain on z_u: "
+          f"{_rng(r.gain_total)} (proved ≤ {r.gain_total_upper:.6g})")
+        w(f"  (total gain on z_u)·T = {r.gain_T:.4g} (proved ≤ {r.gain_T_upper:.4g});  "
+          "spectral radius of the "
           f"linearised sampled loop: {r.rho_at_max:.6f}")
         w("  expression size (CasADi instructions): " +
           ", ".join(f"{k} {v}" for k, v in i["nodes"].items()))
@@ -253,7 +272,8 @@ def design_text(d: Design) -> str:
     w(f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; the sampled linear loop "
       f"bears up to {bear:.6g}" if math.isfinite(bear) else
       f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; sampled loop bound: n/a")
-    w(f"  (total gain)·T = {g.gain_T:.4g}  (warn > {c.limits.warn_gain_T:g}, refuse > "
+    w(f"  (total gain)·T = {g.gain_T:.4g} sampled, proved ≤ {g.gain_T_upper:.4g}  "
+      f"(warn > {c.limits.warn_gain_T:g}, refuse > "
       f"{c.limits.max_gain_T:g});  fastest |pole|·T = {fastest_pole_T(d):.4g}")
     w(f"  spectral radius of the sampled error loop: {g.rho_at_min:.6f} (min gain) .. "
       f"{g.rho_at_max:.6f} (max gain)")

@@ -24,7 +24,10 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from dcarc_gen.design import proofs
+from dcarc_gen.design.intervals import Box, IntervalProgram
 from dcarc_gen.design.linear import SampledLoop
+from dcarc_gen.design.proofs import describe
 from dcarc_gen.design.options import GridOptions
 from dcarc_gen.design.stage import GainReport, LawStage, LoopCheck
 from dcarc_gen.design.types import FloatArray
@@ -147,8 +150,29 @@ def _range(v: FloatArray) -> tuple[float, float]:
     return float(np.min(v)), float(np.max(v))
 
 
+def stage_box(stage: LawStage, spec: Spec) -> tuple[list[tuple[str, ca.SX]], Box, list[ca.SX]]:
+    """Symbols, box (the stage's axes × time window) and gain expressions (gain, required,
+    h, total) of the stage's grid function, for interval proofs."""
+    f = stage.grid_function
+    t, z = f.sx_in(0), f.sx_in(1)
+    outs = f.call([t, z])
+    symbols = [("t", t)] + [(a, z[i]) for i, a in enumerate(stage.grid_axes)]
+    box: Box = {a: (float(spec.domain[a][0]), float(spec.domain[a][1]))
+                for a in stage.grid_axes}
+    box["t"] = spec.time_window()
+    return symbols, box, outs
+
+
+def grid_label(stage: LawStage, time_dependent: bool) -> str:
+    """``41×41 states × 64 times``: what the sampled ranges were taken over."""
+    per = stage.grid.per_axis(len(stage.grid_axes))
+    times = stage.grid.time_points if time_dependent else 1
+    return "×".join([str(per)] * len(stage.grid_axes)) + f" states × {times} times"
+
+
 def gain_report(stage: LawStage, spec: Spec) -> GainReport:
-    """The stage's gains over the domain grid and its sampled-loop check."""
+    """The stage's gains over the domain grid, proved bounds of their maxima over the whole
+    domain × window, the condition ([34] or [55]) decided, and the sampled-loop check."""
     (gain, req, h, total), count = eval_on_grid(stage.grid_function, spec, stage.grid_axes,
                                                 stage.grid)
     g_lo, g_hi = _range(total)
@@ -156,26 +180,49 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
         raise source_map(spec).error(("controller",), "the feedback gain is not finite "
                                      "somewhere in the domain")
     T = spec.controller.sample_time
+    symbols, box, outs = stage_box(stage, spec)
+    prog = IntervalProgram(ca.vertcat(outs[1], outs[2], outs[3]), symbols)
+    bounds = proofs.maxima(prog, box)
+    boxes = bounds.boxes
+    condition, at = "by construction", {}
+    if stage.gain_given is not None:
+        claim = proofs.maximum(outs[1], symbols, box, limit=stage.gain_given)
+        condition, at, boxes = claim.status, claim.at, boxes + claim.boxes
+    req_up, h_up, tot_up = (max(u, s) for u, s in zip(bounds.upper, (req.max(), h.max(),
+                                                                     total.max())))
+    time_dep = "t" in prog.depends
     return GainReport(gain=_range(gain), required=_range(req), h=_range(h),
                       gain_total=(g_lo, g_hi), gain_T=g_hi * T, samples=count,
+                      grid=grid_label(stage, time_dep), required_upper=req_up, h_upper=h_up,
+                      gain_total_upper=tot_up, gain_T_upper=tot_up * T, condition=condition,
+                      condition_at=at, proof_boxes=boxes,
                       **dataclasses.asdict(stage.loop_check(g_lo, g_hi)))
 
 
 def certify(stage: LawStage) -> tuple[bool, list[str]]:
-    """Whether the stage's gain condition holds, with the reason."""
+    """Whether the stage's gain condition holds over the whole domain, with the reason."""
     r = stage.gains
     assert r is not None
     name, cond = stage.gain_name, stage.condition
     if stage.gain_given is None:
         return True, [f"{name} = {stage.auto_rule}: {cond} holds by construction."]
     k = stage.gain_given
-    need = r.required[1]
-    if k >= need:
-        return True, [f"{name} = {k:g} ≥ max required {need:.6g} over the domain grid: "
-                      f"{cond} holds."]
-    return False, [f"{name} = {k:g} is below the {need:.6g} that {cond} requires over the "
-                   f"domain (range {r.required[0]:.4g} .. {need:.4g}): {stage.theorem} is "
-                   "NOT certified."]
+    if r.condition == "proved":
+        return True, [f"{name} = {k:g} ≥ the right side of {cond} over the whole domain "
+                      f"(proved by interval branch and bound; max ≤ {r.required_upper:.6g}, "
+                      f"sampled max {r.required[1]:.6g}): {cond} holds."]
+    if r.condition == "refuted":
+        need = max(r.required[1], k)
+        where = describe(r.condition_at)
+        return False, [f"{name} = {k:g} is below the {need:.6g} that {cond} requires over the "
+                       f"domain (range {r.required[0]:.4g} .. {r.required[1]:.4g}" +
+                       (f"; fails at {where}" if where else "") +
+                       f"): {stage.theorem} is NOT certified."]
+    return False, [f"{name} = {k:g} could not be proved ≥ the right side of {cond} over the "
+                   f"whole domain (sampled max {r.required[1]:.6g}, proved bound "
+                   f"{r.required_upper:.6g} after {r.proof_boxes} interval boxes; hardest near "
+                   f"{describe(r.condition_at)}): {stage.theorem} is NOT certified; raise "
+                   f"{name} above {r.required_upper:.6g} or use {name}: auto."]
 
 
 def decay_rate(rho: float, T: float) -> float:

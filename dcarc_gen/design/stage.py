@@ -55,8 +55,20 @@ class GainReport:
         max gain_total × T.
     samples : int
         Grid points the ranges were taken over.
+    grid : str
+        The grid, for labels (``41×41 states × 64 times``).
     rho_at_min, rho_at_max, rho_worst, gain_bearable, swept
         The stage's :class:`LoopCheck`.
+    required_upper, h_upper, gain_total_upper, gain_T_upper : float
+        Proved upper bounds of the maxima over the whole domain × time window
+        (interval branch and bound; ≥ the sampled maxima, inf when unbounded).
+    condition : str
+        How the condition ([34] or [55]) was settled: ``by construction`` (automatic
+        gain), ``proved``, ``refuted`` or ``undecided`` (interval branch and bound).
+    condition_at : dict
+        Where the condition fails (refuted) or could not be decided.
+    proof_boxes : int
+        Interval boxes the bounds and the proof used.
     """
 
     gain: tuple[float, float]
@@ -70,6 +82,14 @@ class GainReport:
     rho_worst: float
     gain_bearable: float
     swept: bool
+    grid: str = ""
+    required_upper: float = float("nan")
+    h_upper: float = float("nan")
+    gain_total_upper: float = float("nan")
+    gain_T_upper: float = float("nan")
+    condition: str = "by construction"
+    condition_at: dict[str, float] = field(default_factory=dict)
+    proof_boxes: int = 0
 
 
 @dataclass
