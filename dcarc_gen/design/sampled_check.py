@@ -27,8 +27,8 @@ import numpy as np
 from dcarc_gen.design import proofs
 from dcarc_gen.design.intervals import Box, IntervalProgram
 from dcarc_gen.design.linear import SampledLoop
-from dcarc_gen.design.proofs import describe
 from dcarc_gen.design.options import GridOptions
+from dcarc_gen.design.proofs import describe
 from dcarc_gen.design.stage import GainReport, LawStage, LoopCheck
 from dcarc_gen.design.types import FloatArray
 from dcarc_gen.spec.schema import source_map
