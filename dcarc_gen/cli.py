@@ -1,8 +1,13 @@
 """The ``dcarc-gen`` command line.
 
 Every error the user can cause (a bad spec, a design the sampled loop cannot
-bear) prints one line naming the file, line and field, and exits with
-status 2; nothing prints a traceback unless ``--debug`` is given.
+bear, a path that cannot be written, a missing compiler, numbers so extreme that
+the computation overflows or meets a singular matrix) prints one line naming the
+file, line and field (or the path), and exits with status 2; nothing prints a
+traceback unless ``--debug`` is given. Status 3 ("internal error, please report
+it") is left for bugs: a numerical failure counts as the user's only when one of
+the spec's numbers is extreme (see :meth:`SourceMap.extreme_number`), and that
+field is named.
 """
 
 from __future__ import annotations
@@ -12,12 +17,15 @@ import math
 import os
 import sys
 import traceback
+import warnings
 from pathlib import Path
 
 import click
 
 from dcarc_gen import __version__
-from dcarc_gen.errors import DcarcError
+from dcarc_gen.errors import DcarcError, SpecError, abbreviate
+
+SPEC_KEY = "dcarc_gen.spec"  # the loaded spec, in click's shared context meta
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL = 3
@@ -43,11 +51,33 @@ POSITIVE = _FinitePositive()
 
 
 def _writable_parent(path: Path, hint: str) -> None:
-    """Refuse an output path whose folder cannot be written, before any work is done."""
-    parent = path.resolve().parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise click.BadParameter(f"cannot write {path}: the folder {parent} does not exist "
-                                 "or is not writable", param_hint=hint)
+    """Refuse an output file whose folder cannot be written, before any work is done."""
+    if path.is_dir():
+        raise DcarcError(f"{_short_path(path)}: is a folder; {hint} names the file to write")
+    _writable_folder(path.parent, hint)
+
+
+def _writable_folder(path: Path, hint: str) -> None:
+    """Refuse an output folder that cannot be created or written, before any work is
+    done (a simulation must not run only to fail at its first file)."""
+    target = Path(os.path.abspath(path))
+    probe = target
+    while not os.path.exists(probe) and probe != probe.parent:
+        probe = probe.parent  # the nearest existing ancestor
+    where = _short_path(path)
+    try:
+        name_max = os.pathconf(probe if probe.is_dir() else probe.parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    for part in target.relative_to(probe).parts:
+        if len(os.fsencode(part)) > name_max:
+            raise DcarcError(f"{where}: a name in this path is longer than {name_max} "
+                             f"bytes ({hint})")
+    inside = "" if probe == target else f"{_short_path(probe)} "
+    if not probe.is_dir():
+        raise DcarcError(f"{where}: {inside or 'it '}is not a folder ({hint})")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise DcarcError(f"{where}: {inside or 'it '}is not writable ({hint})")
 
 
 def _resolve_spec(spec: str) -> Path:
@@ -65,20 +95,95 @@ def _resolve_spec(spec: str) -> Path:
                              f"{', '.join(example_names())})", param_hint="SPEC")
 
 
+def _short_path(path) -> str:
+    """A path for a one-line message: each over-long component abbreviated."""
+    text = os.fsdecode(path) if isinstance(path, (bytes, os.PathLike)) else str(path)
+    return "/".join(abbreviate(part) for part in text.split("/"))
+
+
+def _load(spec: str):
+    """Load SPEC (file or bundled example) and remember it for the error handler."""
+    from dcarc_gen.spec import load_spec
+
+    spec_obj = load_spec(_resolve_spec(spec))
+    click.get_current_context().meta[SPEC_KEY] = spec_obj
+    return spec_obj
+
+
+def _design(spec_obj):
+    """The design of a loaded spec, with the unit hint of an implausible sample time."""
+    from dcarc_gen.design import design
+    from dcarc_gen.spec.schema import sample_time_hint, source_map
+
+    hint = sample_time_hint(spec_obj)
+    path = ("controller", "sample_time")
+    try:
+        d = design(spec_obj)
+    except SpecError as exc:
+        if hint and exc.path == path:
+            raise SpecError(exc.path, f"{exc.message}; note: {hint}", exc.line,
+                            exc.source) from None
+        raise
+    if hint:
+        click.echo(f"warning: {source_map(spec_obj).error(path, hint)}", err=True)
+    return d
+
+
+def _numeric_failure(exc: Exception, spec_obj) -> SpecError | None:
+    """A numerical failure (overflow, division by zero, singular matrix, non-finite
+    input to a solver) as the user's error at the spec's most extreme number, or
+    None when no number of the spec is extreme (then it is treated as a bug)."""
+    np = sys.modules.get("numpy")
+    text = str(exc).lower()
+    if isinstance(exc, OverflowError):
+        what = "overflows"
+    elif isinstance(exc, ZeroDivisionError):
+        what = "divides by zero"
+    elif isinstance(exc, FloatingPointError):
+        what = "fails in floating point"
+    elif np is not None and isinstance(exc, np.linalg.LinAlgError):
+        what = "meets a singular or ill-conditioned matrix"
+    elif isinstance(exc, ValueError) and "inf" in text and "nan" in text:
+        what = "produces infinities or NaNs"
+    else:
+        return None
+    if spec_obj is None:
+        return None
+    from dcarc_gen.spec.schema import source_map
+
+    smap = source_map(spec_obj)
+    found = smap.extreme_number()
+    if found is None:
+        return None
+    path, value = found
+    unit = " (seconds)" if path == ("controller", "sample_time") else ""
+    return smap.error(path, f"the computation {what} with this value ({value:g}); check "
+                      f"the number and its unit{unit}")
+
+
 class _Group(click.Group):
     def invoke(self, ctx):
         try:
-            return super().invoke(ctx)
+            with warnings.catch_warnings():
+                if not ctx.params.get("debug"):  # numpy/scipy noise would break the one line
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                return super().invoke(ctx)
         except DcarcError as exc:
             click.echo(f"error: {exc}", err=True)
             ctx.exit(EXIT_USER_ERROR)
         except (click.exceptions.Exit, click.ClickException, click.Abort):
             raise
         except OSError as exc:  # the user's file system: a path that cannot be written or read
-            where = f" ({exc.filename})" if exc.filename else ""
-            click.echo(f"error: {exc.strerror or exc}{where}", err=True)
+            where = f"{_short_path(exc.filename)}: " if exc.filename else ""
+            click.echo(f"error: {where}{exc.strerror or exc}", err=True)
             ctx.exit(EXIT_USER_ERROR)
         except Exception as exc:  # an internal bug: say so, briefly
+            user = _numeric_failure(exc, ctx.meta.get(SPEC_KEY))
+            if user is not None:
+                if ctx.params.get("debug"):
+                    traceback.print_exc()
+                click.echo(f"error: {user}", err=True)
+                ctx.exit(EXIT_USER_ERROR)
             if ctx.params.get("debug"):
                 traceback.print_exc()
             click.echo(f"internal error ({type(exc).__name__}): {exc} -- please report it; "
@@ -106,11 +211,10 @@ def check(spec: str, as_json: bool) -> None:
     Exit status 0: the design is valid (warnings may be printed); 2: the spec is
     invalid or the sampled loop cannot bear the gains the theory asks for.
     """
-    from dcarc_gen.design import design
+    spec_obj = _load(spec)  # before the design's heavy imports: a bad spec is refused fast
     from dcarc_gen.design.report import design_json, design_text
-    from dcarc_gen.spec import load_spec
 
-    d = design(load_spec(_resolve_spec(spec)))
+    d = _design(spec_obj)
     if as_json:
         click.echo(json.dumps(design_json(d), indent=2, allow_nan=False))
     else:
@@ -120,7 +224,7 @@ def check(spec: str, as_json: bool) -> None:
 @main.command()
 @click.argument("spec")
 @click.option("-o", "--out", "out_dir", required=True,
-              type=click.Path(file_okay=False, path_type=Path),
+              type=click.Path(path_type=Path),
               help="Output folder; the controller goes to OUT/<name>/.")
 @click.option("--precision", type=click.Choice(["double", "single"]), default="double",
               show_default=True, help="dcarc_real type, literals and math functions.")
@@ -131,13 +235,13 @@ def check(spec: str, as_json: bool) -> None:
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
              footprint: bool) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/."""
+    path = _resolve_spec(spec)
+    spec_obj = _load(str(path))
+    _writable_folder(out_dir, "-o/--out")
     from dcarc_gen.codegen.render import CConfig, float32_notes
     from dcarc_gen.codegen.render import generate as gen
-    from dcarc_gen.design import design
-    from dcarc_gen.spec import load_spec
 
-    path = _resolve_spec(spec)
-    d = design(load_spec(path))
+    d = _design(spec_obj)
     for line in d.warnings:
         click.echo(f"warning: {line}", err=True)
     if precision == "single":
@@ -147,15 +251,6 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
                                                          table_end=table_end,
                                                          footprint=footprint))
     click.echo(str(folder))
-
-
-def _scenarios(spec_obj, d, scenarios_file):
-    from dcarc_gen.spec.scenario import scenarios_from_file
-    from dcarc_gen.verify.harness import default_scenarios
-
-    if scenarios_file is not None:
-        return scenarios_from_file(scenarios_file)
-    return list(spec_obj.scenarios or default_scenarios(d))
 
 
 @main.command()
@@ -170,7 +265,7 @@ def _scenarios(spec_obj, d, scenarios_file):
               help="Parallel processes for --runs (default: all cores).")
 @click.option("--backend", type=click.Choice(["c", "python"]), default="c", show_default=True,
               help="c: the compiled generated controller; python: the CasADi reference.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=click.Path(path_type=Path),
               default=None, help="Write signals (NPZ), plots (PNG) and report.md here.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
 def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed) -> None:
@@ -182,18 +277,23 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
     if runs is not None and backend != "c":
         raise click.UsageError("--runs (Monte Carlo) runs the compiled C controller; "
                                "--backend python is for scenario runs")
-    from dcarc_gen.design import design
-    from dcarc_gen.spec import load_spec
-    from dcarc_gen.verify.harness import monte_carlo, simulate_scenarios
+    spec_obj = _load(spec)
+    if out_dir is not None:
+        _writable_folder(out_dir, "--out")
+    from dcarc_gen.spec.scenario import scenarios_from_file
 
-    spec_obj = load_spec(_resolve_spec(spec))
-    d = design(spec_obj)
+    # a scenario file is checked against the spec before the design's work
+    scenarios = scenarios_from_file(scenarios_file, spec_obj) if scenarios_file else None
+    from dcarc_gen.verify.harness import default_scenarios, monte_carlo, simulate_scenarios
+
+    d = _design(spec_obj)
     if runs is not None:
         outcome = monte_carlo(d, runs, duration=duration, jobs=jobs, seed=seed,
                               progress=True, out_dir=out_dir)
     else:
-        outcome = simulate_scenarios(d, _scenarios(spec_obj, d, scenarios_file), backend,
-                                     out_dir)
+        if scenarios is None:
+            scenarios = list(spec_obj.scenarios or default_scenarios(d))
+        outcome = simulate_scenarios(d, scenarios, backend, out_dir)
     click.echo(outcome.text, nl=False)
     if not outcome.passed:
         click.echo("error: some checks failed (see above)", err=True)
@@ -208,15 +308,16 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
               help="Measurement noise σ per state (default: 0.2 % of the last state's range).")
 @click.option("--duration", type=POSITIVE, default=3.0, show_default=True,
               help="Duration of each run [s].")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=click.Path(path_type=Path),
               default=None, help="Write comparison.csv, comparison.png and report.md here.")
 def compare(spec, gammas, noise_items, duration, out_dir) -> None:
     """DCARC vs ARC vs DRC on the same plant (theory §5, claims 3-4)."""
-    from dcarc_gen.spec import load_spec
+    spec_obj = _load(spec)
+    if out_dir is not None:
+        _writable_folder(out_dir, "--out")
     from dcarc_gen.spec.scenario import Scenario
     from dcarc_gen.verify.harness import compare as run_compare
 
-    spec_obj = load_spec(_resolve_spec(spec))
     try:
         scales = tuple(float(g) for g in gammas.split(","))
     except ValueError:
@@ -259,7 +360,7 @@ def compare(spec, gammas, noise_items, duration, out_dir) -> None:
 @click.option("--rate", type=POSITIVE, default=None, metavar="R", help="Minimum λ_V.")
 @click.option("--u-max", "u_max", type=POSITIVE, default=None, metavar="U",
               help="Limit on |u| along the reference for every θ in the box.")
-@click.option("-o", "--out", "out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--out", "out", type=click.Path(path_type=Path),
               default=None, help="Write the tuned spec here (and a trade-off plot beside it).")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--maxiter", type=click.IntRange(1, 1000), default=25, show_default=True,
@@ -271,14 +372,14 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
     Exit status 1 when no design exists: the binding constraint, the best accuracy
     reachable at this sample time and the longest sample time that reaches E are printed.
     """
-    from dcarc_gen.spec import load_spec
+    path = _resolve_spec(spec)
+    spec_obj = _load(str(path))
     from dcarc_gen.tune import report_text, tradeoff_plot, tuned_yaml
     from dcarc_gen.tune import tune as run_tune
 
-    path = _resolve_spec(spec)
     if out is not None:
         _writable_parent(out, "-o/--out")
-    result = run_tune(load_spec(path), accuracy, rate, u_max, seed=seed, maxiter=maxiter,
+    result = run_tune(spec_obj, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
                       progress=not quiet)
     click.echo(report_text(result, accuracy, rate, u_max), nl=False)
     if not result.feasible:

@@ -7,9 +7,37 @@ one line such as ``motor.yaml:12: plant.parameters.m.min: expected a number``.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 Path = tuple  # a field path: tuple of str keys and int indices
+
+#: a literal longer than this is shown abbreviated in messages
+MAX_SHOWN = 60
+_SHOWN_HEAD = 20
+_LONG_TOKEN = re.compile(rf"\S{{{MAX_SHOWN + 1},}}")
+
+
+def abbreviate(text: str, limit: int = MAX_SHOWN) -> str:
+    """``text``, or its first 20 characters, ``…`` and its length when it is longer
+    than ``limit`` (a 4000-digit number must not fill the one-line error)."""
+    text = str(text)
+    if len(text) <= limit:
+        return text
+    return f"{text[:_SHOWN_HEAD]}…({len(text)} characters)"
+
+
+def quoted(text: str, limit: int = MAX_SHOWN) -> str:
+    """``repr(text)``, or the repr of its first 20 characters, ``…`` and its length."""
+    text = str(text)
+    if len(repr(text)) <= limit:
+        return repr(text)
+    return f"{text[:_SHOWN_HEAD]!r}…({len(text)} characters)"
+
+
+def abbreviate_tokens(text: str) -> str:
+    """Every run of more than :data:`MAX_SHOWN` non-blank characters abbreviated."""
+    return _LONG_TOKEN.sub(lambda m: abbreviate(m.group(0)), text)
 
 
 def format_path(path: Sequence) -> str:
@@ -19,7 +47,9 @@ def format_path(path: Sequence) -> str:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + str(part)
+            text = str(part)
+            shown = text if text.isprintable() and text.strip() == text and text else repr(text)
+            out += ("." if out else "") + abbreviate(shown, 40)
     return out or "<spec>"
 
 
@@ -55,7 +85,7 @@ class SpecError(DcarcError):
         where = self.source or "spec"
         if self.line is not None:
             where += f":{self.line}"
-        msg = " ".join(self.message.split())
+        msg = abbreviate_tokens(" ".join(self.message.split()))
         return f"{where}: {format_path(self.path)}: {msg}"
 
     def __str__(self) -> str:

@@ -46,6 +46,29 @@ def test_refused_with_exact_message(path, tmp_path):
     assert not out.exists() or not any(out.iterdir())
 
 
+COMMANDS = {
+    "check": lambda spec, out: ["check", spec],
+    "check-json": lambda spec, out: ["check", "--json", spec],
+    "generate": lambda spec, out: ["generate", spec, "-o", out],
+    "simulate": lambda spec, out: ["simulate", spec, "--backend", "python", "--out", out],
+    "compare": lambda spec, out: ["compare", spec, "--duration", "0.01", "--out", out],
+}
+
+
+@pytest.mark.parametrize("path", CORPUS, ids=[p.stem for p in CORPUS])
+def test_no_case_is_an_internal_error(path, tmp_path):
+    """Exit status 3 ("internal error, please report it") is for bugs: no input of the
+    corpus reaches it, whichever command reads it; each is a user error (status 2) in
+    one line, and nothing is written."""
+    for name, args in COMMANDS.items():
+        out = tmp_path / name
+        res = CliRunner().invoke(main, args(str(path), str(out)))
+        assert res.exit_code == 2, (name, res.exit_code, res.output)
+        assert "internal error" not in res.stderr and "please report" not in res.stderr
+        assert len(res.stderr.strip().splitlines()) == 1, (name, res.stderr)
+        assert not out.exists() or not any(out.iterdir()), name
+
+
 def test_docs_table_lists_every_case():
     text = DOC.read_text()
     for path in CORPUS:

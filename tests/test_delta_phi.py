@@ -102,5 +102,6 @@ def test_sign_friction_has_no_bound():
                  [(0.5, 2), (0.1, 1), (-1, 1)])
     with pytest.raises(SpecError) as err:
         design_of(data)
-    assert "controller.delta_phi" in str(err.value)
+    # δ_φ is auto (not written): the error is where the regressor is, the dynamics
+    assert err.value.path == ("plant", "dynamics")
     assert "not Lipschitz in x2" in str(err.value)

@@ -93,7 +93,7 @@ CASES = [
     ("domain-missing-state", "  x2: [-1.0, 1.0]\n", "", "domain", "no interval for state(s) x2",
      "domain:"),
     ("huge-exponent", '"0.1*sin(t)"', '"t**10**10"', "reference", "exponent", "reference:"),
-    ("state-is-keyword", "states: [x1, x2]", "states: [x1, int]", "plant.states",
+    ("state-is-keyword", "states: [x1, x2]", "states: [x1, int]", "plant.states[1]",
      "reserved", "states:"),
     ("empty-parameters", "  parameters:\n    b:  {min: 0.5, max: 2.0, initial: 1.0}\n"
      "    fc: {min: 0.1, max: 1.0}\n", "  parameters: {}\n", "plant.parameters",

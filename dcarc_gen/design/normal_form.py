@@ -23,7 +23,7 @@ from dcarc_gen.design.options import DesignOptions
 from dcarc_gen.design.robust import regressor_bound, robust_term
 from dcarc_gen.design.sampled_check import linear_loop_check
 from dcarc_gen.design.stage import LawStage
-from dcarc_gen.design.types import FloatArray
+from dcarc_gen.design.types import FloatArray, SpecPath
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.spec.schema import Spec, source_map
 
@@ -64,7 +64,9 @@ def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
         try:
             auto = auto_delta_phi(model, spec, c.known_term == "desired")
         except ValueError as exc:
-            raise smap.error(("controller", "delta_phi"), str(exc)) from None
+            # δ_φ is not written: the bound fails on what φ (and f_0) are made of
+            raise smap.error(_phi_field(spec, c.known_term == "desired"),
+                             _auto_failure(exc)) from None
         const = np.array([b.upper for b in auto])
         dphi = [ca.SX(v) for v in const]
     else:
@@ -81,6 +83,32 @@ def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
     if m == 0:
         d_x = ca.SX(0)
     return RegressorBounds(dphi, ca.SX(d_xi), ca.SX(d_x), auto, const)
+
+
+def _phi_field(spec: Spec, include_f0: bool) -> SpecPath:
+    """The spec field that holds the regressor an automatic δ_φ is computed from: the
+    dynamics, or the first per-parameter regressor (or known term) that uses a function
+    or an operation that can be unbounded or undefined."""
+    if spec.plant.dynamics is not None:
+        return ("plant", "dynamics")
+    fields: list[tuple[SpecPath, str | float | None]] = [
+        (("plant", "parameters", q, "regressor"), p.regressor)
+        for q, p in spec.plant.parameters.items()]
+    if include_f0 and spec.plant.known is not None:
+        fields.append((("plant", "known"), spec.plant.known))
+    risky = ("/", "**", "sqrt", "log", "tan", "abs", "sign", "min", "max")
+    for path, text in fields:
+        if isinstance(text, str) and any(r in text for r in risky):
+            return path
+    return ("plant", "parameters")
+
+
+def _auto_failure(exc: ValueError) -> str:
+    """Our own messages as they are; a failure inside the interval arithmetic said so."""
+    if type(exc) is ValueError:
+        return str(exc)
+    return (f"δ_φ (auto) cannot be bounded over the domain: {exc}; is the expression "
+            "defined on the whole domain? Shrink the domain or give delta_phi explicitly")
 
 
 def _xc0_function(lin: SlidingDesign, n: int) -> ca.Function:

@@ -285,10 +285,17 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     law = c.law
     warnings: list[str] = []
     model = build_model(spec)
+    # expressions undefined or leaving the domain are reported at their own fields,
+    # before the bounds built on them fail at another one
+    sampled_check.check_reference_in_domain(spec, model, options.reference_samples)
+    sampled_check.check_plant_values(spec, model, options.grid_xi)
+    sampled_check.check_input_dynamics_values(spec, model, options.grid_xi)
     adapt = Adaptation.from_spec(spec, law)
 
     choice = linear_part(spec, model, law)
     bounds = choice.bounds
+    if bounds.auto is None and law != "arc":  # before Q_ξ and the gains are built on it
+        sampled_check.check_explicit_delta_phi(spec, model, bounds.delta_phi, options.grid_xi)
     lin = lyapunov_part(spec, model, choice, options, warnings)
     loop = linear.sampled_loop(lin, c.sample_time)
 
@@ -303,10 +310,6 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if len(stages) > 1:
         functions["normal_control"] = stages[0].functions["control"]
 
-    sampled_check.check_reference_in_domain(spec, model, options.reference_samples)
-    sampled_check.check_plant_values(spec, model, options.grid_xi)
-    if bounds.auto is None and law != "arc":
-        sampled_check.check_explicit_delta_phi(spec, model, bounds.delta_phi, options.grid_xi)
     if len(stages) > 1:
         check_input_domain(spec, model, adapt, options.feedforward_samples)
     for stage in stages:

@@ -111,10 +111,44 @@ def check_plant_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> N
     for v, path in zip(vals, names):
         if not np.all(np.isfinite(v)):
             raise smap.error(path, "the expression is not finite somewhere in the operating "
-                             "domain (division by zero, log or sqrt of a negative value?)")
+                             "domain (overflow, division by zero, log or sqrt of a negative "
+                             "value?)")
     if np.min(vals[0]) < 0:
         raise smap.error(("plant", "delta"), f"δ(x, t) must be ≥ 0 (it bounds |Δ|); it is "
                          f"{np.min(vals[0]):.4g} somewhere in the domain")
+
+
+def check_input_dynamics_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> None:
+    """φ_u, f_u0, δ_u of [42]–[43] and an explicit δ_φu of [44] must be finite on the
+    domain (x and u): an expression that overflows or is undefined there is reported at
+    its own field, before the backstepping gains are built on it."""
+    from dcarc_gen.spec.expressions import parse_expression, to_casadi
+
+    indyn = spec.plant.input_dynamics
+    if indyn is None or model.u is None or model.phi_u is None or model.fu0 is None \
+            or model.delta_u is None:
+        return
+    smap = source_map(spec)
+    z = ca.vertcat(model.x, model.u)
+    base: SpecPath = ("plant", "input_dynamics")
+    exprs = [model.phi_u[j] for j in range(model.p)] + [model.fu0, model.delta_u]
+    paths: list[SpecPath] = [base + ("regressor", q) for q in model.param_names] + \
+        [base + ("known",), base + ("delta",)]
+    dphi_u = spec.controller.backstepping.delta_phi_u
+    if isinstance(dphi_u, list):
+        names = set(model.state_names) | {"t", spec.plant.input}
+        syms = {"t": model.t, **{s: model.x[i] for i, s in enumerate(model.state_names)},
+                spec.plant.input: model.u}
+        for i, txt in enumerate(dphi_u):  # parsed and checked by the schema already
+            exprs.append(to_casadi(parse_expression(txt, names), syms))
+            paths.append(("controller", "backstepping", "delta_phi_u", i))
+    f = ca.Function("g", [model.t, z], [ca.SX(e) for e in exprs])
+    vals, _ = eval_on_grid(f, spec, list(model.state_names) + [spec.plant.input], grid)
+    for v, path in zip(vals, paths):
+        if not np.all(np.isfinite(v)):
+            raise smap.error(path, "the expression is not finite somewhere in the operating "
+                             "domain (overflow, division by zero, log or sqrt of a negative "
+                             "value?)")
 
 
 def check_explicit_delta_phi(spec: Spec, model: SymbolicModel, delta_phi: list[ca.SX],

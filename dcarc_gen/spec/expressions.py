@@ -17,10 +17,16 @@ import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from dcarc_gen.errors import abbreviate, quoted
+
 MAX_EXPR_CHARS = 4000
 MAX_EXPR_NODES = 2000
 MAX_EXPR_DEPTH = 60
 MAX_CONST_EXPONENT = 64.0
+#: a flat chain ``a + b - c + …`` (or ``a * b / c …``) of more operands than this is
+#: lowered as a balanced tree: a long sum is not deep nesting, and the tree stays shallow
+BALANCE_CHAIN = 16
+MAX_SHOWN_EXPR = 80  # longer expression texts are abbreviated in messages
 
 #: name -> number of arguments
 FUNCTIONS: dict[str, int] = {
@@ -32,10 +38,33 @@ NONSMOOTH = frozenset({"abs", "sign", "min", "max"})
 CONSTANTS = {"pi": math.pi}
 
 _BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
+_CHAINS = ({ast.Add, ast.Sub}, {ast.Mult, ast.Div})
 
 
 class ExpressionError(ValueError):
-    """An expression string that is not allowed; the message says why."""
+    """An expression string that is not allowed; the message says why.
+
+    ``symbol`` is the offending name when the error is an unknown symbol.
+    """
+
+    def __init__(self, message: str, symbol: str | None = None):
+        super().__init__(message)
+        self.symbol = symbol
+
+
+def misplaced(exc: ExpressionError, allowed, kinds: Mapping[str, str]) -> str:
+    """The message of ``exc``, or, when its unknown symbol is a name the spec declares
+    (``kinds`` maps it to "the parameter", "the state", …), that it is not allowed here."""
+    sym = exc.symbol
+    if sym is not None and sym in kinds:
+        names = ", ".join(sorted(allowed) + ["pi"])
+        return f"{kinds[sym]} '{sym}' cannot appear in this expression (allowed: {names})"
+    return str(exc)
+
+
+def shown(src: str) -> str:
+    """An expression text quoted for a message, abbreviated when it is long."""
+    return quoted(src, MAX_SHOWN_EXPR)
 
 
 @dataclass(frozen=True)
@@ -166,7 +195,7 @@ def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
             warnings.simplefilter("ignore")
             tree = ast.parse(src, mode="eval")
     except SyntaxError as exc:
-        raise ExpressionError(_pre(what) + f"syntax error in {src!r} at column "
+        raise ExpressionError(_pre(what) + f"syntax error in {shown(src)} at column "
                               f"{exc.offset or '?'}") from None
     except (RecursionError, MemoryError, ValueError):
         raise ExpressionError(_pre(what) + "expression too complex to parse") from None
@@ -181,19 +210,26 @@ def parse_expression(text, allowed: set | frozenset, what: str = "") -> Expr:
 def _convert(node, allowed, what, src, counter, depth):
     counter[0] += 1
     if counter[0] > MAX_EXPR_NODES:
-        raise ExpressionError(_pre(what) + f"expression has more than {MAX_EXPR_NODES} terms")
+        raise ExpressionError(_pre(what) + f"expression has more than {MAX_EXPR_NODES} parts "
+                              "(numbers, names and operations)")
     if depth > MAX_EXPR_DEPTH:
-        raise ExpressionError(_pre(what) + f"expression nested deeper than {MAX_EXPR_DEPTH}")
+        raise ExpressionError(_pre(what) + f"operations nested deeper than {MAX_EXPR_DEPTH} "
+                              "levels (an operation inside an operation inside …)")
     rec = lambda n: _convert(n, allowed, what, src, counter, depth + 1)
+    chain = next((c for c in _CHAINS if isinstance(node, ast.BinOp) and type(node.op) in c),
+                 None)
+    if chain is not None:
+        return _convert_chain(node, chain, allowed, what, src, counter, depth)
     if isinstance(node, ast.Constant):
         value = node.value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ExpressionError(_pre(what) + f"only numbers are allowed as constants, "
                                   f"got {value!r}")
         if isinstance(value, int) and abs(value) > 10**300:
-            raise ExpressionError(_pre(what) + f"the number {value} is too large")
+            raise ExpressionError(_pre(what) + f"the number {abbreviate(str(value))} is too "
+                                  "large")
         if not math.isfinite(float(value)):
-            raise ExpressionError(_pre(what) + f"the number in {src!r} is not finite")
+            raise ExpressionError(_pre(what) + f"the number in {shown(src)} is not finite")
         return ("num", float(value))
     if isinstance(node, ast.Name):
         if node.id in CONSTANTS:
@@ -203,9 +239,9 @@ def _convert(node, allowed, what, src, counter, depth):
         if node.id in FUNCTIONS:
             raise ExpressionError(_pre(what) + f"'{node.id}' is a function; call it as "
                                   f"{node.id}(...)")
-        names = ", ".join(sorted(allowed)) or "none"
-        raise ExpressionError(_pre(what) + f"unknown symbol '{node.id}' in {src!r} "
-                              f"(allowed: {names}, pi)")
+        names = ", ".join(sorted(allowed) + ["pi"])
+        raise ExpressionError(_pre(what) + f"unknown symbol '{abbreviate(node.id)}' in "
+                              f"{shown(src)} (allowed: {names})", symbol=node.id)
     if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
         op = _BINOPS[type(node.op)]
         left, right = rec(node.left), rec(node.right)
@@ -225,7 +261,7 @@ def _convert(node, allowed, what, src, counter, depth):
     if isinstance(node, ast.Call):
         if not isinstance(node.func, ast.Name):
             raise ExpressionError(_pre(what) + f"only plain function calls like sin(x) are "
-                                  f"allowed in {src!r}")
+                                  f"allowed in {shown(src)}")
         fname = node.func.id
         if fname not in FUNCTIONS:
             raise ExpressionError(_pre(what) + f"function '{fname}' is not supported "
@@ -244,7 +280,67 @@ def _convert(node, allowed, what, src, counter, depth):
             ast.BoolOp: "boolean operator", ast.IfExp: "conditional expression",
             ast.JoinedStr: "string", ast.Tuple: "tuple", ast.List: "list",
             ast.Dict: "dict", ast.NamedExpr: "assignment"}.get(type(node), type(node).__name__)
-    raise ExpressionError(_pre(what) + f"{kind} is not allowed in {src!r}")
+    raise ExpressionError(_pre(what) + f"{kind} is not allowed in {shown(src)}")
+
+
+def _convert_chain(node, chain, allowed, what, src, counter, depth):
+    """A left-associated chain ``a ± b ± c …`` (or of ``*`` and ``/``), walked without
+    recursion along the chain.
+
+    Up to :data:`BALANCE_CHAIN` operands it is lowered as written (left to right);
+    a longer chain becomes a balanced tree of the same value, so that a flat sum of
+    many terms is neither "deep" nor a deep recursion for the lowering passes.
+    """
+    links = []
+    while isinstance(node, ast.BinOp) and type(node.op) in chain:
+        counter[0] += 1
+        links.append((_BINOPS[type(node.op)], node.right))
+        node = node.left
+    links.reverse()
+    if counter[0] > MAX_EXPR_NODES:
+        raise ExpressionError(_pre(what) + f"expression has more than {MAX_EXPR_NODES} parts "
+                              "(numbers, names and operations)")
+    count = len(links) + 1
+    balanced = count > BALANCE_CHAIN
+
+    def rec(n, j: int):  # operand j sits this deep below the chain's root
+        below = math.ceil(math.log2(count)) if balanced else count - max(j, 1)
+        return _convert(n, allowed, what, src, counter, depth + below)
+
+    first = rec(node, 0)
+    operands = [(op, rec(operand, j + 1)) for j, (op, operand) in enumerate(links)]
+    if not balanced:
+        acc = first
+        for op, right in operands:
+            acc = _binop(op, acc, right, what, src)
+        return acc
+    plus, minus = ("+", "-") if operands[0][0] in "+-" else ("*", "/")
+    terms = [(True, first)] + [(op == plus, operand) for op, operand in operands]
+
+    def build(lo: int, hi: int):  # (positive?, tree) of terms[lo:hi]
+        if hi - lo == 1:
+            return terms[lo]
+        mid = (lo + hi) // 2
+        (pa, a), (pb, b) = build(lo, mid), build(mid, hi)
+        if pa:
+            return True, _binop(plus if pb else minus, a, b, what, src)
+        return (True, _binop(minus, b, a, what, src)) if pb else \
+            (False, _binop(plus, a, b, what, src))
+
+    positive, tree = build(0, len(terms))
+    if positive:
+        return tree
+    return _neg(tree) if plus == "+" else _binop("/", ("num", 1.0), tree, what, src)
+
+
+def _binop(op: str, left, right, what: str, src: str):
+    if left[0] == "num" and right[0] == "num":
+        return ("num", _fold(op, left[1], right[1], what, src))
+    return ("bin", op, left, right)
+
+
+def _neg(inner):
+    return ("num", -inner[1]) if inner[0] == "num" else ("neg", inner)
 
 
 def _fold(op: str, a: float, b: float, what: str, src: str) -> float:
@@ -253,12 +349,12 @@ def _fold(op: str, a: float, b: float, what: str, src: str) -> float:
         value = {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
                  "/": lambda: a / b, "**": lambda: math.pow(a, b)}[op]()
     except ZeroDivisionError:
-        raise ExpressionError(_pre(what) + f"division by zero in {src!r}") from None
+        raise ExpressionError(_pre(what) + f"division by zero in {shown(src)}") from None
     except (OverflowError, ValueError):
-        raise ExpressionError(_pre(what) + f"a constant in {src!r} overflows or is "
+        raise ExpressionError(_pre(what) + f"a constant in {shown(src)} overflows or is "
                               "undefined") from None
     if not math.isfinite(value):
-        raise ExpressionError(_pre(what) + f"a constant in {src!r} is not finite")
+        raise ExpressionError(_pre(what) + f"a constant in {shown(src)} is not finite")
     return value
 
 

@@ -4,19 +4,26 @@ A scenario fixes the true θ (inside Ω_θ, or ``random``), the uncertain
 nonlinearity Δ(x, t) (an expression, 0, or ``random``: a member of the family
 Δ = δ(x,t)·Σ a_i sin(ω_i t + φ_i) with Σ|a_i| ≤ 1, so |Δ| ≤ δ), measurement
 noise, the initial state and the duration. Scenarios live in the spec under
-``scenarios:`` or in a separate YAML file holding a ``scenarios:`` list.
+``scenarios:`` or in a separate YAML file holding a ``scenarios:`` list; either
+way they are checked against the spec (names, θ, noise, x0, duration, Δ) when
+the spec is checked, before anything is simulated or written.
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from typing import Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from dcarc_gen.spec.expressions import ExpressionError, misplaced, parse_expression
+from dcarc_gen.spec.names import scenario_name_problem
+from dcarc_gen.spec.validation import did_you_mean, first_error
 from dcarc_gen.spec.yaml_source import SourceMap, load_yaml_file
 
 ExprText = Union[str, float]
-
+MAX_SIM_STEPS = 5_000_000  # samples of one run (and ten times that in RK4 substeps)
 
 
 class Scenario(BaseModel):
@@ -24,7 +31,8 @@ class Scenario(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
-    name: str = "run"
+    name: str = Field("run", description="names the run's files (signals_<name>.npz, "
+                      "plots): letters, digits, _ - + . (no '..')")
     theta: Union[Literal["random", "initial"], dict[str, float]] = Field(
         "random", description="true θ by parameter name, 'random' (uniform in Ω_θ) or "
         "'initial' (= θ̂(0): no parametric error)")
@@ -43,9 +51,113 @@ class Scenario(BaseModel):
     transient: Optional[float] = Field(None, ge=0, description="metrics 'after the transient' "
                                        "start here (default: a fifth of the duration)")
 
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v):
+        problem = scenario_name_problem(v)
+        if problem is not None:
+            raise ValueError(problem)
+        return v
 
-def load_scenarios(data: list, smap: SourceMap | None = None, base=("scenarios",)):
-    """Validate a list of scenario mappings."""
+
+@dataclass(frozen=True)
+class ScenarioContext:
+    """What a scenario is checked against: the names and sample time of a spec."""
+
+    states: tuple[str, ...]
+    parameters: tuple[str, ...]
+    input: str
+    new_input: str | None  # v of the input dynamics, None without them
+    sample_time: float
+
+    @classmethod
+    def of(cls, spec) -> ScenarioContext:
+        """The context of a validated :class:`~dcarc_gen.spec.schema.Spec`."""
+        indyn = spec.plant.input_dynamics
+        return cls(tuple(spec.plant.states), tuple(spec.plant.parameters), spec.plant.input,
+                   None if indyn is None else indyn.input, spec.controller.sample_time)
+
+    @property
+    def input_dynamics(self) -> bool:
+        return self.new_input is not None
+
+    @property
+    def kinds(self) -> dict[str, str]:
+        """What each declared name is, for "cannot appear here" messages."""
+        out = {q: "the parameter" for q in self.parameters}
+        out.update({x: "the state" for x in self.states})
+        out[self.input] = "the input"
+        if self.new_input is not None:
+            out[self.new_input] = "the input"
+        return out
+
+    @property
+    def measured(self) -> tuple[str, ...]:
+        return self.states + ((self.input,) if self.input_dynamics else ())
+
+
+def scenario_problem(scenarios: list[Scenario], ctx: ScenarioContext):
+    """The first problem of ``scenarios`` against a spec: ``((index, field, …), message)``
+    or None. The same rules the simulation applies, checked before it starts."""
+    seen: dict[str, int] = {}
+    for i, sc in enumerate(scenarios):
+        key = sc.name.lower()  # case-insensitive file systems would merge the files
+        if key in seen:
+            return (i, "name"), (f"scenario name '{sc.name}' is used twice (also "
+                                 f"scenarios[{seen[key]}]): its files would overwrite "
+                                 "the other's")
+        seen[key] = i
+        problem = _one_problem(sc, ctx)
+        if problem is not None:
+            return (i,) + problem[0], problem[1]
+    return None
+
+
+def _one_problem(sc: Scenario, ctx: ScenarioContext):
+    params = ctx.parameters
+    if isinstance(sc.theta, dict):
+        unknown = [k for k in sc.theta if k not in params]
+        if unknown:
+            return ("theta", unknown[0]), (f"not a parameter (parameters: "
+                                           f"{', '.join(params)})"
+                                           + did_you_mean(unknown[0], params))
+        missing = [k for k in params if k not in sc.theta]
+        if missing:
+            return ("theta",), (f"no true value for {', '.join(missing)} (give every "
+                                "parameter, or theta: random / initial)")
+    measured = ctx.measured
+    for k, v in (sc.noise or {}).items():
+        if k not in measured:
+            return ("noise", k), (f"not a measured state (states: {', '.join(measured)})"
+                                  + did_you_mean(k, measured))
+        if not (math.isfinite(v) and v >= 0):
+            return ("noise", k), "σ must be a finite number ≥ 0"
+    if sc.x0 is not None and len(sc.x0) != len(measured):
+        return ("x0",), (f"expected {len(measured)} values ({', '.join(measured)}), got "
+                         f"{len(sc.x0)}")
+    T = ctx.sample_time
+    steps = int(round(sc.duration / T))
+    if steps < 1:
+        return ("duration",), (f"{sc.duration:g} s is shorter than one sample "
+                               f"(T = {T:g} s)")
+    if steps > MAX_SIM_STEPS or steps * sc.substeps > MAX_SIM_STEPS * 10:
+        return ("duration",), (f"{steps} samples × {sc.substeps} substeps is more than "
+                               f"this tool simulates ({MAX_SIM_STEPS} samples)")
+    allowed = frozenset(measured) | {"t"}
+    fields = [("delta", sc.delta)] + ([("delta_u", sc.delta_u)] if ctx.input_dynamics else [])
+    for field, text in fields:
+        if text == "random":
+            continue
+        try:
+            parse_expression(text, allowed)
+        except ExpressionError as exc:
+            return (field,), misplaced(exc, allowed, ctx.kinds)
+    return None
+
+
+def load_scenarios(data: list, smap: SourceMap | None = None, base=("scenarios",),
+                   context: ScenarioContext | None = None):
+    """Validate a list of scenario mappings (and, given a context, against the spec)."""
     smap = smap or SourceMap()
     if not isinstance(data, list):
         raise smap.error(base, "expected a list of scenarios")
@@ -54,17 +166,19 @@ def load_scenarios(data: list, smap: SourceMap | None = None, base=("scenarios",
         try:
             out.append(Scenario.model_validate(item))
         except ValidationError as exc:
-            err = exc.errors(include_url=False)[0]
-            loc = base + (i,) + tuple(p for p in err["loc"] if not str(p).startswith(
-                ("literal[", "str", "float", "dict[")))
-            msg = err["msg"].removeprefix("Value error, ")
-            raise smap.error(loc, msg) from None
+            raise first_error(exc, smap, item, Scenario, tuple(base) + (i,)) from None
+    if context is not None:
+        problem = scenario_problem(out, context)
+        if problem is not None:
+            raise smap.error(tuple(base) + problem[0], problem[1])
     return out
 
 
-def scenarios_from_file(path) -> list[Scenario]:
-    """Scenarios from a YAML file with a top-level ``scenarios:`` list."""
+def scenarios_from_file(path, spec=None) -> list[Scenario]:
+    """Scenarios from a YAML file with a top-level ``scenarios:`` list, checked against
+    ``spec`` when it is given."""
     data, smap = load_yaml_file(path)
     if "scenarios" not in data:
         raise smap.error((), "expected a 'scenarios:' list")
-    return load_scenarios(data["scenarios"], smap)
+    context = ScenarioContext.of(spec) if spec is not None else None
+    return load_scenarios(data["scenarios"], smap, context=context)

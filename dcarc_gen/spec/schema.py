@@ -11,9 +11,7 @@ prints the JSON Schema generated from these models.
 
 from __future__ import annotations
 
-import keyword
 import math
-import re
 from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import (
@@ -26,9 +24,16 @@ from pydantic import (
     model_validator,
 )
 
-from dcarc_gen.errors import SpecError
-from dcarc_gen.spec.expressions import CONSTANTS, FUNCTIONS
-from dcarc_gen.spec.scenario import Scenario
+from dcarc_gen.spec.expressions import (
+    CONSTANTS,
+    FUNCTIONS,
+    ExpressionError,
+    misplaced,
+    parse_expression,
+)
+from dcarc_gen.spec.names import spec_name_problem, symbol_problem
+from dcarc_gen.spec.scenario import Scenario, ScenarioContext, scenario_problem
+from dcarc_gen.spec.validation import PathError, did_you_mean, first_error
 from dcarc_gen.spec.yaml_source import SourceMap, load_yaml_file, load_yaml_text
 
 MAX_ORDER = 8
@@ -36,13 +41,9 @@ MAX_PARAMETERS = 16
 MAX_COMPENSATOR_STATES = 4
 MAX_DOMAIN_MAGNITUDE = 1e9   # an operating domain is a bounded box
 
-C_KEYWORDS = frozenset("""
-    auto break case char const continue default do double else enum extern float for
-    goto if inline int long register restrict return short signed sizeof static struct
-    switch typedef union unsigned void volatile while _Bool _Complex _Imaginary main
-""".split())  # noqa: SIM905
 RESERVED = frozenset({"t"}) | frozenset(CONSTANTS) | frozenset(FUNCTIONS)
-IDENT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: above this sample time a hint says that the unit is seconds (docs/spec-format.md)
+PLAUSIBLE_SAMPLE_TIME = 1.0
 
 ExprText = Annotated[Union[str, float], Field(description="expression string, e.g. "
                                                 "'-b*x2 - fc*tanh(x2/0.5)', or a number")]
@@ -53,15 +54,10 @@ class _Model(BaseModel):
                               validate_default=True)
 
 
-def _symbol_name(value: str, what: str) -> str:
-    if not IDENT.match(value):
-        raise ValueError(f"{what} {value!r} must be a name: a letter, then letters, "
-                         "digits or underscores")
-    if value in RESERVED or value in C_KEYWORDS or keyword.iskeyword(value):
-        raise ValueError(f"{what} {value!r} is reserved (t, pi, function names, C and "
-                         "Python keywords)")
-    if len(value) > 32:
-        raise ValueError(f"{what} {value!r} is longer than 32 characters")
+def _symbol_name(value: str, what: str, path: tuple | None = None) -> str:
+    problem = symbol_problem(value, what, RESERVED)
+    if problem is not None:
+        raise PathError(path, problem) if path is not None else ValueError(problem)
     return value
 
 
@@ -104,7 +100,7 @@ class InputDynamics(_Model):
     @field_validator("input")
     @classmethod
     def _v(cls, v):
-        return _symbol_name(v, "input name")
+        return _symbol_name(v, "input name", ("plant", "input_dynamics", "input"))
 
 
 class Plant(_Model):
@@ -131,8 +127,8 @@ class Plant(_Model):
             return v
         if not 1 <= len(v) <= MAX_ORDER:
             raise ValueError(f"expected 1 to {MAX_ORDER} state names, got {len(v)}")
-        for s in v:
-            _symbol_name(s, "state name")
+        for i, s in enumerate(v):
+            _symbol_name(s, "state name", ("plant", "states", i))
         if len(set(v)) != len(v):
             raise ValueError("state names must be distinct")
         return v
@@ -140,7 +136,7 @@ class Plant(_Model):
     @field_validator("input")
     @classmethod
     def _input(cls, v):
-        return _symbol_name(v, "input name")
+        return _symbol_name(v, "input name", ("plant", "input"))
 
     @field_validator("parameters")
     @classmethod
@@ -150,11 +146,12 @@ class Plant(_Model):
         if len(v) > MAX_PARAMETERS:
             raise ValueError(f"at most {MAX_PARAMETERS} parameters, got {len(v)}")
         for name in v:
-            _symbol_name(name, "parameter name")
+            _symbol_name(name, "parameter name", ("plant", "parameters", name))
         return v
 
     @model_validator(mode="after")
     def _consistent(self):
+        given = set(self.model_fields_set)  # before the defaults below are filled in
         if self.states is None and self.order is None:
             raise ValueError("give the plant order n or the list of state names")
         if self.states is None:
@@ -164,17 +161,27 @@ class Plant(_Model):
         if self.order != len(self.states):
             raise ValueError(f"order is {self.order} but {len(self.states)} state names "
                              "are listed")
-        names = list(self.states) + [self.input] + list(self.parameters)
+        named = [(x, "a state", ("plant", "states", i)) for i, x in enumerate(self.states)]
+        named += [(self.input, "the input", ("plant", "input"))]
+        named += [(q, "a parameter", ("plant", "parameters", q)) for q in self.parameters]
         if self.input_dynamics is not None:
-            names.append(self.input_dynamics.input)
+            named.append((self.input_dynamics.input, "the new input",
+                          ("plant", "input_dynamics", "input")))
             extra = [k for k in self.input_dynamics.regressor if k not in self.parameters]
             if extra:
-                raise _PathError(("plant", "input_dynamics", "regressor", extra[0]),
-                                 f"not a parameter (parameters: {', '.join(self.parameters)})")
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise ValueError(f"name(s) {', '.join(dup)} used twice among states, input "
-                             "and parameters")
+                raise PathError(("plant", "input_dynamics", "regressor", extra[0]),
+                                f"not a parameter (parameters: {', '.join(self.parameters)})"
+                                + did_you_mean(extra[0], self.parameters))
+        # a name the user did not write (input u, states x1..xn) is the first use:
+        # the duplicate is reported where it is written
+        named.sort(key=lambda item: item[2][1] in given)
+        first: dict[str, str] = {}
+        for name, kind, path in named:
+            if name in first:
+                raise PathError(path, f"name '{name}' is used twice: as {first[name]} and "
+                                f"as {kind} (states, inputs and parameters need distinct "
+                                "names)")
+            first[name] = kind
         per_param = [p.regressor is not None for p in self.parameters.values()]
         if self.dynamics is not None and any(per_param):
             raise ValueError("give either 'dynamics' or a 'regressor' per parameter, not both")
@@ -316,60 +323,106 @@ class Spec(_Model):
     @field_validator("name")
     @classmethod
     def _name(cls, v):
-        if not re.match(r"^[a-z][a-z0-9_]*$", v):
-            raise ValueError(f"name {v!r} must be a lower-case C identifier "
-                             "(a-z, then a-z, 0-9, _)")
-        if v in C_KEYWORDS:
-            raise ValueError(f"name {v!r} is a C keyword")
-        if "__" in v or v.endswith("_"):
-            raise ValueError(f"name {v!r} must not contain '__' or end in '_': the generated "
-                             "code uses dcarc_<name>__* for its internal files and symbols")
-        if len(v) > 40:
-            raise ValueError(f"name {v!r} is longer than 40 characters")
+        problem = spec_name_problem(v)
+        if problem is not None:
+            raise ValueError(problem)
         return v
 
     @model_validator(mode="after")
-    def _domain(self):
+    def _consistent(self):
+        self._check_domain()
+        for path, text, allowed in self._expressions(plant_side=True):
+            _check_expression(self, path, text, allowed)
+        self._check_controller()
+        for path, text, allowed in self._expressions(plant_side=False):
+            _check_expression(self, path, text, allowed)
+        if self.scenarios:
+            problem = scenario_problem(self.scenarios, ScenarioContext.of(self))
+            if problem is not None:
+                raise PathError(("scenarios",) + problem[0], problem[1])
+        return self
+
+    def _check_domain(self) -> None:
         states = self.plant.states
         allowed = set(states) | {"t"}
         if self.plant.input_dynamics is not None:
             allowed.add(self.plant.input)
         for key, (lo, hi) in self.domain.items():
             if key not in allowed:
-                raise _PathError(("domain", key), f"'{key}' is not a state "
-                                 f"(states: {', '.join(sorted(allowed - {'t'}))})")
+                raise PathError(("domain", key), f"'{key}' is not a state "
+                                f"(states: {', '.join(sorted(allowed - {'t'}))})"
+                                + did_you_mean(key, allowed))
             if not lo < hi:
-                raise _PathError(("domain", key), f"low ({lo:g}) must be below high ({hi:g}): "
-                                 "the box would be empty")
+                raise PathError(("domain", key), f"low ({lo:g}) must be below high ({hi:g}): "
+                                "the box would be empty")
             if max(abs(lo), abs(hi)) > MAX_DOMAIN_MAGNITUDE:
-                raise _PathError(("domain", key), f"the domain must be a bounded box: |bound| "
-                                 f"≤ {MAX_DOMAIN_MAGNITUDE:g}, got [{lo:g}, {hi:g}]")
+                raise PathError(("domain", key), f"the domain must be a bounded box: |bound| "
+                                f"≤ {MAX_DOMAIN_MAGNITUDE:g}, got [{lo:g}, {hi:g}]")
         extra_names = []
         if self.plant.input_dynamics is not None:
             extra_names.append(self.plant.input)
         missing = [s for s in states + extra_names if s not in self.domain]
         if missing:
-            raise _PathError(("domain",), f"no interval for state(s) {', '.join(missing)}; "
-                             "the operating domain needs a box for every state (and for the "
-                             "input u with input dynamics)")
+            raise PathError(("domain",), f"no interval for state(s) {', '.join(missing)}; "
+                            "the operating domain needs a box for every state (and for the "
+                            "input u with input dynamics)")
+
+    def _check_controller(self) -> None:
         c = self.controller
+        params = list(self.plant.parameters)
         if isinstance(c.gamma, dict):
             extra = [k for k in c.gamma if k not in self.plant.parameters]
             if extra:
-                raise _PathError(("controller", "gamma", extra[0]), "not a parameter "
-                                 f"(parameters: {', '.join(self.plant.parameters)})")
-            absent = [k for k in self.plant.parameters if k not in c.gamma]
+                raise PathError(("controller", "gamma", extra[0]), "not a parameter "
+                                f"(parameters: {', '.join(params)})"
+                                + did_you_mean(extra[0], params))
+            absent = [k for k in params if k not in c.gamma]
             if absent:
-                raise _PathError(("controller", "gamma"), "no adaptation rate for "
-                                 f"{', '.join(absent)}")
-        if isinstance(c.gamma, list) and len(c.gamma) != len(self.plant.parameters):
-            raise _PathError(("controller", "gamma"), f"{len(c.gamma)} rates for "
-                             f"{len(self.plant.parameters)} parameters")
+                raise PathError(("controller", "gamma"), "no adaptation rate for "
+                                f"{', '.join(absent)}")
+        if isinstance(c.gamma, list) and len(c.gamma) != len(params):
+            raise PathError(("controller", "gamma"), f"{len(c.gamma)} rates for "
+                            f"{len(params)} parameters")
         n = self.plant.order
         if isinstance(c.delta_phi, list) and len(c.delta_phi) != n:
-            raise _PathError(("controller", "delta_phi"), f"expected {n} entries (one per "
-                             f"state), got {len(c.delta_phi)}")
-        return self
+            raise PathError(("controller", "delta_phi"), f"expected {n} entries (one per "
+                            f"state), got {len(c.delta_phi)}")
+
+    def _expressions(self, plant_side: bool):
+        """(path, text, allowed symbols) of every expression the spec writes.
+
+        The same symbol sets as the model (:mod:`dcarc_gen.design.model`): an
+        expression error is reported here, at the field that holds it, before any
+        cross-field check can blame another field for it.
+        """
+        plant = self.plant
+        xt = frozenset(plant.states) | {"t"}
+        xut = xt | {plant.input}
+        if plant_side:
+            if plant.dynamics is not None:
+                yield ("plant", "dynamics"), plant.dynamics, xt | set(plant.parameters)
+            for q, par in plant.parameters.items():
+                if par.regressor is not None:
+                    yield ("plant", "parameters", q, "regressor"), par.regressor, xt
+            if plant.known is not None:
+                yield ("plant", "known"), plant.known, xt
+            yield ("plant", "delta"), plant.delta, xt
+            indyn = plant.input_dynamics
+            if indyn is not None:
+                base = ("plant", "input_dynamics")
+                for q, txt in indyn.regressor.items():
+                    yield base + ("regressor", q), txt, xut
+                yield base + ("known",), indyn.known, xut
+                yield base + ("delta",), indyn.delta, xut
+            yield ("reference",), self.reference, frozenset({"t"})
+            return
+        c = self.controller
+        if isinstance(c.delta_phi, list):
+            for i, txt in enumerate(c.delta_phi):
+                yield ("controller", "delta_phi", i), txt, xt
+        if isinstance(c.backstepping.delta_phi_u, list):
+            for i, txt in enumerate(c.backstepping.delta_phi_u):
+                yield ("controller", "backstepping", "delta_phi_u", i), txt, xut
 
     @property
     def n(self) -> int:
@@ -394,96 +447,33 @@ class Spec(_Model):
         return (float(t[0]), float(t[1])) if t else (0.0, 10.0)
 
 
-class _PathError(ValueError):
-    """A ValueError raised in a validator that knows its exact field path."""
+def _check_expression(spec: Spec, path: tuple, text, allowed) -> None:
+    """Parse one expression of the spec; a :class:`PathError` at ``path`` if it is bad."""
+    try:
+        parse_expression(text, allowed)
+    except ExpressionError as exc:
+        sym = exc.symbol
+        plant = spec.plant
+        if sym is not None and sym == plant.input and path == ("plant", "dynamics"):
+            raise PathError(path, f"the input '{sym}' must not appear: the plant is ẋ_n = "
+                            "f(x, θ, t) + Δ + u with u added by the form [22]") from None
+        raise PathError(path, misplaced(exc, allowed, ScenarioContext.of(spec).kinds)) \
+            from None
 
-    def __init__(self, path, message):
-        super().__init__(message)
-        self.path = tuple(path)
-        self.message = message
+
+def sample_time_hint(spec: Spec) -> str | None:
+    """A note when the sample time is implausibly long for its unit (seconds).
+
+    Not a refusal: slow processes exist; the CLI prints it as a warning, or adds it
+    to a refusal of the sample time.
+    """
+    T = spec.controller.sample_time
+    if T <= PLAUSIBLE_SAMPLE_TIME:
+        return None
+    return f"sample_time is in seconds: T = {T:g} s ({T:g} ms would be {T * 1e-3:g})"
 
 
 # ------------------------------------------------------------------ loading
-
-def _clean_loc(loc, data, typ: str = "") -> tuple:
-    """The field path of a pydantic error location, with union-member tags removed.
-
-    Walks the validated data: a part is kept when it is a key or index that exists
-    there (or, for a missing/unknown field, the last key); anything else is a tag
-    pydantic adds for union members (``float``, ``literal['auto']``, …).
-    """
-    out = []
-    node = data
-    parts = list(loc)
-    for i, part in enumerate(parts):
-        last = i == len(parts) - 1
-        in_dict = isinstance(node, dict) and isinstance(part, str) and part in node
-        in_list = isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node)
-        if in_dict or in_list:
-            out.append(part)
-            node = node[part]
-        elif last and typ == "missing" and isinstance(node, dict) and isinstance(part, str):
-            out.append(part)
-    return tuple(out)
-
-
-def _describe(err: dict, data) -> tuple[tuple, str]:
-    typ = err.get("type", "")
-    loc = _clean_loc(err.get("loc", ()), data, typ)
-    ctx = err.get("ctx") or {}
-    exc = ctx.get("error")
-    if isinstance(exc, _PathError):
-        return exc.path, exc.message
-    msg = err.get("msg", "invalid value")
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    if typ == "extra_forbidden":
-        return loc, f"unknown field '{loc[-1]}'" if loc else "unknown field"
-    if typ == "missing":
-        return loc, "required field is missing"
-    inp = err.get("input")
-    if typ in ("dict_type", "model_type", "model_attributes_type"):
-        return loc, f"expected a mapping (key: value lines); got {type(inp).__name__}"
-    if typ.endswith("_type") or typ in ("literal_error", "finite_number"):
-        shown = repr(inp) if not isinstance(inp, (dict, list)) else type(inp).__name__
-        return loc, f"{msg}; got {shown}"
-    return loc, msg
-
-
-def _first_error(exc: ValidationError, smap: SourceMap, data) -> SpecError:
-    errors = exc.errors(include_url=False)
-    extra = [e for e in errors if e.get("type") == "extra_forbidden"]
-    if extra:  # a typo explains the "missing field" errors that come with it
-        loc = _clean_loc(extra[0]["loc"], data)
-        hint = _did_you_mean(errors, loc, data)
-        name = loc[-1] if loc else "?"
-        return smap.error(loc, f"unknown field '{name}'" + hint)
-    # prefer the error with the deepest path (the most specific one in a union)
-    described = [_describe(e, data) for e in errors]
-    known = [d for d in described if smap.line_of(d[0]) is not None] or described
-    path, msg = max(known, key=lambda d: len(d[0]))
-    if len(errors) > 1 and all(e.get("type", "").endswith(("_type", "literal_error"))
-                               for e in errors):
-        # a union mismatch: say what each alternative wanted, once
-        wants = sorted({_describe(e, data)[1].split(";")[0] for e in errors})
-        inp = errors[0].get("input")
-        shown = repr(inp) if not isinstance(inp, (dict, list)) else type(inp).__name__
-        path = _clean_loc(errors[0]["loc"], data)
-        msg = "expected one of: " + " | ".join(wants) + f"; got {shown}"
-    return smap.error(path, msg)
-
-
-def _did_you_mean(errors, loc, data) -> str:
-    import difflib
-
-    missing = [_clean_loc(e["loc"], data, "missing") for e in errors
-               if e.get("type") == "missing"]
-    same_parent = [m[-1] for m in missing if m and m[:-1] == loc[:-1]]
-    if not loc:
-        return ""
-    close = difflib.get_close_matches(str(loc[-1]), [str(m) for m in same_parent], n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
-
 
 def spec_from_data(data: dict, smap: SourceMap | None = None) -> Spec:
     """Validate plain data into a :class:`Spec`.
@@ -497,7 +487,7 @@ def spec_from_data(data: dict, smap: SourceMap | None = None) -> Spec:
     try:
         spec = Spec.model_validate(data)
     except ValidationError as exc:
-        raise _first_error(exc, smap, data) from None
+        raise first_error(exc, smap, data, Spec) from None
     spec._source_map = smap  # type: ignore[attr-defined]
     return spec
 

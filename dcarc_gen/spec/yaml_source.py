@@ -9,6 +9,8 @@ from __future__ import annotations
 import contextlib
 import datetime
 import io
+import math
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +20,15 @@ from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from dcarc_gen.errors import SpecError
 
-MAX_SPEC_BYTES = 1_000_000  # a spec is a small hand-written file
+MAX_SPEC_BYTES = 256_000  # a spec is a small hand-written file (the examples: 2-5 kB)
+#: values (mappings, lists, scalars) of the document once its aliases are expanded: the
+#: examples have 30-60; an alias bomb (each level repeating the one before nine times)
+#: has billions, and is refused after this many, in a fraction of a second
+MAX_SPEC_VALUES = 20_000
+EXTREME_DECADES = 8.0  # see SourceMap.extreme_number
+_LABELS = frozenset({"name", "description"})  # text, not quantities
+_COUNTERS = frozenset({"name", "seed", "substeps"})  # of a scenario
+_NUMBER = re.compile(r"(?<![A-Za-z_0-9.])(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 _STD_TAGS = {"tag:yaml.org,2002:map", "tag:yaml.org,2002:seq", "tag:yaml.org,2002:omap"}
 
 
@@ -28,6 +38,7 @@ class SourceMap:
 
     source: str = "spec"
     lines: dict = field(default_factory=dict)
+    numbers: dict = field(default_factory=dict)  # path -> number the user wrote there
 
     def line_of(self, path) -> int | None:
         """Line of ``path`` or of its nearest ancestor that has one."""
@@ -43,11 +54,37 @@ class SourceMap:
         """A :class:`SpecError` for ``path`` with the line filled in."""
         return SpecError(path, message, self.line_of(path), self.source)
 
+    def extreme_number(self, decades: float = EXTREME_DECADES):
+        """``(path, value)`` of the number the user wrote that lies farthest from 1 in
+        orders of magnitude, if it is at least ``decades`` of them away (|x| ≥ 1e8 or
+        |x| ≤ 1e-8 by default); None otherwise. Numbers inside expression strings
+        count. Used to name the likely culprit of a numerical failure."""
+        best = None
+        for path, value in self.numbers.items():
+            if value == 0 or not math.isfinite(value):
+                continue
+            size = abs(math.log10(abs(value)))
+            if size >= decades and (best is None or size > best[0]):
+                best = (size, path, value)
+        return None if best is None else (best[1], best[2])
 
-def _plain(node, path, lines, src):
-    """Convert ruamel's round-trip objects to dict/list/str/int/float/bool/None."""
+
+def _plain(node, path, lines, src, budget=None):
+    """Convert ruamel's round-trip objects to dict/list/str/int/float/bool/None.
+
+    ``budget`` counts the values produced: an alias is expanded each time it is
+    used, so the count (not the text size) bounds the work and memory.
+    """
     from ruamel.yaml.comments import CommentedMap, CommentedSeq
 
+    if budget is None:
+        budget = [MAX_SPEC_VALUES]
+    budget[0] -= 1
+    if budget[0] < 0:
+        top = path[:1]
+        raise SpecError(top, f"the YAML document expands to more than {MAX_SPEC_VALUES} "
+                        "values (aliases '*name' repeat what they refer to); a spec has "
+                        "about a hundred", lines.get(top), src)
     tag = getattr(getattr(node, "tag", None), "value", None)
     if isinstance(node, (CommentedMap, CommentedSeq)) and tag and tag not in _STD_TAGS:
         raise SpecError(path, f"YAML tag {tag} is not allowed (plain data only)",
@@ -66,14 +103,14 @@ def _plain(node, path, lines, src):
                 del vline
             except (KeyError, TypeError, AttributeError):
                 pass
-            out[skey] = _plain(node[key], path + (skey,), lines, src)
+            out[skey] = _plain(node[key], path + (skey,), lines, src, budget)
         return out
     if isinstance(node, CommentedSeq):
         out = []
         for i, item in enumerate(node):
             with contextlib.suppress(KeyError, TypeError, AttributeError, IndexError):
                 lines[path + (i,)] = node.lc.item(i)[0] + 1
-            out.append(_plain(item, path + (i,), lines, src))
+            out.append(_plain(item, path + (i,), lines, src, budget))
         return out
     if node is None or isinstance(node, bool):
         return node
@@ -142,12 +179,38 @@ def load_yaml_text(text: str, source: str = "spec") -> tuple[dict, SourceMap]:
         data = _plain(doc, (), smap.lines, source)
     except RecursionError:
         raise SpecError((), "YAML document is nested too deeply", None, source) from None
+    _record_numbers(data, smap.numbers)
     if not isinstance(data, dict):
         lc = getattr(doc, "lc", None)
         line = (lc.line + 1) if lc is not None and lc.line is not None else None
         raise SpecError((), "the spec must be a YAML mapping (key: value lines), "
                         f"got {type(data).__name__}", line, source)
     return data, smap
+
+
+def _record_numbers(data, out: dict) -> None:
+    """Every number of ``data`` by path; for a string, its largest-magnitude literal."""
+    todo = [((), data)]
+    while todo:
+        path, node = todo.pop()
+        if (len(path) == 1 and path[0] in _LABELS) or \
+                (len(path) == 3 and path[0] == "scenarios" and path[2] in _COUNTERS):
+            continue  # labels and counters, not physical numbers
+        if isinstance(node, dict):
+            todo += [(path + (k,), v) for k, v in node.items()]
+        elif isinstance(node, list):
+            todo += [(path + (i,), v) for i, v in enumerate(node)]
+        elif isinstance(node, (int, float)) and not isinstance(node, bool):
+            with contextlib.suppress(OverflowError):
+                out[path] = float(node)
+        elif isinstance(node, str) and len(node) <= 10_000:
+            vals = []
+            for lit in _NUMBER.findall(node):
+                with contextlib.suppress(ValueError, OverflowError):
+                    vals.append(float(lit))
+            vals = [v for v in vals if v != 0 and math.isfinite(v)]
+            if vals:
+                out[path] = max(vals, key=lambda v: abs(math.log10(abs(v))))
 
 
 def load_yaml_file(path) -> tuple[dict, SourceMap]:

@@ -19,6 +19,8 @@ import numpy as np
 
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.design.pipeline import design as make_design
+from dcarc_gen.errors import SpecError
+from dcarc_gen.spec.names import scenario_name_problem
 from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.spec.schema import Spec
 from dcarc_gen.verify import plots, simulate
@@ -79,6 +81,25 @@ def _checks_text(r: RunResult) -> list[str]:
     return out
 
 
+def _file_stems(scenarios: list[Scenario]) -> list[str]:
+    """The scenario names as parts of file names, refused when unsafe or repeated.
+
+    The schema refuses such names in specs and scenario files; this guards scenarios
+    built in code (``model_copy`` skips validation) before anything is run.
+    """
+    seen: dict[str, int] = {}
+    for i, sc in enumerate(scenarios):
+        problem = scenario_name_problem(sc.name)
+        if problem is None and sc.name.lower() in seen:
+            problem = (f"scenario name '{sc.name}' is used twice (also "
+                       f"scenarios[{seen[sc.name.lower()]}]): its files would overwrite "
+                       "the other's")
+        if problem is not None:
+            raise SpecError(("scenarios", i, "name"), problem)
+        seen[sc.name.lower()] = i
+    return [sc.name for sc in scenarios]
+
+
 def save_signals(path: Path, log, r: RunResult) -> Path:
     np.savez_compressed(path, t=log.t, x=log.x, u=log.u, theta_hat=log.theta_hat, xc=log.xc,
                         Delta=log.Delta, delta=log.delta, codes=log.codes, noise=log.noise,
@@ -90,11 +111,12 @@ def save_signals(path: Path, log, r: RunResult) -> Path:
 def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
                        out_dir: Path | None = None, plot: bool = True) -> Outcome:
     """Run each scenario once; write signals, plots and report.md into ``out_dir``."""
+    stems = _file_stems(scenarios)  # before any run: a bad name must not cost a simulation
     results, files, lines = [], [], [f"# dcarc-gen verification: {d.name}", "",
                                      f"law {d.law}, T = {d.sample_time:g} s, backend {backend}, "
                                      f"λ_V = {d.lambda_V:.4g}, guaranteed final |e₁| ≤ "
                                      f"{d.e1_final_bound:.4g}", ""]
-    for sc in scenarios:
+    for sc, stem in zip(scenarios, stems):
         rs, log, r = run_one(d, sc, 0, backend)  # the simulator is built and cached per Δ
         results.append(r)
         lines += [f"## {rs.name}: {'PASS' if r.passed else 'FAIL'}", "",
@@ -106,9 +128,9 @@ def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
         lines += [f"| {k} | {_fmt(v)} |" for k, v in r.metrics.items()] + [""]
         if out_dir is not None:
             out_dir.mkdir(parents=True, exist_ok=True)
-            files.append(save_signals(out_dir / f"signals_{rs.name}.npz", log, r))
+            files.append(save_signals(out_dir / f"signals_{stem}.npz", log, r))
             if plot:
-                for f in plots.run_plots(d, rs, log, r, out_dir, rs.name):
+                for f in plots.run_plots(d, rs, log, r, out_dir, stem):
                     files.append(f)
                     lines.append(f"![{f.stem}]({f.name})")
                 lines.append("")

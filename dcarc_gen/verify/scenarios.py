@@ -14,13 +14,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dcarc_gen.errors import SpecError
-from dcarc_gen.spec.scenario import Scenario
+from dcarc_gen.spec.scenario import MAX_SIM_STEPS, Scenario
 
 N_DELTA_MODES = 3  # sinusoids in the random Δ family
 MODE_PARAMETERS = 3  # each mode is (a_i, ω_i, φ_i)
 DELTA_AMPLITUDE = (0.5, 1.0)   # Σ|a_i| of a random member: up to the bound δ
 DELTA_OMEGA = (0.5, 20.0)      # rad/s range of its frequencies
-MAX_SIM_STEPS = 5_000_000
 
 
 @dataclass

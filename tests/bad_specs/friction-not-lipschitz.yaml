@@ -1,4 +1,4 @@
-# expect: 14: controller.delta_phi: the regressor is not Lipschitz in x2 (its derivative has an impulse: ∂(φᵀθ)/∂x2 = -b - 2*fc*DiracDelta(x2)); DCARC needs a bound δ_φ of [23]: use a smooth model (e.g. tanh(v/v_s) for sign(v)) or give delta_phi explicitly
+# expect: 8: plant.dynamics: the regressor is not Lipschitz in x2 (its derivative has an impulse: ∂(φᵀθ)/∂x2 = -b - 2*fc*DiracDelta(x2)); DCARC needs a bound δ_φ of [23]: use a smooth model (e.g. tanh(v/v_s) for sign(v)) or give delta_phi explicitly
 name: motor
 plant:
   states: [x1, x2]

@@ -1,4 +1,4 @@
-# expect: 2: plant: name(s) x1 used twice among states, input and parameters
+# expect: 6: plant.parameters.x1: name 'x1' is used twice: as a state and as a parameter (states, inputs and parameters need distinct names)
 name: motor
 plant:
   states: [x1, x2]

@@ -1,4 +1,4 @@
-# expect: 5: plant.parameters: parameter name 'double' is reserved (t, pi, function names, C and Python keywords)
+# expect: 7: plant.parameters.double: parameter name 'double' is reserved (t, pi, function names, C and Python keywords)
 name: motor
 plant:
   states: [x1, x2]

@@ -1,4 +1,4 @@
-# expect: 8: plant.dynamics: unknown symbol 'x3' in '-b*x3 - fc*tanh(x2/0.5)' (allowed: b, fc, t, u, x1, x2, pi)
+# expect: 8: plant.dynamics: unknown symbol 'x3' in '-b*x3 - fc*tanh(x2/0.5)' (allowed: b, fc, t, x1, x2, pi)
 name: motor
 plant:
   states: [x1, x2]

@@ -1,0 +1,21 @@
+# expect: 7: plant.parameters.f__c: parameter name 'f__c' must not contain '__' or end in '_' (a__b reads as a superscript in the report's formulas; generated names use '__')
+name: motor
+plant:
+  states: [x1, x2]
+  input: u
+  parameters:
+    b:  {min: 0.5, max: 2.0, initial: 1.0}
+    f__c: {min: 0.1, max: 1.0}
+  dynamics: "-b*x2 - f__c*tanh(x2/0.5)"
+  delta: 0.2
+reference: "0.1*sin(t)"
+domain:
+  x1: [-0.5, 0.5]
+  x2: [-1.0, 1.0]
+controller:
+  law: dcarc
+  sample_time: 1.0e-4
+  poles: [-40]
+  k_xi: 40
+  epsilon: 0.01
+  gamma: {b: 10, f__c: 10}
