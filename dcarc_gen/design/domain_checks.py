@@ -87,12 +87,12 @@ def _paths(spec: Spec, model: SymbolicModel) -> list[SpecPath]:
 
 
 def _prove_finite(spec: Spec, model: SymbolicModel, expr: ca.SX, path: SpecPath,
-                  what: str) -> None:
+                  what: str, u: bool = False) -> None:
     """Refuse (at ``path``) unless ``expr`` is proved finite on the domain × window."""
     expr = ca.SX(expr)
     symbols = model.named_symbols(theta=False)
     try:
-        m = proofs.finite(expr, symbols, interval_box(model, spec, theta=False))
+        m = proofs.finite(expr, symbols, interval_box(model, spec, theta=False, u=u))
     except Unsupported as exc:
         raise source_map(spec).error(path, f"{what}: cannot be bounded ({exc})") from None
     if m.status != "proved":
@@ -111,10 +111,11 @@ def check_plant_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> l
     names = ["δ", "f_0"] + [f"φ_{q}" for q in model.param_names]
     paths = _paths(spec, model)
     vals, _ = eval_on_grid(_function(exprs, model), spec, model.state_names, grid)
-    for v, path, what in zip(vals, paths, names):
+    for v, path in zip(vals, paths):
         if not np.all(np.isfinite(v)):
-            raise smap.error(path, f"{what} is not finite somewhere in the operating domain "
-                             "(division by zero, log or sqrt of a negative value?)")
+            raise smap.error(path, "the expression is not finite somewhere in the operating "
+                             "domain (overflow, division by zero, log or sqrt of a negative "
+                             "value?)")
     if np.min(vals[0]) < 0:
         raise smap.error(("plant", "delta"), f"δ(x, t) must be ≥ 0 (it bounds |Δ|); it is "
                          f"{np.min(vals[0]):.4g} somewhere in the domain")
@@ -159,3 +160,38 @@ def check_explicit_delta_phi(spec: Spec, model: SymbolicModel, delta_phi: list[c
         unproved += _prove_nonnegative(spec, model, delta_phi[i], path,
                                        f"δ_φ,{model.state_names[i]}", "it bounds |φ̃ᵀθ| [23]")
     return unproved
+
+
+def check_input_dynamics_values(spec: Spec, model: SymbolicModel, grid: GridOptions) -> None:
+    """φ_u, f_u0, δ_u of [42]–[43] and an explicit δ_φu of [44] must be finite on the
+    domain (x and u): an expression that overflows or is undefined there is reported at
+    its own field, before the backstepping gains are built on it."""
+    from dcarc_gen.spec.expressions import parse_expression, to_casadi
+
+    indyn = spec.plant.input_dynamics
+    if indyn is None or model.u is None or model.phi_u is None or model.fu0 is None \
+            or model.delta_u is None:
+        return
+    smap = source_map(spec)
+    z = ca.vertcat(model.x, model.u)
+    base: SpecPath = ("plant", "input_dynamics")
+    exprs = [model.phi_u[j] for j in range(model.p)] + [model.fu0, model.delta_u]
+    paths: list[SpecPath] = [base + ("regressor", q) for q in model.param_names] + \
+        [base + ("known",), base + ("delta",)]
+    dphi_u = spec.controller.backstepping.delta_phi_u
+    if isinstance(dphi_u, list):
+        names = set(model.state_names) | {"t", spec.plant.input}
+        syms = {"t": model.t, **{s: model.x[i] for i, s in enumerate(model.state_names)},
+                spec.plant.input: model.u}
+        for i, txt in enumerate(dphi_u):  # parsed and checked by the schema already
+            exprs.append(to_casadi(parse_expression(txt, names), syms))
+            paths.append(("controller", "backstepping", "delta_phi_u", i))
+    f = ca.Function("g", [model.t, z], [ca.SX(e) for e in exprs])
+    vals, _ = eval_on_grid(f, spec, list(model.state_names) + [spec.plant.input], grid)
+    for v, path in zip(vals, paths):
+        if not np.all(np.isfinite(v)):
+            raise smap.error(path, "the expression is not finite somewhere in the operating "
+                             "domain (overflow, division by zero, log or sqrt of a negative "
+                             "value?)")
+    for e, path in zip(exprs, paths):
+        _prove_finite(spec, model, e, path, "the expression", u=True)
