@@ -3,6 +3,7 @@ linear algebra (Lyapunov, expm), each against an independent computation."""
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -46,7 +47,7 @@ def test_enclosure_contains_every_sampled_value(k):
     expr = EXPRESSIONS[k]
     prog = IntervalProgram(expr, SYMS)
     val = prog.evaluate(BOX)
-    lo, hi = float(val.a), float(val.b)
+    lo, hi = val
     v = _dense(expr, BOX)
     assert np.all(v >= lo) and np.all(v <= hi), (lo, hi, v.min(), v.max())
     # and branch and bound is sound and close to the sampled maximum
@@ -58,7 +59,7 @@ def test_enclosure_contains_every_sampled_value(k):
 def test_min_derivative_is_bounded():
     # ∂min(x, y)/∂x = (x<=y)/((x<=y)+(y<=x)) in CasADi: the sum is in [1, 2], never 0
     g = ca.jacobian(ca.fmin(X, Y), X)
-    assert bound_abs(IntervalProgram(g, SYMS), BOX) == 1.0
+    assert 1.0 <= bound_abs(IntervalProgram(g, SYMS), BOX) <= 1.0 + 1e-12
 
 
 def test_sign_is_a_jump_in_its_argument_only():
@@ -145,3 +146,68 @@ def test_check_imports_neither_sympy_nor_scipy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stderr.strip().splitlines()[-1] == "[]", out.stderr
+
+
+def _mp_value(kind: str, x):
+    import mpmath as mp
+
+    return {"sin": mp.sin, "cos": mp.cos, "tan": mp.tan, "exp": mp.exp, "log": mp.log,
+            "tanh": mp.tanh, "atan": mp.atan, "sqrt": mp.sqrt, "cube": lambda v: v ** 3,
+            "pow15": lambda v: v ** mp.mpf(1.5), "inv": lambda v: 1 / v}[kind](x)
+
+
+@pytest.mark.parametrize("kind", ["sin", "cos", "tan", "exp", "log", "tanh", "atan", "sqrt",
+                                  "cube", "pow15", "inv"])
+def test_each_function_encloses_the_exact_value(kind):
+    """Against mpmath at 40 digits, on narrow and wide boxes, near extrema and poles, at
+    large arguments: the float enclosure (rounded outward) always contains the true value."""
+    import mpmath as mp
+
+    mp.mp.dps = 40
+    f = {"sin": ca.sin(X), "cos": ca.cos(X), "tan": ca.tan(X), "exp": ca.exp(X),
+         "log": ca.log(X), "tanh": ca.tanh(X), "atan": ca.atan(X), "sqrt": ca.sqrt(X),
+         "cube": X ** 3, "pow15": X ** 1.5, "inv": 1 / X}[kind]
+    prog = IntervalProgram(f, SYMS)
+    rng = np.random.default_rng(hash(kind) % 2**32)
+    positive = kind in ("log", "sqrt", "pow15", "inv")
+    centres = list(rng.uniform(0.01 if positive else -30, 30, 200)) + \
+        [np.pi / 2, np.pi, 1e3, 1e6 + 0.3, 709.0, 0.5]
+    for c in centres:
+        for w in (0.0, 1e-12, 1e-6, 0.01, 0.7, 3.0):
+            lo, hi = c - w, c + w
+            if positive and lo <= 0:
+                continue
+            if kind == "tan" and math.cos(lo) * math.cos(hi) <= 0:
+                continue    # a pole inside: the enclosure is the whole line (tested below)
+            val = prog.evaluate({"x": (lo, hi), "y": (1, 1), "t": (0, 0)})
+            for p in (lo, hi, c, lo + 0.37 * (hi - lo)):
+                exact = _mp_value(kind, mp.mpf(p))
+                assert val[0] <= exact <= val[1], (kind, lo, hi, p, val, exact)
+    if kind == "tan":
+        assert IntervalProgram(f, SYMS).evaluate({"x": (1.5, 1.7)}) == (-math.inf, math.inf)
+
+
+def test_arithmetic_encloses_exact_rational_results():
+    """+ − × ÷ against exact rationals (fractions): every enclosure contains the exact
+    value, and an exact zero stays exactly zero (x + 0.5 at x = −0.5)."""
+    from fractions import Fraction
+
+    rng = np.random.default_rng(17)
+    vals = list(rng.normal(0, 1, 300) * 10.0 ** rng.integers(-300, 300, 300)) + \
+        [0.0, 0.5, -0.5, 1e-320, -1e-320, 1.0, 3.0, 0.1]
+    cases = [(X + Y, lambda a, b: a + b), (X - Y, lambda a, b: a - b),
+             (X * Y, lambda a, b: a * b), (X / Y, lambda a, b: a / b)]
+    progs = [(IntervalProgram(e, SYMS), f) for e, f in cases]
+    for _ in range(3000):
+        x, y = (float(v) for v in rng.choice(vals, 2))
+        for prog, f in progs:
+            if f is cases[3][1] and y == 0.0:
+                continue
+            lo, hi = prog.evaluate({"x": (x, x), "y": (y, y), "t": (0, 0)})
+            exact = f(Fraction(x), Fraction(y))
+            if math.isfinite(lo):
+                assert Fraction(lo) <= exact, (x, y, lo, exact)
+            if math.isfinite(hi):
+                assert exact <= Fraction(hi), (x, y, hi, exact)
+    assert IntervalProgram(X + 0.5, SYMS).evaluate({"x": (-0.5, 0.5)})[0] == 0.0
+    assert bound_abs(IntervalProgram(ca.sqrt(X + 0.5), SYMS), {"x": (-0.5, 0.5)}) < 1.0 + 1e-9

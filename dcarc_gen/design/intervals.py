@@ -1,12 +1,25 @@
-"""Sound interval arithmetic over CasADi expressions (mpmath's ``iv`` context).
+"""Sound interval arithmetic over CasADi expressions, in floating point rounded outward.
 
 An expression is compiled once into the instruction list of a CasADi
-``Function`` and evaluated over boxes with outward rounding (mpmath ``iv``),
-so an upper bound of |g| over a box is never below the true supremum.
-Functions missing from ``iv`` are built from monotone pieces or widened
-endpoint values. Used for the ``auto`` regressor-error bound δ_φ of [10]/[23]
-and the other suprema the design needs (no sympy on this path: it is the
-slowest import of the tool).
+``Function`` and evaluated over boxes, so an upper bound of |g| over a box is
+never below the true supremum. Intervals are pairs of floats:
+
+* ``+ − × ÷`` and ``sqrt`` are correctly rounded in IEEE 754, so widening each
+  computed endpoint by one ulp outward (``math.nextafter``) encloses the exact
+  result; a sum is widened only on the side its exact rounding error (Knuth's
+  TwoSum) says, and products with a zero factor are exact, so that an exact 0
+  stays 0 (``sqrt(x + 0.5)`` at x = −0.5 is defined);
+* ``exp log sin cos tan tanh atan`` and ``x**c`` come from the C library, whose
+  error is below 1 ulp on the platforms Python supports (glibc documents its
+  bounds); endpoints are widened by :data:`LIBM_ULPS` ulps. Monotone functions
+  are evaluated at the endpoints; sin and cos add ±1 when the interval may
+  contain an extremum, tan is unbounded when it may contain a pole (both tests
+  are conservative).
+
+Used for the ``auto`` regressor-error bound δ_φ of [10]/[23] and the proofs of
+:mod:`dcarc_gen.design.proofs`. Neither sympy nor mpmath is on this path (their
+imports cost more than a design); the tests check the enclosures against dense
+sampling and against mpmath's interval arithmetic.
 """
 
 from __future__ import annotations
@@ -16,20 +29,20 @@ import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, SupportsFloat, TypeAlias
+from typing import TypeAlias
 
 import casadi as ca
-import mpmath
-from mpmath import iv
 
-IvValue: TypeAlias = Any
-"""An ``mpmath.iv.mpf`` interval (mpmath has no type information)."""
+Interval: TypeAlias = tuple[float, float]
+"""(low, high), low ≤ high; ±inf allowed."""
 
 Box: TypeAlias = dict[str, tuple[float, float]]
 """Symbol name -> (low, high)."""
 
 Symbols: TypeAlias = Sequence[tuple[str, ca.SX]]
 """(name, scalar CasADi symbol) pairs an expression may depend on."""
+
+LIBM_ULPS = 3   # widening of C-library function values, in ulps
 
 
 class NotLipschitz(ValueError):
@@ -45,121 +58,273 @@ class Undefined(ValueError):
     a non-integer power of a negative base): no real enclosure exists."""
 
 
-_UNDEF: Any = object()   # marks a work value that may be undefined; it propagates
+INF = math.inf
+WHOLE: Interval = (-INF, INF)
+_UNIT: Interval = (0.0, 1.0)
+_PI = math.pi
+_nextafter = math.nextafter
 
 
-_WHOLE = iv.mpf(["-inf", "inf"])
-_UNIT = iv.mpf([0, 1])
+def _dn(x: float) -> float:
+    return _nextafter(x, -INF)
 
 
-def _widen(lo: SupportsFloat, hi: SupportsFloat) -> IvValue:
-    """Outward widening of endpoint values computed in floating point."""
-    lo, hi = float(lo), float(hi)
-    eps = 4 * 2.0 ** -52
-    return iv.mpf([lo - abs(lo) * eps - 1e-300, hi + abs(hi) * eps + 1e-300])
+def _up(x: float) -> float:
+    return _nextafter(x, INF)
 
 
-def _lo_hi(a: IvValue) -> tuple[float, float]:
-    return float(a.a), float(a.b)
+def _dn_k(x: float) -> float:
+    for _ in range(LIBM_ULPS):
+        x = _nextafter(x, -INF)
+    return x
 
 
-def _tanh(a: IvValue) -> IvValue:
-    # tanh(x) = 1 - 2/(exp(2x) + 1): a composition of monotone iv operations
-    return 1 - 2 / (iv.exp(2 * a) + 1)
+def _up_k(x: float) -> float:
+    for _ in range(LIBM_ULPS):
+        x = _nextafter(x, INF)
+    return x
 
 
-def _atan(a: IvValue) -> IvValue:
-    lo, hi = _lo_hi(a)
-    with mpmath.workprec(80):
-        return _widen(mpmath.atan(lo), mpmath.atan(hi))
+def _clean(lo: float, hi: float) -> Interval:
+    return (-INF if lo != lo else lo, INF if hi != hi else hi)
 
 
-def _sign(a: IvValue) -> IvValue:
-    lo, hi = _lo_hi(a)
+def _sum_lo(x: float, y: float) -> float:
+    """A float ≤ x + y: the rounded sum, lowered by one ulp unless it is exact or above
+    (the rounding error comes from Knuth's TwoSum, which is exact)."""
+    s = x + y
+    if not math.isfinite(s):
+        return s
+    yy = s - x
+    err = (x - (s - yy)) + (y - yy)
+    return s if err >= 0.0 else _dn(s)
+
+
+def _sum_hi(x: float, y: float) -> float:
+    """A float ≥ x + y (see :func:`_sum_lo`)."""
+    s = x + y
+    if not math.isfinite(s):
+        return s
+    yy = s - x
+    err = (x - (s - yy)) + (y - yy)
+    return s if err <= 0.0 else _up(s)
+
+
+def _add(a: Interval, b: Interval) -> Interval:
+    return _clean(_sum_lo(a[0], b[0]), _sum_hi(a[1], b[1]))
+
+
+def _sub(a: Interval, b: Interval) -> Interval:
+    return _clean(_sum_lo(a[0], -b[1]), _sum_hi(a[1], -b[0]))
+
+
+def _mul(a: Interval, b: Interval) -> Interval:
+    lo, hi = INF, -INF
+    for x in a:
+        for y in b:
+            if x == 0.0 or y == 0.0:   # exact, and 0 × inf = 0 for intervals
+                lo, hi = min(lo, 0.0), max(hi, 0.0)
+            else:
+                p = x * y
+                lo, hi = min(lo, _dn(p)), max(hi, _up(p))
+    return (lo, hi)
+
+
+def _div(a: Interval, b: Interval) -> Interval | None:
+    if a[0] == 0.0 and a[1] == 0.0 and not (b[0] <= 0.0 <= b[1]):
+        return (0.0, 0.0)
+    if b[0] <= 0.0 <= b[1]:
+        if b[0] == 0.0 and b[1] == 0.0:
+            return None
+        return WHOLE
+    q = (a[0] / b[0], a[0] / b[1], a[1] / b[0], a[1] / b[1])
+    return _clean(_dn(min(q)), _up(max(q)))
+
+
+def _neg(a: Interval) -> Interval:
+    return (-a[1], -a[0])
+
+
+def _sq(a: Interval) -> Interval:
+    lo, hi = a
+    if lo >= 0.0:
+        return (max(0.0, _dn(lo * lo)) if lo else 0.0, _up(hi * hi))
+    if hi <= 0.0:
+        return (max(0.0, _dn(hi * hi)) if hi else 0.0, _up(lo * lo))
+    return (0.0, _up(max(lo * lo, hi * hi)))
+
+
+def _monotone(f: Callable[[float], float], a: Interval, lo_cap: float = -INF,
+              hi_cap: float = INF) -> Interval:
+    def ev(x: float) -> float:
+        try:
+            return f(x)
+        except OverflowError:
+            return INF
+    return (max(lo_cap, _dn_k(ev(a[0]))), min(hi_cap, _up_k(ev(a[1]))))
+
+
+def _exp(a: Interval) -> Interval:
+    return _monotone(math.exp, a, 0.0)
+
+
+def _log(a: Interval) -> Interval | None:
+    if not a[0] > 0.0:
+        return None
+    return _monotone(math.log, a)
+
+
+def _sqrt(a: Interval) -> Interval | None:
+    if not a[0] >= 0.0:
+        return None
+    return (max(0.0, _dn(math.sqrt(a[0]))), _up(math.sqrt(a[1])) if a[1] < INF else INF)
+
+
+def _contains_point(a: Interval, phase: float, period: float) -> bool:
+    """Whether [a] may contain phase + k·period for an integer k (conservative)."""
+    slack = 1e-9 * max(1.0, abs(a[0]), abs(a[1]))
+    k_lo = math.ceil((a[0] - slack - phase) / period)
+    return k_lo * period + phase <= a[1] + slack
+
+
+def _trig(f: Callable[[float], float], a: Interval, top: float, bottom: float) -> Interval:
+    """sin or cos over [a]: endpoint values, ±1 where the maximum (minimum) at
+    ``top`` (``bottom``) + 2kπ may lie inside."""
+    if not (math.isfinite(a[0]) and math.isfinite(a[1])) or a[1] - a[0] >= 2 * _PI:
+        return (-1.0, 1.0)
+    v0, v1 = f(a[0]), f(a[1])
+    lo = max(-1.0, _dn_k(min(v0, v1)))
+    hi = min(1.0, _up_k(max(v0, v1)))
+    if _contains_point(a, top, 2 * _PI):
+        hi = 1.0
+    if _contains_point(a, bottom, 2 * _PI):
+        lo = -1.0
+    return (lo, hi)
+
+
+def _sin(a: Interval) -> Interval:
+    return _trig(math.sin, a, 0.5 * _PI, -0.5 * _PI)
+
+
+def _cos(a: Interval) -> Interval:
+    return _trig(math.cos, a, 0.0, _PI)
+
+
+def _tan(a: Interval) -> Interval:
+    if not (math.isfinite(a[0]) and math.isfinite(a[1])) or a[1] - a[0] >= _PI \
+            or _contains_point(a, 0.5 * _PI, _PI):
+        return WHOLE
+    return _monotone(math.tan, a)
+
+
+def _tanh(a: Interval) -> Interval:
+    return _monotone(math.tanh, a, -1.0, 1.0)
+
+
+def _atan(a: Interval) -> Interval:
+    return _monotone(math.atan, a, -_up(0.5 * _PI), _up(0.5 * _PI))
+
+
+def _abs(a: Interval) -> Interval:
+    lo, hi = a
+    if lo >= 0.0:
+        return a
+    if hi <= 0.0:
+        return (-hi, -lo)
+    return (0.0, max(-lo, hi))
+
+
+def _sign(a: Interval) -> Interval:
+    lo, hi = a
     if lo > 0:
-        return iv.mpf(1)
+        return (1.0, 1.0)
     if hi < 0:
-        return iv.mpf(-1)
-    return iv.mpf([-1 if lo < 0 else 0, 1 if hi > 0 else 0])
+        return (-1.0, -1.0)
+    return (-1.0 if lo < 0 else 0.0, 1.0 if hi > 0 else 0.0)
 
 
-def _log(a: IvValue) -> IvValue:
-    return iv.log(a) if a.a > 0 else _UNDEF
+def _ipow(a: Interval, n: int) -> Interval | None:
+    """a**n for an integer n (even powers through |a|, negative through 1/a**|n|)."""
+    if n == 0:
+        return (1.0, 1.0)
+    if n < 0:
+        p = _ipow(a, -n)
+        return None if p is None else _div((1.0, 1.0), p)
+    if n == 1:
+        return a
+    if n == 2:
+        return _sq(a)
+    base = _abs(a) if n % 2 == 0 else a
+
+    def pw(x: float) -> float:
+        return float(x ** n)
+    return _monotone(pw, base)
 
 
-def _sqrt(a: IvValue) -> IvValue:
-    return iv.sqrt(a) if a.a >= 0 else _UNDEF
-
-
-def _pow_const(a: IvValue, c: float) -> IvValue:
+def _pow_const(a: Interval, c: float) -> Interval | None:
     if c == int(c) and abs(c) <= 64:
-        return a ** int(c)
+        return _ipow(a, int(c))
     if c == 0.5:
         return _sqrt(a)
-    if c == -0.5:
-        r = _sqrt(a)
-        return _UNDEF if r is _UNDEF else 1 / r
     r = _log(a)
-    return _UNDEF if r is _UNDEF else iv.exp(c * r)
+    return None if r is None else _exp(_mul((c, c), r))
 
 
-def _pow(a: IvValue, b: IvValue) -> IvValue:
-    if b.a == b.b:
-        return _pow_const(a, float(b.a))
+def _pow(a: Interval, b: Interval) -> Interval | None:
+    if b[0] == b[1]:
+        return _pow_const(a, b[0])
     r = _log(a)
-    return _UNDEF if r is _UNDEF else iv.exp(b * r)
+    return None if r is None else _exp(_mul(b, r))
 
 
-def _compare(a: IvValue, b: IvValue, strict: bool) -> IvValue:
+def _compare(a: Interval, b: Interval, strict: bool) -> Interval:
     """a < b (``strict``) or a <= b as an interval of truth values."""
-    if (a.b < b.a) or (not strict and a.b <= b.a):
-        return iv.mpf(1)
-    if (b.b < a.a) or (strict and b.b <= a.a):
-        return iv.mpf(0)
+    if (a[1] < b[0]) or (not strict and a[1] <= b[0]):
+        return (1.0, 1.0)
+    if (b[1] < a[0]) or (strict and b[1] <= a[0]):
+        return (0.0, 0.0)
     return _UNIT
 
 
-def _if_else_zero(c: IvValue, x: IvValue) -> IvValue:
-    if c.a > 0 or c.b < 0:
+def _if_else_zero(c: Interval, x: Interval) -> Interval:
+    if c[0] > 0 or c[1] < 0:
         return x
-    if c.a == 0 and c.b == 0:
-        return iv.mpf(0)
-    lo, hi = _lo_hi(x)
-    return iv.mpf([min(lo, 0.0), max(hi, 0.0)])
+    if c[0] == 0 and c[1] == 0:
+        return (0.0, 0.0)
+    return (min(x[0], 0.0), max(x[1], 0.0))
 
 
-def _min_max(a: IvValue, b: IvValue, pick: Callable[..., float]) -> IvValue:
-    return iv.mpf([pick(float(a.a), float(b.a)), pick(float(a.b), float(b.b))])
+def _not(a: Interval) -> Interval:
+    if a[0] == 0 and a[1] == 0:
+        return (1.0, 1.0)
+    if a[0] > 0 or a[1] < 0:
+        return (0.0, 0.0)
+    return _UNIT
 
 
-_UNARY: dict[int, Callable[[IvValue], IvValue]] = {
-    ca.OP_ASSIGN: lambda a: a, ca.OP_NEG: lambda a: -a, ca.OP_SQ: lambda a: a ** 2,
-    ca.OP_TWICE: lambda a: 2 * a, ca.OP_INV: lambda a: 1 / a, ca.OP_SQRT: _sqrt,
-    ca.OP_EXP: iv.exp, ca.OP_LOG: _log, ca.OP_SIN: iv.sin, ca.OP_COS: iv.cos,
-    ca.OP_TAN: iv.tan, ca.OP_TANH: _tanh, ca.OP_ATAN: _atan, ca.OP_FABS: abs,
-    ca.OP_SIGN: _sign,
-    ca.OP_NOT: lambda a: (iv.mpf(1) if a.a == 0 and a.b == 0 else
-                          iv.mpf(0) if a.a > 0 or a.b < 0 else _UNIT),
+_UNARY: dict[int, Callable[[Interval], Interval | None]] = {
+    ca.OP_ASSIGN: lambda a: a, ca.OP_NEG: _neg, ca.OP_SQ: _sq,
+    ca.OP_TWICE: lambda a: (2.0 * a[0], 2.0 * a[1]),
+    ca.OP_INV: lambda a: _div((1.0, 1.0), a), ca.OP_SQRT: _sqrt,
+    ca.OP_EXP: _exp, ca.OP_LOG: _log, ca.OP_SIN: _sin, ca.OP_COS: _cos,
+    ca.OP_TAN: _tan, ca.OP_TANH: _tanh, ca.OP_ATAN: _atan, ca.OP_FABS: _abs,
+    ca.OP_SIGN: _sign, ca.OP_NOT: _not,
 }
-_BINARY: dict[int, Callable[[IvValue, IvValue], IvValue]] = {
-    ca.OP_ADD: lambda a, b: a + b, ca.OP_SUB: lambda a, b: a - b,
-    ca.OP_MUL: lambda a, b: a * b, ca.OP_DIV: lambda a, b: a / b,
-    ca.OP_POW: lambda a, b: _pow(a, b), ca.OP_CONSTPOW: lambda a, b: _pow(a, b),
-    ca.OP_FMIN: lambda a, b: _min_max(a, b, min), ca.OP_FMAX: lambda a, b: _min_max(a, b, max),
+_BINARY: dict[int, Callable[[Interval, Interval], Interval | None]] = {
+    ca.OP_ADD: _add, ca.OP_SUB: _sub, ca.OP_MUL: _mul, ca.OP_DIV: _div,
+    ca.OP_POW: _pow, ca.OP_CONSTPOW: _pow,
+    ca.OP_FMIN: lambda a, b: (min(a[0], b[0]), min(a[1], b[1])),
+    ca.OP_FMAX: lambda a, b: (max(a[0], b[0]), max(a[1], b[1])),
     ca.OP_LT: lambda a, b: _compare(a, b, True), ca.OP_LE: lambda a, b: _compare(a, b, False),
     ca.OP_IF_ELSE_ZERO: _if_else_zero,
 }
 _OP_NAMES = {getattr(ca, k): k[3:].lower() for k in dir(ca) if k.startswith("OP_")}
 
 
-@dataclass(frozen=True)
-class _Instr:
-    op: int
-    out: int
-    a: int
-    b: int
-    const: float
-    pair: bool   # an ADD of the two comparisons (p <= q) + (q <= p): always in [1, 2]
+_INPUT, _OUTPUT, _CONST = ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST
+_Instr: TypeAlias = tuple[int, int, int, int, float, bool]
+"""(op, out, a, b, const, pair): ``pair`` marks an ADD of the two comparisons
+(p <= q) + (q <= p), always in [1, 2]."""
 
 
 class IntervalProgram:
@@ -199,16 +364,16 @@ class IntervalProgram:
             ins = list(f.instruction_input(k))
             out = list(f.instruction_output(k))
             if op == ca.OP_INPUT:
-                prog.append(_Instr(op, out[0], ins[1], -1, 0.0, False))
+                prog.append((op, out[0], ins[1], -1, 0.0, False))
                 deps[out[0]] = 1 << ins[1]
                 used |= 1 << ins[1]
                 cmp_of.pop(out[0], None)
                 continue
             if op == ca.OP_OUTPUT:
-                prog.append(_Instr(op, out[1], ins[0], -1, 0.0, False))
+                prog.append((op, out[1], ins[0], -1, 0.0, False))
                 continue
             if op == ca.OP_CONST:
-                prog.append(_Instr(op, out[0], -1, -1, float(f.instruction_constant(k)), False))
+                prog.append((op, out[0], -1, -1, float(f.instruction_constant(k)), False))
                 deps[out[0]] = 0
                 cmp_of.pop(out[0], None)
                 continue
@@ -223,7 +388,7 @@ class IntervalProgram:
             if op == ca.OP_ADD and a in cmp_of and b in cmp_of:
                 (_, p1, q1), (_, p2, q2) = cmp_of[a], cmp_of[b]
                 pair = cmp_of[a][0] == cmp_of[b][0] == ca.OP_LE and (p1, q1) == (q2, p2)
-            prog.append(_Instr(op, out[0], a, b, 0.0, pair))
+            prog.append((op, out[0], a, b, 0.0, pair))
             deps[out[0]] = mask
             if op == ca.OP_LE:
                 cmp_of[out[0]] = (op, a, b)
@@ -236,12 +401,12 @@ class IntervalProgram:
         self.jumps = frozenset(n for i, n in enumerate(names) if jumps >> i & 1)
         """Names of the symbols that reach a ``sign``: its derivative in them has an impulse."""
 
-    def evaluate(self, box: Mapping[str, tuple[float, float]]) -> IvValue:
+    def evaluate(self, box: Mapping[str, tuple[float, float]]) -> Interval:
         """Interval value (of the first output) with each symbol ranging over ``box[name]``.
 
         Returns
         -------
-        mpmath.iv.mpf
+        (float, float)
 
         Raises
         ------
@@ -253,39 +418,36 @@ class IntervalProgram:
             raise Undefined("the expression may be undefined in the box")
         return result
 
-    def evaluate_all(self, box: Mapping[str, tuple[float, float]]) -> list[IvValue | None]:
+    def evaluate_all(self, box: Mapping[str, tuple[float, float]]) -> list[Interval | None]:
         """Interval value of every output over the box; None where an output may be
         undefined (log or sqrt of a negative part, ...)."""
-        vals = [iv.mpf([float(box[n][0]), float(box[n][1])]) if n in box else None
+        vals = [(float(box[n][0]), float(box[n][1])) if n in box else None
                 for n in self._names]
-        w: list[IvValue] = [None] * self._n_work
-        results: list[IvValue | None] = [iv.mpf(0)] * self.n_out
-        for ins in self._prog:
-            op = ins.op
-            if op == ca.OP_INPUT:
-                v = vals[ins.a]
+        w: list[Interval | None] = [None] * self._n_work
+        results: list[Interval | None] = [(0.0, 0.0)] * self.n_out
+        unary, binary = _UNARY, _BINARY
+        for op, out, ia, ib, const, pair in self._prog:
+            if op == _INPUT:
+                v = vals[ia]
                 if v is None:
-                    raise Unsupported(f"symbol {self._names[ins.a]} has no interval")
-                w[ins.out] = v
-            elif op == ca.OP_CONST:
-                if not math.isfinite(ins.const):
-                    w[ins.out] = _WHOLE
-                else:
-                    w[ins.out] = iv.mpf(ins.const)
-            elif op == ca.OP_OUTPUT:
-                results[ins.out] = None if w[ins.a] is _UNDEF else w[ins.a]
-            elif ins.b >= 0:
-                a, b = w[ins.a], w[ins.b]
-                if a is _UNDEF or b is _UNDEF:
-                    w[ins.out] = _UNDEF
+                    raise Unsupported(f"symbol {self._names[ia]} has no interval")
+                w[out] = v
+            elif op == _CONST:
+                w[out] = (const, const) if math.isfinite(const) else WHOLE
+            elif op == _OUTPUT:
+                results[out] = w[ia]
+            elif ib >= 0:
+                a, b = w[ia], w[ib]
+                if a is None or b is None:
+                    w[out] = None
                     continue
-                r = _BINARY[op](a, b)
-                if ins.pair:   # (p <= q) + (q <= p) is 1 or 2 for real p, q
-                    r = iv.mpf([max(1.0, float(r.a)), min(2.0, float(r.b))])
-                w[ins.out] = r
+                r = binary[op](a, b)
+                if pair and r is not None:   # (p <= q) + (q <= p) is 1 or 2 for real p, q
+                    r = (max(1.0, r[0]), min(2.0, r[1]))
+                w[out] = r
             else:
-                a = w[ins.a]
-                w[ins.out] = _UNDEF if a is _UNDEF else _UNARY[op](a)
+                a = w[ia]
+                w[out] = None if a is None else unary[op](a)
         return results
 
 
@@ -297,7 +459,7 @@ def bound_abs(prog: IntervalProgram, box: Mapping[str, tuple[float, float]]) -> 
         if isinstance(exc, Unsupported):
             raise
         return math.inf
-    lo, hi = _lo_hi(val)
+    lo, hi = val
     if math.isnan(lo) or math.isnan(hi):
         return math.inf
     return max(abs(lo), abs(hi))

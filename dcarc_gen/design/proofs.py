@@ -61,8 +61,7 @@ def _upper(prog: IntervalProgram, box: Mapping[str, tuple[float, float]]) -> flo
     val = prog.evaluate_all(box)[0]
     if val is None:
         return math.inf
-    hi = float(val.b)
-    return math.inf if math.isnan(hi) else hi
+    return math.inf if math.isnan(val[1]) else val[1]
 
 
 def _point_lower(prog: IntervalProgram, point: Mapping[str, float]) -> float:
@@ -70,8 +69,7 @@ def _point_lower(prog: IntervalProgram, point: Mapping[str, float]) -> float:
     val = prog.evaluate_all({k: (v, v) for k, v in point.items()})[0]
     if val is None:
         return math.inf
-    lo = float(val.a)
-    return math.inf if math.isnan(lo) else lo
+    return math.inf if math.isnan(val[0]) else val[0]
 
 
 def maximum(expr: ca.SX | IntervalProgram, symbols: Symbols, box: Box,
@@ -171,11 +169,11 @@ def maxima(prog: IntervalProgram, box: Box, rtol: float = REPORT_RTOL,
 
     def uppers(b: Box) -> list[float]:
         vals = prog.evaluate_all(b)
-        return [math.inf if v is None or math.isnan(float(v.b)) else float(v.b) for v in vals]
+        return [math.inf if v is None or math.isnan(v[1]) else v[1] for v in vals]
 
     def lowers(p: Mapping[str, float]) -> list[float]:
         vals = prog.evaluate_all({q: (v, v) for q, v in p.items()})
-        return [math.inf if v is None or math.isnan(float(v.a)) else float(v.a) for v in vals]
+        return [math.inf if v is None or math.isnan(v[0]) else v[0] for v in vals]
 
     best = lowers(_centre(root))
     leaves: list[tuple[list[float], Box]] = [(uppers(root), root)]

@@ -40,7 +40,7 @@ void dcarc_linear_motor__k_control(const dcarc_real *t, const dcarc_real *x, con
     w5 = (-61.88854381999832) * w3;
     w4 = 40.0 * w4;
     w4 = w5 - w4;
-    w2 = 17.88854381999832 * w2;
+    w2 = 17.888543819998322 * w2;
     w2 = w4 - w2;
     w0 = w0 + w2;
     w2 = fabs(yd_1);

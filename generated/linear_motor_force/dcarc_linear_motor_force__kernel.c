@@ -53,7 +53,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w9 = (-61.88854381999832) * w8;
     w7 = 40.0 * w7;
     w7 = w9 - w7;
-    w9 = 17.88854381999832 * w5;
+    w9 = 17.888543819998322 * w5;
     w7 = w7 - w9;
     w10 = yd_1 * yd_1;
     w10 = w10 + 1e-06;
