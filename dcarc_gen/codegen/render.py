@@ -44,7 +44,6 @@ from dcarc_gen.resources import resource_dir
 MAX_TABLE_ROWS = 1_000_000
 MAX_TABLE_ENTRIES = 4_000_000
 ROW_ROUNDING = 1e-9        # t_end within this many samples of k*T still has row k
-REFERENCE_SAMPLES = 2001   # samples of the time window where the reference is measured
 FLOAT32_CAP = 1e30         # plausibility limits stay finite in single precision
 YD_LIMIT_FLOOR = 1.0       # |y_d^(k)| is plausible up to margin * its largest value + this
 FLOAT32_EPS = 2.0 ** -23   # spacing of float32 numbers at 1
@@ -251,11 +250,9 @@ def table_values(d: Design, t_end: float) -> np.ndarray:
 
 
 def _reference_peaks(d: Design) -> np.ndarray:
-    """max |y_d^(k)| over the spec's time window, k = 0 .. NYD-1."""
-    t0, t1 = d.spec.time_window()
-    ts = np.linspace(t0, t1, REFERENCE_SAMPLES)
-    Y = np.array(d.functions["reference"].map(ts.size)(ca.DM(ts).T), dtype=float)
-    return np.asarray(np.max(np.abs(Y), axis=1))
+    """max |y_d^(k)| over the spec's time window, k = 0 .. NYD-1: the design's proved
+    upper bounds (interval branch and bound), never a sample."""
+    return np.asarray(d.reference_peaks, dtype=float)
 
 
 def float32_notes(d: Design) -> list[str]:

@@ -25,8 +25,11 @@ from dcarc_gen.design.bounds import interval_box
 from dcarc_gen.design.intervals import Unsupported
 from dcarc_gen.design.options import GridOptions
 from dcarc_gen.design.sampled_check import eval_on_grid
-from dcarc_gen.design.types import SpecPath
+from dcarc_gen.design.types import FloatArray, SpecPath
 from dcarc_gen.spec.schema import source_map
+
+PEAK_RTOL = 0.01      # a reference peak is enclosed to 1 % (a proved upper bound)
+PEAK_BOXES = 400      # interval boxes per reference derivative
 
 if TYPE_CHECKING:
     from dcarc_gen.design.model import SymbolicModel
@@ -195,3 +198,14 @@ def check_input_dynamics_values(spec: Spec, model: SymbolicModel, grid: GridOpti
                              "value?)")
     for e, path in zip(exprs, paths):
         _prove_finite(spec, model, e, path, "the expression", u=True)
+
+
+def reference_peaks(spec: Spec, model: SymbolicModel) -> FloatArray:
+    """Proved upper bounds of max |y_d^(k)| over the time window for every derivative
+    the design uses (the generated C's plausibility limits must dominate the true
+    maxima, not a sample of them)."""
+    syms = [("t", model.t)]
+    box = {"t": spec.time_window()}
+    out = [proofs.maximum(ca.fabs(e), syms, box, rtol=PEAK_RTOL, max_boxes=PEAK_BOXES).upper
+           for e in model.yd]
+    return np.array(out, dtype=float)

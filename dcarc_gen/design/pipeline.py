@@ -73,6 +73,9 @@ class Design:
     certified: bool
     certificate: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    reference_peaks: FloatArray = field(default_factory=lambda: np.zeros(0))
+    """Proved upper bounds of max |y_d^(k)| over the time window, k = 0, 1, …
+    (interval branch and bound: the plausibility limits of the generated C)."""
 
     # -- read-only views of the parts ---------------------------------------
     n = Forward[int]("spec.n")
@@ -335,8 +338,10 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                             f"needs (|α_a| up to {peak:.4g} for θ̂ in Ω_θ): the limit will be "
                             "reached and the guarantee does not apply")
 
+    peaks = domain_checks.reference_peaks(spec, model)
     return Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
                   stages=stages, law=law, realisation=choice.realisation,
                   requested_poles=choice.requested_poles,
                   functions=functions, lambda_V=last.lambda_V, epsilon_V=last.epsilon_V,
-                  certified=certified, certificate=lines, warnings=warnings)
+                  certified=certified, certificate=lines, warnings=warnings,
+                  reference_peaks=peaks)

@@ -13,7 +13,7 @@ static const dcarc_real dcarc_theta0[DCARC_FIRST_ORDER_NP] = { 0.5, 0.25, 0.0 };
  * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_FIRST_ORDER_NX] = { -20.0 };
 static const dcarc_real dcarc_x_hi[DCARC_FIRST_ORDER_NX] = { 22.0 };
-static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 17.963126184154195, 24.9 };
+static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 18.0, 24.900000000000006 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])

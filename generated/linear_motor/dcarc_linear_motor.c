@@ -13,8 +13,8 @@ static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_NP] = { 1.0, 0.5, 0.0 };
  * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_LINEAR_MOTOR_NX] = { -4.2, -21.0 };
 static const dcarc_real dcarc_x_hi[DCARC_LINEAR_MOTOR_NX] = { 4.2, 21.0 };
-static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_NYD] = { 2.0, 4.141592653589793,
-    14.05854922939222 };
+static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_NYD] = { 2.0000000000000004,
+    4.152613979234501, 14.187168925745283 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])

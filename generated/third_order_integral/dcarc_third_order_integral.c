@@ -13,8 +13,8 @@ static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0
  * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -42.0 };
 static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 42.0 };
-static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 7.999995878114253,
-    8.854983513761049, 13.99998826847949, 20.628062245563758 };
+static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 8.000000000000002,
+    8.932531045552736, 14.000000000000004, 20.815719084938046 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])

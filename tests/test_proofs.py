@@ -1,0 +1,87 @@
+"""Claims the certificate relies on are proved over the whole box, never taken from a grid:
+branch and bound against hand-known extrema, the plausibility limits against dense
+sampling, and a gain condition that a grid would wrongly accept."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+from helpers import EXAMPLES, IDS, base_spec, design_for, design_of
+
+from dcarc_gen.codegen.render import plausibility_limits
+from dcarc_gen.design import proofs
+
+X, T = ca.SX.sym("x"), ca.SX.sym("t")
+SYMS = [("x", X), ("t", T)]
+
+
+def test_maximum_proves_refutes_and_gives_up():
+    g = X * (1 - X)                       # max 1/4 at x = 1/2 on [0, 1]
+    box = {"x": (0.0, 1.0)}
+    assert proofs.maximum(g, SYMS, box, limit=0.2501).status == "proved"
+    ref = proofs.maximum(g, SYMS, box, limit=0.24)
+    assert ref.status == "refuted"
+    assert abs(ref.at["x"] - 0.5) < 0.2 and ref.sampled > 0.24
+    # a budget too small to decide says so, with a bound that still holds
+    und = proofs.maximum(g, SYMS, box, limit=0.2501, max_boxes=3)
+    assert und.status == "undecided" and und.upper >= 0.25
+    m = proofs.maximum(g, SYMS, box, rtol=1e-3)
+    assert 0.25 <= m.upper <= 0.25 * (1 + 2e-3) and m.sampled <= 0.25
+
+
+def test_minimum_and_finite():
+    box = {"x": (-1.0, 2.0)}
+    m = proofs.minimum(X ** 2 - X, SYMS, box, rtol=1e-3)   # min −1/4 at x = 1/2
+    assert m.upper <= -0.25 <= m.sampled
+    assert proofs.finite(1 / (X + 3), SYMS, box).status == "proved"
+    bad = proofs.finite(1 / X, SYMS, box, max_boxes=200)
+    assert bad.status != "proved" and abs(bad.at["x"]) < 0.05
+
+
+ALIASED = {"reference": "0.1*sin(4*pi*t)", "domain": {"x1": [-0.2, 0.2], "x2": [-2.0, 2.0],
+                                                      "t": [0, 1000]}}
+
+
+def _aliased_spec():
+    spec = base_spec()
+    spec["reference"] = ALIASED["reference"]
+    spec["domain"] = ALIASED["domain"]
+    return spec
+
+
+@pytest.mark.parametrize("which", IDS + ["aliased-sine"])
+def test_plausibility_limits_dominate_dense_sampling(which):
+    """|y_d^(k)| limits ≥ the maxima found by sampling at 100× the old grid (2001 points)."""
+    d = design_of(_aliased_spec()) if which == "aliased-sine" else \
+        design_for(str(EXAMPLES[IDS.index(which)]))
+    t0, t1 = d.spec.time_window()
+    ts = np.linspace(t0, t1, 200_001)
+    Y = np.abs(np.array(d.functions["reference"].map(ts.size)(ca.DM(ts).T), dtype=float))
+    dense = Y.max(axis=1)
+    assert np.all(d.reference_peaks >= dense * (1 - 1e-12)), (d.reference_peaks, dense)
+    assert np.all(plausibility_limits(d).yd_abs >= dense)
+    if which == "aliased-sine":   # the true peaks 0.1·(4π)^k, which a 2001-point grid misses
+        exact = 0.1 * (4 * np.pi) ** np.arange(len(dense))
+        assert np.all(d.reference_peaks >= exact * (1 - 1e-12))
+        assert np.all(d.reference_peaks <= exact * 1.02)
+
+
+def test_explicit_gain_accepted_by_the_grid_is_not_certified():
+    """[34] with a state-dependent explicit δ_φ peaking between grid points: a k_s1 above
+    the grid's maximum but below the true one is refuted (NOT CERTIFIED)."""
+    spec = base_spec(delta_phi=["0.5", "1 + 20*exp(-((x2 - 0.0123)/0.002)**2)"])
+    probe = design_of(spec)
+    g = probe.gains
+    assert g.condition == "by construction"
+    # k_s1 just above what the grid saw, below the proved maximum
+    assert g.required_upper > g.required[1] * 1.05
+    spec["controller"]["k_s1"] = float(g.required[1] * 1.01)
+    d = design_of(spec)
+    assert d.gains.condition == "refuted"
+    assert not d.certified
+    assert any("NOT certified" in line for line in d.certificate)
+    spec["controller"]["k_s1"] = float(g.required_upper * 1.01)
+    ok = design_of(spec)
+    assert ok.gains.condition == "proved"
+    assert ok.certified
