@@ -85,3 +85,38 @@ def test_explicit_gain_accepted_by_the_grid_is_not_certified():
     ok = design_of(spec)
     assert ok.gains.condition == "proved"
     assert ok.certified
+
+
+def test_total_gain_breakdown_adds_up_and_names_the_knob():
+    """The terms add up to the sampled maximum of the total gain; with a small ε the robust
+    term h²/(4ε) dominates and ε is the knob; the refusal names it and suggests tune."""
+    d = design_of(base_spec(epsilon=0.001))
+    g = d.gains
+    assert sum(v for _, _, v in g.breakdown) == pytest.approx(g.gain_total[1], rel=1e-9)
+    k_s1 = g.breakdown[0][2]
+    assert k_s1 == pytest.approx(g.gain[1], rel=1e-9)          # k_s1: auto, constant
+    robust = g.breakdown[1][2]
+    # h²/(4ε) at the point where the total is largest: h there is at most the max of h
+    assert robust <= g.h[1] ** 2 / (4 * 0.001) * (1 + 1e-9)
+    assert g.dominant[1] == "epsilon"
+    from dcarc_gen.errors import SpecError
+    with pytest.raises(SpecError) as err:
+        design_of(base_spec(epsilon=1e-6))
+    msg = str(err.value)
+    assert "epsilon is the knob" in msg and "dcarc-gen tune" in msg
+
+
+def test_vacuous_guarantee_is_labelled():
+    big = design_of(base_spec(epsilon=50.0, k_xi=1.0))
+    assert big.e1_final_bound > 1.0      # the domain of x1 is [-1, 1]
+    assert any(line.startswith("VACUOUS") for line in big.certificate)
+    small = design_of(base_spec())
+    assert small.e1_final_bound < 1.0
+    assert not any(line.startswith("VACUOUS") for line in small.certificate)
+
+
+def test_explicit_constant_delta_phi_is_in_the_json():
+    from dcarc_gen.design.report import design_json
+
+    d = design_of(base_spec(delta_phi=[0.5, "2.5"]))
+    assert design_json(d)["delta_phi"] == [0.5, 2.5]

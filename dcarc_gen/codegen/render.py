@@ -465,7 +465,10 @@ def _stage_rows(g: dict[str, Any], gain: str, cond: str, err: str, h: str
             (f"{h} over the domain", _proved(g[h], p["h"])),
             (f"total gain on {label}", _proved(total, p["total_gain"])),
             (f"(total gain on {label})·T", _proved(g["total_gain_times_T"],
-                                                 p["total_gain_times_T"]))]
+                                                 p["total_gain_times_T"])),
+            (f"total gain on {label} by term (where largest)", ", ".join(
+                f"{_fmt(b['value'])} {b['term']}" for b in g["total_gain_by_term"]) +
+             f"; knob: {g['dominant_knob']}")]
 
 
 def _numbers(d: Design, js: dict[str, Any]) -> list[tuple[str, str]]:

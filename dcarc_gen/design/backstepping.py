@@ -196,7 +196,8 @@ def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, ada
     # the gains on the reference at x_c = 0, θ̂ = θ̂(0), over (t, x, u)
     ref = ca.substitute(ca.vertcat(*model.yd), model.t, t)
     fixed = [ca.substitute(ca.substitute(ca.substitute(e, yd, ref), xc, ca.DM.zeros(nc)),
-                           th, ca.DM(adapt.theta0)) for e in (k_su, k_req, h_u, total)]
+                           th, ca.DM(adapt.theta0))
+             for e in (k_su, k_req, h_u, total, g_rob, g_adapt)]
     grid_function = ca.Function("gains_zu", [t, xf], fixed)
     given = None if c.backstepping.k_su == "auto" else float(c.backstepping.k_su)
     return LawStage(
@@ -205,6 +206,10 @@ def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, ada
         gain_given=given, functions={"control": control, "alpha": alpha_f, "xc0": xc0_f},
         grid_function=grid_function,
         grid_axes=tuple(model.state_names) + (spec.plant.input,),
+        terms=(("k_su", "backstepping.k_su"),
+               ({"quadratic": "robust term h_u²/(4ε_u)", "tanh": "robust term κh_u²/ε_u"}[robust],
+                "backstepping.epsilon_u"),
+               ("adaptation feedback φ_dᵀΓφ_α (through v_s3)", "gamma")),
         lambda_V=lam, epsilon_V=float(c.epsilon + eps_u),
         loop_check=lambda g_lo, g_hi: frozen_time_check(spec, model, control, adapt.theta0,
                                                         loop, options.frozen_time_points),
@@ -280,8 +285,14 @@ def _f0_lipschitz(model: SymbolicModel, spec: Spec) -> float:
 
 
 def check_smooth(spec: Spec, model: SymbolicModel) -> None:
-    """α_s is differentiated, so it must be C¹: no abs/sign/min/max in what enters it."""
+    """α_s is differentiated, so it must be C¹: no abs/sign/min/max in what enters it,
+    and a smoothed h (η > 0: √(φ² + η²) instead of |φ|)."""
     smap = source_map(spec)
+    if spec.controller.h_smoothing == 0:
+        raise smap.error(("controller", "h_smoothing"), "must be > 0 with input dynamics: "
+                         "α_s is differentiated (backstepping, Theorem 4), and with η = 0 "
+                         "h has |φ_i|, which is not differentiable where φ_i = 0; leave it "
+                         "unset for the default")
     where: dict[str, SpecPath] = {"dynamics": ("plant", "dynamics"),
                                   "known": ("plant", "known"), "delta": ("plant", "delta")}
     for key, e in model.exprs.items():

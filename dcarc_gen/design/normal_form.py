@@ -49,6 +49,9 @@ class RegressorBounds:
     const: FloatArray | None
 
 
+ROBUST_LABEL = {"quadratic": "robust term h²/(4ε)", "tanh": "robust term κh²/ε"}
+
+
 def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
                      m: int) -> RegressorBounds:
     """δ_φ [23] (auto by interval bounds, explicit, or 0 for ARC) and [32]."""
@@ -79,6 +82,8 @@ def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
             except ExpressionError as exc:
                 raise smap.error(("controller", "delta_phi", i), str(exc)) from None
             dphi.append(to_casadi(e, cas))
+        if all(ca.SX(v).is_constant() for v in dphi):   # explicit numbers
+            const = np.array([float(ca.evalf(ca.SX(v))) for v in dphi])
     d_xi, d_x = transformed(dphi, K_norm)
     if m == 0:
         d_x = ca.SX(0)
@@ -194,7 +199,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     # the gains on the reference, over (t, x)
     ref_t = ca.substitute(ca.vertcat(*model.yd[: n + 1]), model.t, t)
     on_ref = [ca.substitute(ca.substitute(v, pd, phi_d_expr), yd, ref_t)
-              for v in (k_s1, k_req, h, k_s1 + g_robust)]
+              for v in (k_s1, k_req, h, k_s1 + g_robust, g_robust)]
     grid_function = ca.Function("gains_xi", [t, x], on_ref)
     given = None if c.k_s1 == "auto" else float(c.k_s1)
     return LawStage(
@@ -204,6 +209,8 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
         functions={"control": control, "control_tab": control_tab,
                    "xc0": _xc0_function(lin, n)},
         grid_function=grid_function, grid_axes=tuple(model.state_names),
+        terms=(("k_s1", "k_s1 (auto: k_ξ, δ_φ, i.e. the model's smoothness and the domain)"),
+               (ROBUST_LABEL[c.robust_term], "epsilon")),
         lambda_V=float(min(lin.lambda_V_x, 2.0 * c.k_xi)), epsilon_V=float(c.epsilon),
         loop_check=linear_loop_check(loop, options.gain_sweep), grid=options.grid_xi,
         hint_auto="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "

@@ -339,9 +339,27 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                             "reached and the guarantee does not apply")
 
     peaks = domain_checks.reference_peaks(spec, model)
-    return Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
+    d = Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
                   stages=stages, law=law, realisation=choice.realisation,
                   requested_poles=choice.requested_poles,
                   functions=functions, lambda_V=last.lambda_V, epsilon_V=last.epsilon_V,
                   certified=certified, certificate=lines, warnings=warnings,
                   reference_peaks=peaks)
+    vacuous = vacuous_guarantee(d)
+    if vacuous:
+        d.certificate.append(vacuous)
+        d.warnings.append(vacuous)
+    return d
+
+
+def vacuous_guarantee(d: Design) -> str | None:
+    """A note when the guaranteed final |e_1| does not fit in the domain of the output:
+    the theorem then holds but says nothing useful."""
+    first = d.model.state_names[0]
+    lo, hi = d.spec.domain[first]
+    half = 0.5 * (hi - lo)
+    if d.e1_final_bound <= half:
+        return None
+    return (f"VACUOUS: the guaranteed final |e_1| ≤ {d.e1_final_bound:.4g} is larger than half "
+            f"the domain of {first} ({half:.4g}): the guarantee holds but bounds nothing the "
+            "domain allows; lower ε (or ε_u), raise k_ξ, or run `dcarc-gen tune`")

@@ -129,7 +129,10 @@ def _proved_json(g: GainReport) -> dict[str, Any]:
     return {"proved_max": {"required": _num(g.required_upper), "h": _num(g.h_upper),
                            "total_gain": _num(g.gain_total_upper),
                            "total_gain_times_T": _num(g.gain_T_upper)},
-            "condition": g.condition, "proof_boxes": g.proof_boxes}
+            "condition": g.condition, "proof_boxes": g.proof_boxes,
+            "total_gain_by_term": [{"term": label, "knob": knob, "value": _num(v)}
+                                   for label, knob, v in g.breakdown],
+            "dominant_knob": g.dominant[1] if g.breakdown else None}
 
 
 def _fmt_mat(a: npt.ArrayLike, indent: str = "    ") -> str:
@@ -235,6 +238,7 @@ def design_text(d: Design) -> str:
     w(f"  h [14] over the domain: {_rng(g.h)}   (proved ≤ {g.h_upper:.6g})")
     w(f"  total gain on ξ: {_rng(g.gain_total)} (proved ≤ {g.gain_total_upper:.6g});  cross "
       f"gain ‖B_ξᵀP_ξ‖ = {cross_gain(d):.6g}")
+    w(f"  total gain by term where largest: {g.breakdown_text()}; knob: {g.dominant[1]}")
     b = d.backstepping
     if b is not None:
         r, i = b.gains, b.info
@@ -252,6 +256,8 @@ def design_text(d: Design) -> str:
           f"{r.required_upper:.6g}; {r.condition})")
         w(f"  h_u [52]: {_rng(r.h)} (proved ≤ {r.h_upper:.6g});  total gain on z_u: "
           f"{_rng(r.gain_total)} (proved ≤ {r.gain_total_upper:.6g})")
+        w(f"  total gain on z_u by term where largest: {r.breakdown_text()}; knob: "
+          f"{r.dominant[1]}")
         w(f"  (total gain on z_u)·T = {r.gain_T:.4g} (proved ≤ {r.gain_T_upper:.4g});  "
           "spectral radius of the "
           f"linearised sampled loop: {r.rho_at_max:.6f}")

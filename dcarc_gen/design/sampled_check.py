@@ -173,8 +173,8 @@ def grid_label(stage: LawStage, time_dependent: bool) -> str:
 def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     """The stage's gains over the domain grid, proved bounds of their maxima over the whole
     domain × window, the condition ([34] or [55]) decided, and the sampled-loop check."""
-    (gain, req, h, total), count = eval_on_grid(stage.grid_function, spec, stage.grid_axes,
-                                                stage.grid)
+    vals, count = eval_on_grid(stage.grid_function, spec, stage.grid_axes, stage.grid)
+    gain, req, h, total = vals[:4]
     g_lo, g_hi = _range(total)
     if not (math.isfinite(g_lo) and math.isfinite(g_hi)):
         raise source_map(spec).error(("controller",), "the feedback gain is not finite "
@@ -191,11 +191,14 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     req_up, h_up, tot_up = (max(u, s) for u, s in zip(bounds.upper, (req.max(), h.max(),
                                                                      total.max())))
     time_dep = "t" in prog.depends
+    k = int(np.argmax(total))
+    parts = [float(gain[k])] + [float(v[k]) for v in vals[4:]]
+    breakdown = tuple((label, knob, v) for (label, knob), v in zip(stage.terms, parts))
     return GainReport(gain=_range(gain), required=_range(req), h=_range(h),
                       gain_total=(g_lo, g_hi), gain_T=g_hi * T, samples=count,
                       grid=grid_label(stage, time_dep), required_upper=req_up, h_upper=h_up,
                       gain_total_upper=tot_up, gain_T_upper=tot_up * T, condition=condition,
-                      condition_at=at, proof_boxes=boxes,
+                      condition_at=at, proof_boxes=boxes, breakdown=breakdown,
                       **dataclasses.asdict(stage.loop_check(g_lo, g_hi)))
 
 
@@ -293,7 +296,17 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
     path = ("controller", "sample_time") if auto else stage.gain_path
     hint = stage.hint_auto if auto else stage.hint_given
     raise source_map(spec).error(path, f"{problem}: the loop sampled at T = "
-                                 f"{c.sample_time:g} s diverges{bear_txt}; {hint}")
+                                 f"{c.sample_time:g} s diverges{bear_txt}; "
+                                 f"{_knob_hint(r, hint)}")
+
+
+def _knob_hint(r: GainReport, hint: str) -> str:
+    """The total gain by term, the knob that dominates it, the stage's hint and tune."""
+    if not r.breakdown:
+        return hint
+    label, knob, share = r.dominant
+    return (f"by term the total gain is {r.breakdown_text()}, so {knob} is the knob: {hint}; "
+            "or run `dcarc-gen tune`")
 
 
 def feedforward_range(spec: Spec, model: SymbolicModel, adaptation: Adaptation,

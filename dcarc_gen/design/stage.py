@@ -69,6 +69,8 @@ class GainReport:
         Where the condition fails (refuted) or could not be decided.
     proof_boxes : int
         Interval boxes the bounds and the proof used.
+    breakdown : tuple of (label, knob, value)
+        The total gain split into its terms where it is largest on the grid.
     """
 
     gain: tuple[float, float]
@@ -90,6 +92,20 @@ class GainReport:
     condition: str = "by construction"
     condition_at: dict[str, float] = field(default_factory=dict)
     proof_boxes: int = 0
+    breakdown: tuple[tuple[str, str, float], ...] = ()
+
+    @property
+    def dominant(self) -> tuple[str, str, float]:
+        """The term of ``breakdown`` with the largest share: (label, knob, share)."""
+        total = sum(v for _, _, v in self.breakdown) or 1.0
+        label, knob, v = max(self.breakdown, key=lambda b: b[2])
+        return label, knob, v / total
+
+    def breakdown_text(self) -> str:
+        """``61.9 k_s1 (20 %) + 251 robust term h²/(4ε) (80 %)``."""
+        total = sum(v for _, _, v in self.breakdown) or 1.0
+        return " + ".join(f"{v:.4g} {label} ({100 * v / total:.0f} %)"
+                          for label, _, v in self.breakdown)
 
 
 @dataclass
@@ -112,8 +128,12 @@ class LawStage:
         ``control`` (the controller up to this stage), ``xc0`` and the
         stage's extras (``control_tab`` for ξ, ``alpha`` for z_u).
     grid_function : casadi.Function
-        ``(t, z) -> (gain, required, h, gain_total)`` on the reference, z the
-        measured state (x, or x and u).
+        ``(t, z) -> (gain, required, h, gain_total, term_2, …)`` on the reference, z
+        the measured state (x, or x and u); the terms after ``gain_total`` are the
+        parts of the total gain other than ``gain`` itself.
+    terms : tuple of (label, knob)
+        The parts of the total gain (the gain first), with the spec field that
+        scales each (named in refusals and the report).
     grid_axes : tuple of str
         Domain names of the entries of z.
     lambda_V, epsilon_V : float
@@ -149,6 +169,7 @@ class LawStage:
     hint_auto: str
     hint_given: str
     grid: GridOptions = field(default_factory=GridOptions)
+    terms: tuple[tuple[str, str], ...] = ()
     show_required: bool = False
     info: dict[str, Any] = field(default_factory=dict)
     gains: GainReport | None = None

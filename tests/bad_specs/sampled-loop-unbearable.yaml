@@ -1,4 +1,4 @@
-# expect: 16: controller.sample_time: total feedback gain on ξ reaches 2.745e+04 (k_s1 up to 2.741e+04, h up to 1.25); × T = 2.75 > 2: the loop sampled at T = 0.0001 s diverges (largest bearable total gain 1.996e+04); use a smoother model (e.g. a wider tanh), a smaller domain, a shorter sample time, or an explicit gain k_s1
+# expect: 16: controller.sample_time: total feedback gain on ξ reaches 2.745e+04 (k_s1 up to 2.741e+04, h up to 1.25); × T = 2.75 > 2: the loop sampled at T = 0.0001 s diverges (largest bearable total gain 1.996e+04); by term the total gain is 2.741e+04 k_s1 (100 %) + 39.06 robust term h²/(4ε) (0 %), so k_s1 (auto: k_ξ, δ_φ, i.e. the model's smoothness and the domain) is the knob: use a smoother model (e.g. a wider tanh), a smaller domain, a shorter sample time, or an explicit gain k_s1; or run `dcarc-gen tune`
 name: motor
 plant:
   states: [x1, x2]
