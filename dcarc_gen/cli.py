@@ -274,13 +274,17 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
 @click.option("--backend", type=click.Choice(["c", "python"]), default="c", show_default=True,
               help="c: the compiled generated controller; python: the CasADi reference.")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path),
-              default=None, help="Write signals (NPZ), plots (PNG) and report.md here.")
+              default=None,
+              help="Write signals (NPZ), plots (PNG), results.json and report.md here.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
 def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed) -> None:
-    """Simulate SPEC in closed loop and check it against Theorem 3 (Theorem 4 with input
-    dynamics).
+    """Simulate SPEC in closed loop and check it against the theorem that applies
+    (Theorem 3; Theorem 2 for n = 1 without compensator, Theorem 4 with input dynamics).
 
-    Exit status 1 when any check fails or a scenario breaks the spec's assumptions.
+    V/bound is judged over t > 0 (V(0) is reported separately); θ̂ errors are in
+    units of the box width. With --out: signals (NPZ), plots (PNG), results.json and
+    report.md. Exit status 1 when any check fails or a scenario breaks the spec's
+    assumptions.
     """
     if runs is not None and backend != "c":
         raise click.UsageError("--runs (Monte Carlo) runs the compiled C controller; "
@@ -316,10 +320,19 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
               help="Measurement noise σ per state (default: 0.2 % of the last state's range).")
 @click.option("--duration", type=POSITIVE, default=3.0, show_default=True,
               help="Duration of each run [s].")
+@click.option("--runs", type=click.IntRange(1, 1000), default=3, show_default=True,
+              help="Paired runs (seeds: true θ, Δ and noise) per law, Γ and noise setting; "
+                   "a verdict needs 2 or more.")
 @click.option("--out", "out_dir", type=click.Path(path_type=Path),
               default=None, help="Write comparison.csv, comparison.png and report.md here.")
-def compare(spec, gammas, noise_items, duration, out_dir) -> None:
-    """DCARC vs ARC vs DRC on the same plant (theory §5, claims 3-4)."""
+def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
+    """DCARC vs ARC vs DRC on the same plant with identical gains (theory §5, claims 3-4).
+
+    Only the law and Γ differ. With input dynamics ARC has no backstepping form:
+    DCARC is compared with DRC. A law "did better" on a metric only when the
+    difference exceeds the run-to-run spread over the paired runs; else the verdict
+    is "no clear winner" (docs/verification.md).
+    """
     spec_obj = _load(spec)
     if out_dir is not None:
         _writable_folder(out_dir, "--out")
@@ -357,7 +370,7 @@ def compare(spec, gammas, noise_items, duration, out_dir) -> None:
     width = spec_obj.domain[spec_obj.plant.states[0]]
     base = Scenario(name="compare", theta="random", delta="random", duration=duration,
                     initial_error=0.02 * (width[1] - width[0]), seed=3)
-    outcome = run_compare(spec_obj, base, scales, noise, out_dir)
+    outcome = run_compare(spec_obj, base, scales, noise, out_dir, runs)
     click.echo(outcome.text, nl=False)
 
 

@@ -1,10 +1,18 @@
-"""PNG plots of closed-loop runs (matplotlib, Agg backend, no screen needed)."""
+"""PNG plots of closed-loop runs (matplotlib, Agg backend, no screen needed).
+
+Titles and labels name the theorem whose bound applies (Theorem 2 [9], 3 [38] or
+4 [56], :func:`~dcarc_gen.verify.metrics.theorem_of`) and the signals by their
+names in the spec (the controller's output is the plant input, or the input v of
+the input dynamics).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+
+from dcarc_gen.verify.metrics import V_TOLERANCE, Theorem, command_name, theorem_of
 
 
 def _plt():
@@ -28,26 +36,57 @@ def _log_axes(ax, title: str, ylabel: str | None = None) -> None:
 
 
 def run_plots(design, rs, log, result, out_dir: Path, stem: str) -> list[Path]:
-    """Tracking error with its bound, control input, θ̂ against truth, V against [38]."""
+    """Tracking error with its bound, the controller output, θ̂ against truth, V against
+    the theorem's bound.
+
+    Parameters
+    ----------
+    design : Design
+    rs : ResolvedScenario
+    log : RunLog
+    result : RunResult
+        Its ``signals`` (from :func:`~dcarc_gen.verify.metrics.lyapunov_signals`).
+    out_dir : Path
+    stem : str
+        Prefix of the file names.
+
+    Returns
+    -------
+    list of Path
+        ``<stem>_error.png``, ``<stem>_u.png``, ``<stem>_theta.png``, ``<stem>_V.png``.
+    """
     plt = _plt()
     out_dir.mkdir(parents=True, exist_ok=True)
+    thm = theorem_of(design)
     sig = result.signals
     t = log.t
     files = []
 
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, np.abs(sig["e"][:, 0]), label="|e₁| (true state)")
-    ax.plot(t, sig["e1_bound"], "--", label="bound from V ≤ [38]")
+    ax.plot(t, sig["e1_bound"], "--", label=f"bound from {thm.V} ≤ {thm.label}")
     ax.axhline(design.e1_final_bound, color="gray", lw=0.8, ls=":",
-               label="guaranteed final |e₁|")
+               label=f"guaranteed final |e₁| ({thm.name})")
     _log_axes(ax, f"{design.name} / {rs.name}: tracking error", "|e₁|")
     files.append(_save(fig, out_dir / f"{stem}_error.png", plt))
 
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    cmd = command_name(design)
+    if design.backstepping is not None:  # the command v, and the plant input u it drives
+        fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+        ax2.plot(t, log.x[:, design.n], lw=0.8)
+        ax2.set_xlabel("t [s]")
+        ax2.set_ylabel(design.spec.plant.input)
+        ax2.set_title(f"plant input {design.spec.plant.input} (a state of the input "
+                      "dynamics)")
+        ax2.grid(True, alpha=0.3)
+        title = f"control command {cmd} (input of the input dynamics, {thm.name})"
+    else:
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        ax.set_xlabel("t [s]")
+        title = f"control input {cmd}"
     ax.plot(t[:-1], log.u, lw=0.8)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(design.spec.plant.input)
-    ax.set_title("control input")
+    ax.set_ylabel(cmd)
+    ax.set_title(title)
     ax.grid(True, alpha=0.3)
     files.append(_save(fig, out_dir / f"{stem}_u.png", plt))
 
@@ -66,49 +105,83 @@ def run_plots(design, rs, log, result, out_dir: Path, stem: str) -> list[Path]:
     files.append(_save(fig, out_dir / f"{stem}_theta.png", plt))
 
     fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(t, np.maximum(sig["V"], 1e-300), label="V_ξ")
-    ax.plot(t, np.maximum(sig["bound"], 1e-300), "--", label="Theorem 3 bound [38]")
-    _log_axes(ax, f"Lyapunov function (max ratio {result.metrics['V_over_bound_max']:.3g})")
+    ax.plot(t, np.maximum(sig["V"], 1e-300), label=thm.V)
+    ax.plot(t, np.maximum(sig["bound"], 1e-300), "--", label=f"{thm.label} bound")
+    _log_axes(ax, f"{thm.V} against the {thm.label} bound (max ratio over t > 0: "
+              f"{result.metrics['V_over_bound_max']:.3g}; {thm.V}(0) = "
+              f"{result.metrics['V_0']:.3g})")
     files.append(_save(fig, out_dir / f"{stem}_V.png", plt))
     return files
 
 
 def comparison_plot(rows: list, out: Path) -> Path:
-    """Bar-style plot of the comparison table: error, chatter and θ̂ error vs Γ scale."""
+    """The comparison's means against the Γ scale (DRC, Γ = 0, as horizontal lines).
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`~dcarc_gen.verify.harness.summary_rows` (one per law, Γ, noise).
+    out : Path
+
+    Returns
+    -------
+    Path
+    """
     plt = _plt()
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     keys = [("rms_e1_after_transient", "RMS e₁ after transient"), ("rms_du", "RMS Δu"),
-            ("theta_error_rms", "RMS ‖θ̂ − θ‖")]
+            ("theta_error_rms", "RMS θ̂ error / box width")]
     groups = sorted({(r["law"], r["noise"]) for r in rows})
     for ax, (key, title) in zip(axes, keys):
         for law, noise in groups:
             sel = sorted((r for r in rows if r["law"] == law and r["noise"] == noise),
                          key=lambda r: r["gamma_scale"])
-            ax.plot([r["gamma_scale"] for r in sel], [r[key] for r in sel], "o-",
-                    label=f"{law}{' + noise' if noise else ''}")
+            label = f"{law}{' + noise' if noise else ''}"
+            if law == "drc":
+                ax.axhline(sel[0][key], ls="--" if noise else ":", color="gray", lw=1,
+                           label=f"{label} (Γ = 0)")
+                continue
+            ax.plot([r["gamma_scale"] for r in sel], [r[key] for r in sel], "o-", label=label)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("Γ scale")
-        ax.set_title(title)
+        ax.set_title(f"{title} (mean over runs)")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8)
     return _save(fig, out, plt)
 
 
-def monte_carlo_plot(results: list, out: Path) -> Path:
+def monte_carlo_plot(results: list, out: Path, thm: Theorem | None = None) -> Path:
+    """Histograms of max |e₁| after the transient and of max V/bound over t > 0."""
     plt = _plt()
+    label = f"{thm.V}/bound {thm.tag}" if thm is not None else "V/bound"
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     axes[0].hist([r.metrics["max_abs_e1_after_transient"] for r in results], bins=20)
     axes[0].set_title("max |e₁| after the transient")
     axes[1].hist([r.metrics["V_over_bound_max"] for r in results], bins=20)
-    axes[1].axvline(1.05, color="r", ls="--", label="tolerance")
-    axes[1].set_title("max V/bound per run")
+    axes[1].axvline(V_TOLERANCE, color="r", ls="--", label="tolerance")
+    axes[1].set_title(f"max {label} over t > 0, per run")
     axes[1].legend()
     return _save(fig, out, plt)
 
 
+def figure_texts(fig) -> list[str]:
+    """Every title, axis label and legend entry of a figure, in axes order."""
+    out: list[str] = []
+    for ax in fig.axes:
+        out += [ax.get_title(), ax.get_xlabel(), ax.get_ylabel()]
+        legend = ax.get_legend()
+        if legend is not None:
+            out += [t.get_text() for t in legend.get_texts()]
+    return [t for t in out if t]
+
+
 def _save(fig, path: Path, plt) -> Path:
+    """Write a PNG whose metadata repeat its texts (``Title``: the first title,
+    ``Description``: :func:`figure_texts`, one a line), so they can be read back."""
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    texts = figure_texts(fig)
+    fig.savefig(path, dpi=110, metadata={"Title": texts[0] if texts else path.stem,
+                                         "Description": "\n".join(texts)})
     plt.close(fig)
     return path
