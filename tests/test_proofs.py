@@ -120,3 +120,27 @@ def test_explicit_constant_delta_phi_is_in_the_json():
 
     d = design_of(base_spec(delta_phi=[0.5, "2.5"]))
     assert design_json(d)["delta_phi"] == [0.5, 2.5]
+
+
+def test_adaptation_rate_matches_dense_sampling_and_huge_gamma_is_refused():
+    """ω_a = max √(φ_dᵀΓφ_d): the proved bound is ≥ and within 5 % of dense sampling;
+    Γ = 1e9 is refused at controller.gamma with the numbers; a large Γ warns."""
+    spec = base_spec(gamma={"a": 40.0, "b": 10.0, "c": 1.0})
+    d = design_of(spec)
+    ts = np.linspace(0, 10, 100_001)
+    xd, vd = 0.3 * np.sin(ts), 0.3 * np.cos(ts)      # φ = [-x2, -sin(x1), -1] on x_d
+    w2 = 40.0 * vd ** 2 + 10.0 * np.sin(xd) ** 2 + 1.0
+    dense = np.sqrt(w2.max())
+    r = d.adaptation_rate
+    assert dense <= r.omega <= dense * 1.05
+    assert r.omega_T == pytest.approx(r.omega * 1e-4)
+    from dcarc_gen.errors import SpecError
+    with pytest.raises(SpecError) as err:
+        design_of(base_spec(gamma=1e9))
+    msg = str(err.value)
+    assert "controller.gamma" in msg and "ω_a·T" in msg
+    omega = float(msg.split("up to ")[1].split()[0])
+    dense_1e9 = np.sqrt(1e9 * (vd ** 2 + np.sin(xd) ** 2 + 1.0).max())
+    assert dense_1e9 <= omega <= dense_1e9 * 1.05
+    warned = design_of(base_spec(gamma=3e7))   # ω_a·T ≈ 0.7: between warn and refuse
+    assert any("adaptation is as fast" in w for w in warned.warnings)

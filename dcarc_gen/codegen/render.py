@@ -487,6 +487,9 @@ def _numbers(d: Design, js: dict[str, Any]) -> list[tuple[str, str]]:
     rows += _stage_rows(g, "k_s1", "[34]", "xi", "h")
     rows.append(("largest total gain the sampled loop bears",
                  _fmt(g["largest_bearable_total_gain"])))
+    ra = js["adaptation_rate"]
+    rows.append(("adaptation as a gain ω_a = √(φ_dᵀΓφ_d), ω_a·T",
+                 f"≤ {_fmt(ra['omega_a'])} 1/s, {_fmt(ra['omega_a_times_T'])}"))
     if b:
         rows.append(("ε_u, g_u, d_2, d_ξ", ", ".join(_fmt(b[k]) for k in
                                                      ("epsilon_u", "g_u", "d2", "d_xi"))))

@@ -24,6 +24,7 @@ import numpy as np
 
 from dcarc_gen.design import domain_checks, linear, linear_spec, sampled_check
 from dcarc_gen.design.adaptation import Adaptation
+from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds
@@ -73,6 +74,8 @@ class Design:
     certified: bool
     certificate: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    adaptation_rate: AdaptationRate = field(default_factory=lambda: AdaptationRate(0, 0, None))
+    """ω_a = max √(φ_dᵀΓφ_d) and ω_a·T: how fast θ̂ moves, sampled (theory §6)."""
     reference_peaks: FloatArray = field(default_factory=lambda: np.zeros(0))
     """Proved upper bounds of max |y_d^(k)| over the time window, k = 0, 1, …
     (interval branch and bound: the plausibility limits of the generated C)."""
@@ -323,6 +326,10 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
         certified = False
         lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
     warnings += design_warnings(spec, lin, stages)
+    rate = adaptation_rate(spec, model, adapt, law)
+    slow = check_adaptation_rate(spec, rate)
+    if slow:
+        warnings.append(slow)
     # the stage that drives the plant input decides whether the loop is bearable
     unbearable = sampled_check.refuse_if_unbearable(last, spec)
     if unbearable:
@@ -344,7 +351,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                   requested_poles=choice.requested_poles,
                   functions=functions, lambda_V=last.lambda_V, epsilon_V=last.epsilon_V,
                   certified=certified, certificate=lines, warnings=warnings,
-                  reference_peaks=peaks)
+                  reference_peaks=peaks, adaptation_rate=rate)
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)

@@ -95,6 +95,9 @@ def design_json(d: Design) -> dict[str, Any]:
             "fastest_pole_times_T": fastest_pole_T(d), "grid_points": g.samples,
             "grid": g.grid, **_proved_json(g),
         },
+        "adaptation_rate": {"omega_a": d.adaptation_rate.omega,
+                            "omega_a_times_T": d.adaptation_rate.omega_T,
+                            "dominant_parameter": d.adaptation_rate.dominant},
         "certified": d.certified,
         "certificate": list(d.certificate),
         "warnings": list(d.warnings),
@@ -283,6 +286,9 @@ def design_text(d: Design) -> str:
       f"{c.limits.max_gain_T:g});  fastest |pole|·T = {fastest_pole_T(d):.4g}")
     w(f"  spectral radius of the sampled error loop: {g.rho_at_min:.6f} (min gain) .. "
       f"{g.rho_at_max:.6f} (max gain)")
+    ra = d.adaptation_rate
+    w(f"  adaptation as a gain: ω_a = √(φ_dᵀΓφ_d) ≤ {ra.omega:.4g} 1/s, ω_a·T = {ra.omega_T:.3g}"
+      f"  (same limits as (total gain)·T)" + (f"; mostly {ra.dominant}" if ra.dominant else ""))
     w("")
     w("Guarantee: " + ("CERTIFIED" if d.certified else "NOT CERTIFIED"))
     for line in d.certificate:
