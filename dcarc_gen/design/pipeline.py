@@ -326,15 +326,15 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
         certified = False
         lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
     warnings += design_warnings(spec, lin, stages)
-    rate = adaptation_rate(spec, model, adapt, law)
-    slow = check_adaptation_rate(spec, rate)
-    if slow:
-        warnings.append(slow)
     # the stage that drives the plant input decides whether the loop is bearable
     unbearable = sampled_check.refuse_if_unbearable(last, spec)
     if unbearable:
         warnings.append(unbearable)
         certified = False
+    rate = adaptation_rate(spec, model, adapt, law)
+    slow = check_adaptation_rate(spec, rate)
+    if slow:
+        warnings.append(slow)
     if c.u_limit is not None:
         lines.append(f"output saturated at ±{c.u_limit:g}: the guarantees assume the "
                      "limit is never reached")
