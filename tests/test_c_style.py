@@ -87,6 +87,12 @@ def test_kernel_signature_comments_and_sections(folders, stem):
         want["control_tab"] = (f"control_tab: (t, x[{nx}], xc[{nc}], "
                                f"theta_hat[{np_}], yd[{nyd}], phi_d[{np_}]) -> "
                                f"(u, theta_next[{np_}], xc_next[{nc}])")
+    f = d.functions["control"]
+    diag = [(n, f.size1_out(i)) for i, n in enumerate(f.name_out())
+            if n not in ("u", "theta_next", "xc_next") and f.size1_out(i) > 0]
+    want["control_diag"] = (f"control_diag: (t, x[{nx}], xc[{nc}], theta_hat[{np_}], "
+                            f"yd[{nyd}]) -> (u, theta_next[{np_}], xc_next[{nc}], "
+                            + ", ".join(n if k == 1 else f"{n}[{k}]" for n, k in diag) + ")")
     assert sorted(defs) == sorted(f"dcarc_{stem}__k_{k}" for k in want)
     for suffix, comment in want.items():
         got, args, body = defs[f"dcarc_{stem}__k_{suffix}"]
@@ -132,16 +138,14 @@ def test_header_docs_give_every_array_length(folders, stem):
     protos = re.findall(r"(/\*(?:(?!\*/).)*\*/)\n((?:int|void|size_t) dcarc_\w+\([^;]*\));",
                         header, re.DOTALL)
     names = {re.match(r"\w+ (dcarc_\w+)\(", p).group(1) for _, p in protos}
-    d = folders[f"{stem}/double"][0]
-    step_k = {f"dcarc_{stem}_step_k"} if d.backstepping is None else set()
-    assert names == {f"dcarc_{stem}_{f}" for f in ("init", "step", "reference",
-                                                     "state_size")} | step_k
+    assert names == {f"dcarc_{stem}_{f}" for f in ("init", "step", "step_k", "reference",
+                                                     "out_of_domain", "state_size")}
     n_arrays = 0
     for doc, proto in protos:
         for arr in re.findall(r"(\w+)\[\]", proto):
             n_arrays += 1
             assert f"{arr}[{ARRAY_LENGTH[arr]}]" in doc, (proto, doc)
-    assert n_arrays == 5 + len(step_k)  # x0, yd0; x, yd; yd; x
+    assert n_arrays == 6  # x0, yd0; x, yd; x; yd
     for sym in ("NX", "NYD", "NP"):
         assert re.search(rf"#define DCARC_{stem.upper()}_{sym} \d+", header)
 
@@ -172,8 +176,9 @@ def test_shared_library_exports_only_the_api(stem, tmp_path):
         _, folder = generate_into(spec, tmp_path / str(table), table_end=table)
         lib = build.compile_shared(folder, tmp_path / f"lib{table}.so")
         api = _api_of((folder / f"dcarc_{stem}.h").read_text())
-        documented = {f"dcarc_{stem}_{f}" for f in ("init", "step", "reference", "state_size")}
-        assert api == documented | ({f"dcarc_{stem}_step_k"} if table else set())
+        documented = {f"dcarc_{stem}_{f}" for f in ("init", "step", "step_k", "reference",
+                                                    "out_of_domain", "state_size")}
+        assert api == documented
         assert set(build.dynamic_symbols(lib)) == api
 
 

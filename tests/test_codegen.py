@@ -63,6 +63,7 @@ def test_agrees_with_python_design(generated, stem, prec, rtol):
     dom = np.array([d.spec.domain[s] for s in c.STATES])
     worst = {"u": 0.0, "theta": 0.0, "xc": 0.0}
     dtype = np.float64 if prec == "double" else np.float32
+    c.init(0.5 * (dom[:, 0] + dom[:, 1]), c.reference(0.0))  # step refuses a state before init
     for _ in range(1000):
         t = rng.uniform(0, 10)
         x = rng.uniform(dom[:, 0], dom[:, 1])
@@ -140,10 +141,13 @@ def test_nonfinite_inputs_leave_state_unchanged(generated, stem, prec):
     with pytest.raises(mod.DcarcError) as err:
         c.init(np.full(d.nx, np.nan), yd)
     assert err.value.code == 2 and _state_bytes(c) == before
-    for k in (-1, mod.TABLE_ROWS) if mod.TABLE_ROWS else ():
+    for k in (mod.TABLE_ROWS,) if mod.TABLE_ROWS else ():
         with pytest.raises(mod.DcarcError) as err:
             c.step_k(k, x)
         assert err.value.code == 4 and _state_bytes(c) == before
+    with pytest.raises(ValueError):  # a uint64_t in C: refused by the driver
+        c.step_k(-1, x)
+    assert _state_bytes(c) == before
 
 
 @pytest.mark.parametrize("stem", IDS)
@@ -321,6 +325,7 @@ def test_generated_kernel_matches_casadi_codegen(generated, tmp_path):
     imported = ca.external("oracle_ctrl", str(tmp_path / "oracle.so"))
     mod = import_wrapper(folder)
     c = mod.Controller()
+    c.init(np.zeros(d.n), c.reference(0.0))
     rng = np.random.default_rng(9)
     for _ in range(200):
         t, x = rng.uniform(0, 10), rng.uniform(-0.5, 0.5, d.n)

@@ -105,7 +105,7 @@ def test_cmake_with_toolchain_file_cross_builds(tmp_path):
 
 def test_firmware_example_links_for_cortex_m4(tmp_path):
     _need("arm-none-eabi-gcc")
-    _, folder = _generated("linear_motor", tmp_path, "single")
+    _, folder = generate_into(ROOT / "examples" / "firmware" / "servo.yaml", tmp_path, "single")
     elf = tmp_path / "firmware.elf"
     build.run(["arm-none-eabi-gcc", *M4, *STRICT, *SINGLE_WARN, f"-I{folder}",
                ROOT / "examples" / "firmware" / "main.c", *build.sources(folder), "-lm",
@@ -113,7 +113,9 @@ def test_firmware_example_links_for_cortex_m4(tmp_path):
                "-o", elf])
     syms = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True,
                           check=True).stdout
-    assert "SysTick_Handler" in syms and "dcarc_linear_motor_step" in syms
+    assert "SysTick_Handler" in syms and "dcarc_servo_step_k" in syms
+    # single precision all the way: no software double on the hard-float M4
+    assert "__aeabi_d" not in syms and "__aeabi_f2d" not in syms
 
 
 VECTOR_MAIN = r"""
@@ -134,6 +136,8 @@ int main(int argc, char **argv) {
         dcarc_real u = 0;
         double res[2 + NP + (NC > 0 ? NC : 1)];
         int i, k = 0, code;
+        /* a valid state (step refuses one init never accepted), then the record's values */
+        if (dcarc_NAME_init(&s, &rec[1], &rec[1 + NX + NC + NP]) != 0) return 3;
         for (i = 0; i < NC; ++i) s.xc[i] = rec[1 + NX + i];
         for (i = 0; i < NP; ++i) s.theta_hat[i] = rec[1 + NX + NC + i];
         s.steps = 0;

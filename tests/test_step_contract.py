@@ -3,9 +3,11 @@ call by call, on faulty inputs too (status code, u, theta_hat, x_c, steps).
 
 The expected status codes are written down here from the documented contract
 (README / header: 2 for NaN or Inf in t, x, yd; 5 beyond the plausibility
-limits; 3 for a non-finite result; 4 for k outside the table; 1 for NULL), and
-the plausibility limits are recomputed from the spec (domain widened by
-sensor_margin widths), not read from the generated code.
+limits, in init too; 3 for a non-finite result; 4 for k outside the table or
+the time window; 6 for a state init never accepted; 1 for NULL), the flags from
+the documented bits (1: x outside the domain), and the plausibility limits and
+the time window are recomputed from the spec (domain widened by sensor_margin
+widths; domain.t), not read from the generated code.
 """
 
 from __future__ import annotations
@@ -54,6 +56,10 @@ class _C:
     def step_k(self, k, x):
         return self._call(self.c.step_k, k, x)
 
+    def poison(self, theta):
+        """theta_hat written into the struct directly (the driver's setter refuses NaN)."""
+        self.c.state.theta_hat[:] = list(theta)
+
     def step_null(self, t, x, yd, which):
         """step with one NULL pointer (x, yd or u) through the raw C function."""
         mod, c = self.mod, self.c
@@ -66,7 +72,8 @@ class _C:
         return code, float(c._u.value)
 
     def state(self):
-        return self.c.theta_hat, self.c.xc, self.c.steps
+        c = self.c
+        return c.theta_hat, c.xc, (c.steps, c.u_last, c.flags, c.flags_seen, c.out_of_domain)
 
     def set_state(self, theta, xc):
         self.c.theta_hat, self.c.xc = theta, xc
@@ -88,8 +95,12 @@ class _Py:
     def step_null(self, t, x, yd, which):
         return self.p.step(t, None if which == "x" else x, None if which == "yd" else yd)
 
+    def poison(self, theta):
+        self.p.theta_hat = np.array(theta, float)
+
     def state(self):
-        return self.p.theta_hat, self.p.xc, self.p.steps
+        p = self.p
+        return p.theta_hat, p.xc, (p.steps, p.u_last, p.flags, p.flags_seen, p.out_of_domain)
 
     def set_state(self, theta, xc):
         self.p.theta_hat, self.p.xc = np.array(theta, float), np.array(xc, float)
@@ -115,7 +126,14 @@ def _sequence(d, table):
 
     x0 = np.clip(np.r_[yd(0.0)[: d.n], np.zeros(d.nx - d.n)], dom[:, 0], dom[:, 1])
     mid = 0.5 * (dom[:, 0] + dom[:, 1])
-    seq = [("init", (np.full(d.nx, np.nan), yd(0.0)), status.ERR_INPUT),
+    far = x0.copy()
+    far[-1] = hi[-1] + 1e6 * (hi[-1] - lo[-1])  # far outside the domain: a sensor fault
+    # before init: the zero-filled state is refused
+    seq = [("step", (0.0, x0, yd(0.0)), status.ERR_UNINIT),
+           ("step_k", (0, x0), status.ERR_UNINIT),
+           ("init", (np.full(d.nx, np.nan), yd(0.0)), status.ERR_INPUT),
+           ("init", (far, yd(0.0)), status.ERR_IMPLAUSIBLE),
+           ("step", (0.0, x0, yd(0.0)), status.ERR_UNINIT),
            ("init", (x0, yd(0.0)), status.OK)]
     normal = [("step", (k * T, x0 + 0.01 * k * (dom[:, 1] - mid), yd(k * T)), status.OK)
               for k in range(1, 4)]
@@ -127,8 +145,6 @@ def _sequence(d, table):
     bad_yd[-1] = np.inf
     seq.append(("step", (5 * T, x0, bad_yd), status.ERR_INPUT))
     seq.append(("step", (np.inf, x0, yd(6 * T)), status.ERR_INPUT))
-    far = x0.copy()
-    far[-1] = hi[-1] + 1e6 * (hi[-1] - lo[-1])  # far outside the domain: a sensor fault
     seq.append(("step", (7 * T, far, yd(7 * T)), status.ERR_IMPLAUSIBLE))
     just_out = x0.copy()
     just_out[0] = hi[0] + 1e-9 * (hi[0] - lo[0])
@@ -143,31 +159,51 @@ def _sequence(d, table):
         seq.append(("step_null", (11 * T, x0, yd(11 * T), which), status.ERR_NULL))
     # a poisoned theta_hat (set on both sides, then restored): u is NaN
     seq.append(("nan_state", (12 * T, x0, yd(12 * T)), status.ERR_NUMERIC))
+    # outside the operating domain but plausible: OK, with the flag (checked below)
+    outside = x0.copy()
+    outside[0] = dom[0, 1] + 0.5 * (dom[0, 1] - dom[0, 0])
+    seq.append(("step", (13 * T, outside, yd(13 * T)), None))
     seq += normal[1:]
+    t0, t1 = d.spec.time_window()
+    seq.append(("step", (t1 + 1.0, x0, yd(t1 + 1.0)), status.OK))  # OK, flag 2: past t1
     if table is not None:
         rows = int(np.floor(table / T + 1e-9)) + 1
-        seq += [("step_k", (-1, x0), status.ERR_RANGE), ("step_k", (rows, x0), status.ERR_RANGE),
-                ("step_k", (2, bad_x), status.ERR_INPUT),
-                ("step_k", (3, far), status.ERR_IMPLAUSIBLE),
-                ("step_k", (4, x0), status.OK), ("step_k", (rows - 1, x0), status.OK)]
+        seq += [("step_k", (rows, x0), status.ERR_RANGE),
+                ("step_k", (2 ** 64 - 1, x0), status.ERR_RANGE)]
+        last = rows - 1
+    else:  # no table and no period (the examples): k*T in the time window [t0, t1]
+        k_last = int(np.floor(t1 / T + 1e-9))
+        seq += [("step_k", (k_last + 1, x0), status.ERR_RANGE),
+                ("step_k", (2 ** 64 - 1, x0), status.ERR_RANGE)]
+        last = k_last
+    seq += [("step_k", (2, bad_x), status.ERR_INPUT),
+            ("step_k", (3, far), status.ERR_IMPLAUSIBLE),
+            ("step_k", (4, x0), status.OK), ("step_k", (last, x0), status.OK),
+            ("step_k", (5, outside), None)]
     seq.append(("step", (20 * T, x0, yd(20 * T)), status.OK))
     return seq
 
 
-@pytest.mark.parametrize("stem", IDS)
-def test_faulty_sequence_same_in_c_and_python(stem, tmp_path):
+def _tables(stem):
+    d = design_for(str(ROOT / "examples" / f"{stem}.yaml"))
+    return [None] if d.backstepping is not None else [None, TABLE_END]
+
+
+@pytest.mark.parametrize("stem,table", [(s, t) for s in IDS for t in _tables(s)])
+def test_faulty_sequence_same_in_c_and_python(stem, table, tmp_path):
     spec = ROOT / "examples" / f"{stem}.yaml"
     d = design_for(str(spec))
-    table = TABLE_END if d.backstepping is None else None
     _, folder = generate_into(spec, tmp_path, "double", table_end=table)
     sides = {"c": _C(import_wrapper(folder)), "python": _Py(d, table)}
+    dom = _limits(d)[0]
+    t1 = d.spec.time_window()[1]
     seen = set()
     for call, args, want in _sequence(d, table):
         before = {k: s.state() for k, s in sides.items()}
         if call == "nan_state":
             theta, xc, _ = before["c"]
             for s in sides.values():
-                s.set_state(np.full_like(theta, np.nan), xc)
+                s.poison(np.full_like(theta, np.nan))
             got = {k: s.step(*args) for k, s in sides.items()}
             for s in sides.values():
                 s.set_state(theta, xc)
@@ -187,16 +223,31 @@ def test_faulty_sequence_same_in_c_and_python(stem, tmp_path):
             if code_c != status.OK:
                 assert u_c == 0.0, where  # the documented safe u
         after = {k: s.state() for k, s in sides.items()}
-        th_c, xc_c, n_c = after["c"]
-        th_p, xc_p, n_p = after["python"]
-        assert _close(th_c, th_p) and _close(xc_c, xc_p) and n_c == n_p, where
+        th_c, xc_c, rest_c = after["c"]
+        th_p, xc_p, rest_p = after["python"]
+        assert _close(th_c, th_p) and _close(xc_c, xc_p), where
+        assert rest_c[0] == rest_p[0] and _close(rest_c[1], rest_p[1]), where
+        assert rest_c[2:] == rest_p[2:], (where, rest_c, rest_p)  # flags alike
         if code_c != status.OK and call != "nan_state":
-            b_th, b_xc, b_n = before["c"]
-            assert np.array_equal(th_c, b_th) and np.array_equal(xc_c, b_xc) and n_c == b_n, \
-                where  # state unchanged on error
+            b_th, b_xc, b_rest = before["c"]
+            assert np.array_equal(th_c, b_th) and np.array_equal(xc_c, b_xc) and \
+                rest_c == b_rest, where  # state unchanged on error
+        if code_c == status.OK and call != "init":
+            x = args[1] if call in ("step", "step_k") else None
+            outside = bool(np.any(x < dom[:, 0]) or np.any(x > dom[:, 1]))
+            late = call == "step" and args[0] > t1 + d.sample_time
+            assert rest_c[2] & 1 == outside and bool(rest_c[2] & 2) == late, (where, rest_c)
+            assert rest_c[4] == (outside or late), where
     wanted = {status.OK, status.ERR_NULL, status.ERR_INPUT, status.ERR_NUMERIC,
-              status.ERR_IMPLAUSIBLE} | ({status.ERR_RANGE} if table is not None else set())
+              status.ERR_IMPLAUSIBLE, status.ERR_RANGE, status.ERR_UNINIT}
     assert wanted <= seen
+    # flags_seen collected both flags
+    assert after["c"][2][3] & 3 == 3
+    # k outside the uint64_t of step_k: refused before the C is called, on both sides
+    for s in sides.values():
+        for k in (-1, 2 ** 64, 1.5):
+            with pytest.raises(ValueError):
+                (s.c if isinstance(s, _C) else s.p).step_k(k, np.zeros(d.nx))
 
 
 def test_null_u_pointer_is_err_null(tmp_path):
@@ -238,6 +289,28 @@ def test_closed_loop_backends_identical_with_sensor_faults(stem):
         assert _close(A, B), (key, float(np.max(np.abs(A - B))) if A.size else 0.0)
 
 
+@pytest.mark.parametrize("k0", [None, 6_048_000_000])
+def test_closed_loop_backends_identical_through_step_k(k0):
+    """The firmware servo (period, safe_u: hold) run by run_c and run_python from sample k0
+    through step_k (or step from 0): the same codes, u (the held command on faults) and
+    signals, to 1e-12."""
+    d = design_for(str(ROOT / "examples" / "firmware" / "servo.yaml"))
+    rs = resolve(Scenario(name="k", theta="random", delta="random", duration=0.2, seed=2), d)
+    N = round(rs.duration / d.sample_time)
+    noise = np.zeros((N + 1, d.nx))
+    faults = {150: np.nan, 700: 1e300, 1200: -np.inf}
+    for k, v in faults.items():
+        noise[k, k % d.nx] = v
+    a = simulate.run_c(d, rs, noise=noise, k0=k0)
+    b = simulate.run_python(d, rs, noise=noise, k0=k0)
+    assert np.array_equal(a.codes, b.codes) and set(np.flatnonzero(a.codes)) == set(faults)
+    for k in faults:
+        assert a.u[k] == a.u[k - 1] != 0.0  # hold: the last good command
+    for key in ("t", "x", "u", "theta_hat", "xc"):
+        A, B = getattr(a, key), getattr(b, key)
+        assert A.shape == B.shape and _close(A, B), key
+
+
 def test_status_table_drives_header_driver_and_readme(tmp_path):
     """Every status of the table is in the header (value and description), in the
     ctypes driver and in the README; nothing else is."""
@@ -258,3 +331,62 @@ def test_status_table_drives_header_driver_and_readme(tmp_path):
     assert [(int(v), n, t) for v, n, t in rows] == \
         [(s.value, s.name, s.description) for s in status.STATUSES]
     assert len({s.value for s in status.STATUSES}) == len(status.STATUSES)
+
+
+def test_periodic_hold_saturation_same_in_c_and_python(tmp_path):
+    """The firmware servo (a reference period, safe_u: hold) with an output limit: step_k at
+    huge k (the phase k mod N), the last good command on faults, the flags; C and Python
+    alike, call by call."""
+    from helpers import design_of, to_yaml
+    from ruamel.yaml import YAML
+
+    from dcarc_gen.codegen import CConfig, generate
+
+    data = YAML(typ="safe").load((ROOT / "examples" / "firmware" / "servo.yaml").read_text())
+    data["controller"]["u_limit"] = 3.0
+    d = design_of(data)
+    spec = tmp_path / "servo.yaml"
+    spec.write_text(to_yaml(data))
+    folder = generate(d, spec.read_bytes(), tmp_path / "gen", CConfig())
+    sides = {"c": _C(import_wrapper(folder)), "python": _Py(d, None)}
+    N = 10000  # period 1 s / T 1e-4 s, from the spec
+    assert d.spec.reference_period / d.sample_time == pytest.approx(N)
+    week = 6_048_000_000
+    ok_u = None
+    rng = np.random.default_rng(11)
+    calls = [("step_k", (week, [0.0, 0.0]), status.ERR_UNINIT, 0.0),
+             ("init", ([0.0, 0.0], d.functions["reference"](0.0)), status.OK, None)]
+    for j in range(40):
+        k = week + 123 * j
+        x = rng.uniform(-0.05, 0.12, 2)
+        if j % 9 == 4:
+            x[j % 2] = np.nan
+        if j % 13 == 6:
+            x[0] = 0.5  # outside the domain [-0.2, 0.2], inside the plausibility box
+        calls.append(("step_k", (k, x), None, "hold"))
+    calls.append(("step_k", (2 ** 64 - 1, [0.01, 0.0]), None, "hold"))  # the largest k
+    calls.append(("step", (1e6, [0.19, -0.9], d.functions["reference"](1e6)), None, "hold"))
+    for call, args, want, expect_u in calls:
+        if call == "init":
+            got = {k: (s.init(*args), None) for k, s in sides.items()}
+        else:
+            got = {k: getattr(s, call)(*args) for k, s in sides.items()}
+        (code_c, u_c), (code_p, u_p) = got["c"], got["python"]
+        assert code_c == code_p, (call, args, code_c, code_p)
+        if want is not None:
+            assert code_c == want
+        st_c, st_p = sides["c"].state(), sides["python"].state()
+        assert _close(st_c[0], st_p[0]) and st_c[2][2:] == st_p[2][2:], (call, args)
+        if call == "init":
+            continue
+        assert _close(u_c, u_p), (call, args, u_c, u_p)
+        if code_c == status.OK:
+            ok_u = u_c
+            outside = bool(np.any(np.abs(np.asarray(args[1], float)[:1]) > 0.2))
+            assert bool(st_c[2][2] & 1) == outside
+            assert bool(st_c[2][2] & 4) == (abs(u_c) >= 3.0)
+        elif expect_u == "hold" and ok_u is not None:
+            assert u_c == ok_u  # the last good command
+        elif expect_u == 0.0:
+            assert u_c == 0.0
+    assert sides["c"].c.flags_seen & 1 and ok_u is not None

@@ -36,7 +36,7 @@ from dcarc_gen.codegen.cprinter import (
 )
 from dcarc_gen.codegen.cprinter import precision as get_precision
 from dcarc_gen.codegen.folder import CodegenError, write_folder
-from dcarc_gen.codegen.status import SAFE_U, STATUSES
+from dcarc_gen.codegen.status import FLAGS, STATUSES, safe_u_setting
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.design.report import design_json
 from dcarc_gen.resources import resource_dir
@@ -51,7 +51,30 @@ FLOAT32_EPS = 2.0 ** -23   # spacing of float32 numbers at 1
 ACCURACY_SHARE = 0.01      # a float32 error is noted past this share of the guaranteed accuracy
 HOST_WORD = 8              # bytes of unsigned long and of its alignment on a 64-bit host
 SOFT_DOUBLE_PREFIX = "__aeabi_d"   # ARM EABI helpers that emulate double in software
-STEP_HELPERS = ("dcarc_commit", "dcarc_finite", "dcarc_plausible")  # static, in dcarc_<name>.c
+STEP_HELPERS = ("dcarc_commit", "dcarc_finite", "dcarc_plausible", "dcarc_domain_flags",
+                "dcarc_safe_u")  # static, in dcarc_<name>.c
+FLOAT32_MANTISSA = 24      # bits of a float32 significand
+DOUBLE_MANTISSA = 53       # bits of a float64 significand
+SECONDS_PER_WEEK = 7 * 24 * 3600.0
+# the outputs of the control law that are the step's own results (not diagnostics)
+LAW_OUTPUTS = ("u", "theta_next", "xc_next")
+# what the diagnostic outputs of the control law are (the DCARC_DIAG struct's comments)
+DIAG_DOCS = {
+    "tau": "adaptation function tau of [33]", "xi": "switching function xi of [25]",
+    "x_xi": "x_xi: the filtered errors of G_xi", "alpha_a": "model compensation alpha_a [33]",
+    "alpha_s1": "linear robust feedback -k_s1 xi",
+    "alpha_s2": "nonlinear robust feedback alpha_s2 [36]",
+    "k_s1": "the gain k_s1 used", "k_s1_required": "the gain [34] asks for at this x",
+    "h": "h of [14]", "gain_total": "total gain on xi", "phi_d": "regressor phi(x_d)",
+    "phi_x": "regressor phi(x)", "z_u": "z_u = u - alpha",
+    "alpha": "alpha, the virtual control for u", "alpha_s": "robust part of alpha",
+    "k_su": "the gain k_su used", "k_su_required": "the gain [55] asks for at this x",
+    "h_u": "h_u of [55]", "gain_total_u": "total gain on z_u",
+    "dalpha_dxi": "d alpha / d xi", "dalpha_dxxi": "d alpha / d x_xi",
+    "dalpha_dt": "d alpha / d t (explicit)", "v_a": "model compensation v_a",
+    "v_s1": "robust feedback v_s1", "v_s2": "robust feedback v_s2",
+    "v_s3": "cancellation term v_s3", "phi_alpha": "regressor of alpha",
+    "phi_ud": "regressor phi_u at the desired values"}
 # Internal names carry a double underscore after the controller's name (dcarc_<name>__k_*
 # symbols, dcarc_<name>__kernel.c files, DCARC_<NAME>__* macros); the API has one.
 KERNEL_PREFIX = "__k_"
@@ -91,6 +114,32 @@ class Limits:
     x_lo: np.ndarray
     x_hi: np.ndarray
     yd_abs: np.ndarray
+
+
+@dataclass(frozen=True)
+class TimeModel:
+    """How step_k turns the sample count k into time, and what the guarantee covers.
+
+    ``periodic``: the reference declares a period of N samples and the law has no explicit
+    time dependence, so y_d is evaluated at the phase (k mod N)·T, exact for every k, and
+    every t is covered. Otherwise the guarantee covers k = k_first .. k_last (the spec's
+    time window) and step_k returns ERR_RANGE outside it.
+    """
+
+    periodic: bool
+    period_samples: int        # N (0 without a usable period)
+    explicit_time: bool        # the law depends on t besides through y_d
+    k_first: int
+    k_last: int
+
+
+@dataclass(frozen=True)
+class DiagField:
+    """One member of the DCARC_DIAG struct: a diagnostic output of the control law."""
+
+    name: str
+    size: int
+    doc: str
 
 
 @dataclass(frozen=True)
@@ -166,7 +215,8 @@ def _api(name: str) -> dict[str, str]:
            "step": ("int", [state, "dcarc_real t", "const dcarc_real x[]",
                             "const dcarc_real yd[]", "dcarc_real *u"]),
            "reference": ("void", ["dcarc_real t", "dcarc_real yd[]"]),
-           "step_k": ("int", [state, "long k", "const dcarc_real x[]", "dcarc_real *u"])}
+           "step_k": ("int", [state, "uint64_t k", "const dcarc_real x[]", "dcarc_real *u"]),
+           "out_of_domain": ("int", [f"const dcarc_{name}_state *s"])}
     # one column less than the width: the header adds ";"
     return {fn: "\n".join(wrap_list(f"{ret} dcarc_{name}_{fn}(", args, ")", LINE_WIDTH - 1))
             for fn, (ret, args) in api.items()}
@@ -209,6 +259,64 @@ def kernel_sources(d: Design, with_table: bool) -> list[KernelSource]:
         items.append(KernelSource("control_tab", d.functions["control_tab"],
                                   "as control, with phi_d read from the table"))
     return items
+
+
+def _diag_names(d: Design) -> list[str]:
+    """The non-empty outputs of the design's control law besides u, theta_next, xc_next."""
+    f = d.functions["control"]
+    return [n for i, n in enumerate(f.name_out())
+            if n not in LAW_OUTPUTS and int(f.size1_out(i)) * int(f.size2_out(i)) > 0]
+
+
+def diag_fields(d: Design) -> list[DiagField]:
+    """The members of ``dcarc_<name>_diag``: what ``control`` outputs besides its results."""
+    f = d.functions["control"]
+    sizes = {n: int(f.size1_out(i)) * int(f.size2_out(i)) for i, n in enumerate(f.name_out())}
+    return [DiagField(n, sizes[n], DIAG_DOCS.get(n, n)) for n in _diag_names(d)]
+
+
+def diag_source(d: Design) -> KernelSource:
+    """The control law with its diagnostic outputs (compiled with DCARC_DIAG only)."""
+    f = d.functions["control"]
+    sym = [f.sx_in(i) for i in range(f.n_in())]
+    outs = dict(zip(f.name_out(), f.call(sym)))
+    kept = [*LAW_OUTPUTS, *_diag_names(d)]
+    fn = ca.Function("control_diag", sym, [outs[k] for k in kept], f.name_in(), kept)
+    return KernelSource("control_diag", fn, "as control, with the diagnostic outputs of "
+                        "the law (DCARC_DIAG builds)")
+
+
+def explicit_time(d: Design) -> bool:
+    """Whether the control law depends on t other than through y_d (f_0, phi, delta of t)."""
+    f = d.functions["control"]
+    sym = [f.sx_in(i) for i in range(f.n_in())]
+    t = sym[f.name_in().index("t")]
+    outs = dict(zip(f.name_out(), f.call(sym)))
+    return any(ca.depends_on(outs[k], t) for k in LAW_OUTPUTS if outs[k].numel() > 0)
+
+
+def time_model(d: Design) -> TimeModel:
+    """The :class:`TimeModel` of ``step_k`` for this design (period from the spec)."""
+    T = d.sample_time
+    t0, t1 = d.spec.time_window()
+    P = d.spec.reference_period
+    n_period = 0 if P is None else round(P / T)
+    expl = explicit_time(d)
+    k_first = max(0, math.ceil(t0 / T - ROW_ROUNDING))
+    k_last = max(k_first, math.floor(t1 / T + ROW_ROUNDING))
+    return TimeModel(periodic=n_period > 0 and not expl, period_samples=n_period,
+                     explicit_time=expl, k_first=k_first, k_last=k_last)
+
+
+def float_t_stall(T: float, mantissa: int = FLOAT32_MANTISSA) -> float:
+    """Where ``t += T`` stops advancing in a float of ``mantissa`` bits: the first power of
+    two 2^e with half its ulp, 2^(e - mantissa), above T (then t + T rounds back to t)."""
+    e = math.floor(math.log2(T)) + mantissa
+    while 2.0 ** (e - mantissa) <= T:
+        e += 1
+    while 2.0 ** (e - 1 - mantissa) > T:
+        e -= 1
+    return 2.0 ** e
 
 
 def internal_files(name: str) -> dict[str, str]:
@@ -268,8 +376,8 @@ def float32_notes(d: Design) -> list[str]:
         t_lim = ACCURACY_SHARE * target / FLOAT32_EPS / rate
         notes.append(f"a float32 time stamp t makes y_d(t) err by |ẏ_d|·ulp(t); that exceeds 1 % "
                      f"of the guaranteed accuracy ({target:.3g}) after t ≈ {t_lim:.4g} s: in "
-                     "firmware, pass a wrapped t (if the reference is periodic), or use step_k "
-                     "with a step counter (--table)")
+                     "firmware, call step_k with a 64-bit sample counter (exact for ever with "
+                     "a reference period, see reference.period) instead of step with a float t")
     first = measured_names(d)[0]
     res = max(abs(v) for v in d.spec.domain[first]) * FLOAT32_EPS / 2  # half an ulp
     if res > ACCURACY_SHARE * target:
@@ -338,9 +446,32 @@ def _limit_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
 
 
 def _struct_bytes(d: Design, real_bytes: int) -> int:
-    """sizeof the state struct on a 64-bit host: the reals, padded, then unsigned long."""
-    reals = (d.n_p + max(d.n_c, 1)) * real_bytes
-    return -(-reals // HOST_WORD) * HOST_WORD + HOST_WORD
+    """sizeof the state struct on a 64-bit host (without DCARC_DIAG): the reals (theta_hat,
+    x_c, u_last), padded, then unsigned long steps, then three uint32_t (magic, flags,
+    flags_seen), padded."""
+    reals = (d.n_p + max(d.n_c, 1) + 1) * real_bytes
+    tail = HOST_WORD + 3 * 4
+    return -(-reals // HOST_WORD) * HOST_WORD + -(-tail // HOST_WORD) * HOST_WORD
+
+
+def state_magic(sha: str) -> int:
+    """The value init writes into the state (never 0): from the spec's hash, so that a struct
+    of another controller, or another version of this one, is not taken for initialised."""
+    return int(sha[:8], 16) or 1
+
+
+def _time_text(d: Design, prec: CPrecision, tm: TimeModel) -> dict[str, Any]:
+    """What the header says about time in this precision (ulp growth, t += T stall)."""
+    T = d.sample_time
+    mant = FLOAT32_MANTISSA if prec.name == "single" else DOUBLE_MANTISSA
+    week_ulp = 2.0 ** (math.floor(math.log2(SECONDS_PER_WEEK)) - (mant - 1))
+    stall = float_t_stall(T, mant)
+    t0, t1 = d.spec.time_window()
+    return {"week_ulp": f"{week_ulp:.3g}", "stall": f"{stall:.6g}",
+            "stall_days": f"{stall / 86400:.3g}", "mantissa": mant - 1,
+            "window": f"[{t0:g}, {t1:g}]",
+            "t_first": prec.literal(tm.k_first * T - 0.5 * T),
+            "t_last": prec.literal(tm.k_last * T + 0.5 * T)}
 
 
 def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[str, bytes]:
@@ -385,6 +516,16 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     def literals(values: Any) -> list[str]:
         return [prec.literal(float(v)) for v in values]
 
+    names_x = measured_names(d)
+    dom_lo = [float(d.spec.domain[s][0]) for s in names_x]
+    dom_hi = [float(d.spec.domain[s][1]) for s in names_x]
+    tm = time_model(d)
+    safe_value, hold = safe_u_setting(d.spec.controller.safe_u)
+    u_limit = d.spec.controller.u_limit
+    diag_src = diag_source(d)
+    diag = print_function(diag_src.function, kernel_name(d, "control_diag"), prec, diag_src.doc,
+                          SCALARS | {f.name for f in diag_fields(d) if f.size == 1})
+
     ctx: dict[str, Any] = {
         "margin": f"{d.spec.controller.limits.sensor_margin:g}",
         "fsuffix": prec.suffix, "footprint": None,
@@ -397,8 +538,22 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "other_real_macro": "FLOAT" if prec.ctype == "double" else "DOUBLE",
         "n": d.n, "nx": d.nx, "nyd": d.nyd, "np": d.n_p, "nc": d.n_c, "nc_alloc": max(d.n_c, 1),
         "sample_time": prec.literal(d.sample_time), "sample_time_py": repr(d.sample_time),
-        "statuses": STATUSES, "safe_u": prec.literal(SAFE_U), "safe_u_py": repr(SAFE_U),
+        "statuses": STATUSES, "safe_u": prec.literal(safe_value), "safe_u_py": repr(safe_value),
+        "safe_u_hold": hold, "safe_u_spec": "hold" if hold else f"{safe_value:g}",
         "status_py": [f'{s.value}: "{s.name}"' for s in STATUSES],
+        "flags": FLAGS, "flags_py": [f'"{f.name}": {f.bit}' for f in FLAGS],
+        "magic": f"0x{state_magic(sha):08X}",
+        "dom_lo": literals(dom_lo), "dom_hi": literals(dom_hi),
+        "dom_rows": [(s_, f"[{lo!r}, {hi!r}]") for s_, lo, hi in zip(names_x, dom_lo, dom_hi)],
+        "dom_py": repr([[lo, hi] for lo, hi in zip(dom_lo, dom_hi)]),
+        "u_limit": None if u_limit is None else prec.literal(u_limit),
+        "u_limit_py": repr(u_limit), "time": tm, "time_text": _time_text(d, prec, tm),
+        "period": d.spec.reference_period,
+        "theta_min_py": repr([float(v) for v in d.theta_min]),
+        "theta_max_py": repr([float(v) for v in d.theta_max]),
+        "diag": diag, "diag_fields": diag_fields(d),
+        "diag_args": [f"dg.{f.name}" if f.size > 1 else f"&dg.{f.name}" for f in diag_fields(d)],
+        "diag_py": repr([(f.name, f.size) for f in diag_fields(d)]),
         "api": _api(name),
         "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
                     for fn in ("init", "step", "step_k")},

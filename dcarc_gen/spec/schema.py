@@ -12,7 +12,7 @@ prints the JSON Schema generated from these models.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal, Optional, Union
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, Union
 
 from pydantic import (
     BaseModel,
@@ -20,6 +20,7 @@ from pydantic import (
     Field,
     PrivateAttr,
     ValidationError,
+    field_serializer,
     field_validator,
     model_validator,
 )
@@ -30,6 +31,7 @@ from dcarc_gen.spec.expressions import (
     ExpressionError,
     misplaced,
     parse_expression,
+    to_casadi,
 )
 from dcarc_gen.spec.names import spec_name_problem, symbol_problem
 from dcarc_gen.spec.scenario import Scenario, ScenarioContext, scenario_problem
@@ -44,6 +46,12 @@ MAX_DOMAIN_MAGNITUDE = 1e9   # an operating domain is a bounded box
 RESERVED = frozenset({"t"}) | frozenset(CONSTANTS) | frozenset(FUNCTIONS)
 #: above this sample time a hint says that the unit is seconds (docs/spec-format.md)
 PLAUSIBLE_SAMPLE_TIME = 1.0
+#: a reference period must be a whole number N of samples, to within this share of N
+PERIOD_SAMPLES_TOLERANCE = 1e-9
+#: samples of one period on which y_d(t + P) = y_d(t) is checked (and its derivatives)
+PERIOD_CHECK_SAMPLES = 4001
+#: y_d^(k)(t + P) may differ from y_d^(k)(t) by this share of max |y_d^(k)| (rounding)
+PERIOD_CHECK_RTOL = 1e-9
 
 ExprText = Annotated[Union[str, float], Field(description="expression string, e.g. "
                                                 "'-b*x2 - fc*tanh(x2/0.5)', or a number")]
@@ -286,8 +294,20 @@ class Controller(_Model):
                                          "must be C¹)")
     backstepping: Backstepping = Field(default_factory=Backstepping)
     u_limit: Optional[float] = Field(None, gt=0, description="saturate the controller output "
-                                     "to ±u_limit (u, or v with input dynamics)")
+                                     "to ±u_limit (u, or v with input dynamics); the "
+                                     "guarantees assume the limit is never reached")
+    safe_u: Union[float, Literal["hold"]] = Field(
+        0.0, description="the output of the generated init/step on any error: a number, or "
+        "hold (the command of the last OK step; 0 before the first one)")
     limits: Limits = Field(default_factory=Limits)
+
+    @model_validator(mode="after")
+    def _safe_u(self):
+        if (isinstance(self.safe_u, float) and self.u_limit is not None
+                and abs(self.safe_u) > self.u_limit):
+            raise PathError(("controller", "safe_u"), f"the safe output {self.safe_u:g} lies "
+                            f"outside ±u_limit = ±{self.u_limit:g}")
+        return self
 
     @field_validator("poles")
     @classmethod
@@ -306,19 +326,47 @@ class Controller(_Model):
         return v
 
 
+class Reference(_Model):
+    """The reference with its period: ``reference: {expr: ..., period: P}``."""
+
+    expr: ExprText = Field(description="y_d(t), an expression of t")
+    period: Optional[float] = Field(None, gt=0, description="P in seconds with y_d(t + P) = "
+                                    "y_d(t) for every t (checked on one period), a whole "
+                                    "number of samples: step_k then reduces the phase k mod "
+                                    "P/T with integer arithmetic, exact for ever")
+
+
 class Spec(_Model):
     """A whole dcarc-gen spec."""
 
     name: str = Field(description="C identifier; prefixes every generated symbol and file")
     description: Optional[str] = None
     plant: Plant
-    reference: ExprText = Field(description="y_d(t), an expression of t")
+    if TYPE_CHECKING:  # what the stages read: the expression (the period is reference_period)
+        reference: str | float
+    else:
+        reference: Union[ExprText, Reference] = Field(
+            description="y_d(t), an expression of t, or {expr, period}")
     domain: dict[str, Interval] = Field(description="operating domain: [low, high] for "
                                         "every state, optionally t")
     controller: Controller
     scenarios: Optional[list[Scenario]] = Field(None, description="closed-loop runs for "
                                                 "`dcarc-gen simulate` / `compare`")
     _source_map: Optional[SourceMap] = PrivateAttr(None)
+    _reference_period: Optional[float] = PrivateAttr(None)
+    _reference_mapping: bool = PrivateAttr(False)  # written as {expr, period}
+
+    @field_serializer("reference")
+    def _dump_reference(self, value: Any) -> Any:
+        """The form the user wrote: the period goes back beside the expression."""
+        if self._reference_period is None:
+            return value
+        return {"expr": value, "period": self._reference_period}
+
+    @property
+    def reference_period(self) -> float | None:
+        """The period P of the reference (``reference: {expr, period}``), or None."""
+        return self._reference_period
 
     @field_validator("name")
     @classmethod
@@ -330,10 +378,16 @@ class Spec(_Model):
 
     @model_validator(mode="after")
     def _consistent(self):
+        ref = self.__dict__["reference"]
+        if isinstance(ref, Reference):  # the stages read the expression; the period aside
+            self._reference_period = ref.period
+            self._reference_mapping = True
+            self.__dict__["reference"] = ref.expr
         self._check_domain()
         for path, text, allowed in self._expressions(plant_side=True):
             _check_expression(self, path, text, allowed)
         self._check_controller()
+        self._check_period()
         for path, text, allowed in self._expressions(plant_side=False):
             _check_expression(self, path, text, allowed)
         if self.scenarios:
@@ -388,6 +442,30 @@ class Spec(_Model):
             raise PathError(("controller", "delta_phi"), f"expected {n} entries (one per "
                             f"state), got {len(c.delta_phi)}")
 
+    def _check_period(self) -> None:
+        """A declared period: a whole number of samples, inside the time window, and a
+        period of y_d and of the derivatives the law uses (checked on one period)."""
+        P = self._reference_period
+        if P is None:
+            return
+        path = ("reference", "period")
+        T = self.controller.sample_time
+        ratio = P / T
+        N = round(ratio)
+        if N < 1 or abs(ratio - N) > PERIOD_SAMPLES_TOLERANCE * max(N, 1):
+            raise PathError(path, f"the period must be a whole number of samples: period / "
+                            f"sample_time = {P:g} / {T:g} = {ratio:.12g} (step_k reduces the "
+                            "sample count modulo this number)")
+        t0, t1 = self.time_window()
+        if t1 - t0 < P * (1.0 - PERIOD_SAMPLES_TOLERANCE):
+            raise PathError(path, f"the period {P:g} s is longer than the time window "
+                            f"[{t0:g}, {t1:g}] on which the design checks the reference: "
+                            "widen domain.t to at least one period")
+        problem = _periodicity_problem(self.reference, P, t0,
+                                       self.n + (2 if self.has_input_dynamics else 1))
+        if problem is not None:
+            raise PathError(path, problem)
+
     def _expressions(self, plant_side: bool):
         """(path, text, allowed symbols) of every expression the spec writes.
 
@@ -414,7 +492,8 @@ class Spec(_Model):
                     yield base + ("regressor", q), txt, xut
                 yield base + ("known",), indyn.known, xut
                 yield base + ("delta",), indyn.delta, xut
-            yield ("reference",), self.reference, frozenset({"t"})
+            path = ("reference", "expr") if self._reference_mapping else ("reference",)
+            yield path, self.reference, frozenset({"t"})
             return
         c = self.controller
         if isinstance(c.delta_phi, list):
@@ -445,6 +524,33 @@ class Spec(_Model):
     def time_window(self) -> tuple[float, float]:
         t = self.domain.get("t")
         return (float(t[0]), float(t[1])) if t else (0.0, 10.0)
+
+
+def _periodicity_problem(text, P: float, t0: float, count: int) -> str | None:
+    """Why ``text`` is not P-periodic (y_d and its first count-1 derivatives compared at t
+    and t + P on one period from t0), or None."""
+    import casadi as ca
+    import numpy as np
+
+    t = ca.SX.sym("t")
+    y = [ca.densify(ca.SX(to_casadi(parse_expression(text, {"t"}), {"t": t})))]
+    for _ in range(count - 1):
+        y.append(ca.densify(ca.jacobian(y[-1], t)))
+    f = ca.Function("yd", [t], [ca.vertcat(*y)])
+    ts = t0 + P * np.linspace(0.0, 1.0, PERIOD_CHECK_SAMPLES)
+    with np.errstate(all="ignore"):
+        a = np.array(f.map(ts.size)(ca.DM(ts).T), dtype=float)
+        b = np.array(f.map(ts.size)(ca.DM(ts + P).T), dtype=float)
+    for k in range(count):
+        scale = float(np.max(np.abs(np.r_[a[k], b[k]])))
+        diff = np.abs(a[k] - b[k])
+        if not (np.all(np.isfinite(diff)) and np.max(diff) <= PERIOD_CHECK_RTOL * scale):
+            worst = int(np.nanargmax(np.where(np.isfinite(diff), diff, np.inf)))
+            what = "y_d" if k == 0 else f"y_d^({k})"
+            return (f"the reference is not periodic with period {P:g}: {what}(t + P) differs "
+                    f"from {what}(t) by {diff[worst]:.3g} at t = {ts[worst]:.6g} (checked on "
+                    f"{PERIOD_CHECK_SAMPLES} samples of one period)")
+    return None
 
 
 def _check_expression(spec: Spec, path: tuple, text, allowed) -> None:

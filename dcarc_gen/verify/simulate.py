@@ -8,8 +8,10 @@ Two backends run the same loop with the same step semantics:
 * ``python`` evaluates, sample by sample, the very CasADi functions the C
   kernel is printed from (:class:`PythonController`), with the C contract of
   ``init`` / ``step`` / ``step_k``: every status code of
-  :mod:`dcarc_gen.codegen.status`, the same plausibility limits, the safe u,
-  the state unchanged on error.
+  :mod:`dcarc_gen.codegen.status` (a state ``init`` never accepted included),
+  the same plausibility limits, the safe u of the spec (a number or ``hold``),
+  the field flags, ``step_k``'s time (phase k mod N with a period, the time
+  window without), the state unchanged on error.
 
 The plant is integrated by fixed-step RK4 with ``substeps`` steps per sample
 and zero-order hold on u. There is one RK4: the CasADi function of
@@ -36,11 +38,14 @@ from dcarc_gen.codegen.cprinter import DOUBLE, prepare, print_function
 from dcarc_gen.codegen.render import (
     CConfig,
     banner,
+    diag_source,
     environment,
     kernel_sources,
+    measured_names,
     plausibility_limits,
     render,
     table_values,
+    time_model,
 )
 from dcarc_gen.codegen.status import (
     ERR_IMPLAUSIBLE,
@@ -48,15 +53,21 @@ from dcarc_gen.codegen.status import (
     ERR_NULL,
     ERR_NUMERIC,
     ERR_RANGE,
+    ERR_UNINIT,
+    FLAG_OUT_OF_DOMAIN,
+    FLAG_OUT_OF_TIME,
+    FLAG_SATURATED,
     OK,
     SAFE_U,
     name_of,
+    safe_u_setting,
 )
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.verify.scenarios import MODE_PARAMETERS, N_DELTA_MODES, ResolvedScenario
 
+K_MAX = 2 ** 64 - 1             # step_k takes a uint64_t
 FAMILY_SIZE = MODE_PARAMETERS * N_DELTA_MODES  # amplitudes, frequencies, phases of a family
 N_PD = 2 * FAMILY_SIZE           # the Δ family, then the Δ_u family
 RATIO_FLOOR = 1e-300             # |Δ|/δ with δ = 0 stays finite
@@ -234,19 +245,19 @@ def _init_refused(rs: ResolvedScenario, code: int) -> SpecError:
 
 
 def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
-          noise: np.ndarray | None = None) -> RunLog:
+          noise: np.ndarray | None = None, *, k0: int | None = None,
+          use_step_k: bool = True) -> RunLog:
     """One run through the compiled C controller (the code that runs on the target).
 
     ``noise`` overrides the scenario's measurement noise ((N+1) × NX, added to the
-    x the controller sees; NaN/Inf entries model sensor faults).
+    x the controller sees; NaN/Inf entries model sensor faults). With ``k0`` the run
+    starts at sample k0 (t = k0·T: init with the reference there, the plant at
+    t = (k0 + k)·T) and calls ``step_k`` with the sample count, or, with
+    ``use_step_k=False``, ``step`` with a dcarc_real time stamp (as naive firmware).
     """
     lib_path = lib_path or build_simulator(design, rs.delta_expr)
     lib = ctypes.CDLL(str(lib_path))
-    fn = getattr(lib, f"dcarc_{design.name}_sim_run")
     P = ctypes.POINTER(ctypes.c_double)
-    fn.argtypes = [P, P, P, ctypes.c_long, ctypes.c_int, P, P, P, P, P, P, P,
-                   ctypes.POINTER(ctypes.c_int)]
-    fn.restype = ctypes.c_int
     n, p, nc = design.nx, design.n_p, design.n_c
     N = _steps(design, rs)
     nz = np.ascontiguousarray(_scenario_noise(design, rs, noise), dtype=float)
@@ -257,12 +268,29 @@ def run_c(design: Design, rs: ResolvedScenario, lib_path: Path | None = None,
     def ptr(a: Any) -> Any:
         return np.ascontiguousarray(a, dtype=float).ctypes.data_as(P)
 
-    rc = fn(ptr(rs.theta), ptr(rs.delta_modes), ptr(rs.x0), N, rs.substeps, ptr(nz),
-            *(logs[k].ctypes.data_as(P) for k in ("x", "u", "th", "xc", "D", "d")),
-            codes.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+    out = [*(logs[k].ctypes.data_as(P) for k in ("x", "u", "th", "xc", "D", "d")),
+           codes.ctypes.data_as(ctypes.POINTER(ctypes.c_int))]
+    if k0 is None:
+        fn = getattr(lib, f"dcarc_{design.name}_sim_run")
+        fn.argtypes = [P, P, P, ctypes.c_long, ctypes.c_int, P, P, P, P, P, P, P,
+                       ctypes.POINTER(ctypes.c_int)]
+        fn.restype = ctypes.c_int
+        rc = fn(ptr(rs.theta), ptr(rs.delta_modes), ptr(rs.x0), N, rs.substeps, ptr(nz), *out)
+        start = 0
+    else:
+        if not 0 <= k0 <= K_MAX - N:
+            raise ValueError(f"k0 must be an integer in [0, 2**64 - N], got {k0!r}")
+        fn = getattr(lib, f"dcarc_{design.name}_sim_run_k")
+        fn.argtypes = [P, P, P, P, ctypes.c_uint64, ctypes.c_long, ctypes.c_int, P,
+                       ctypes.c_int, P, P, P, P, P, P, ctypes.POINTER(ctypes.c_int)]
+        fn.restype = ctypes.c_int
+        yd0 = _dm(design.functions["reference"](float(k0) * design.sample_time))
+        rc = fn(ptr(rs.theta), ptr(rs.delta_modes), ptr(rs.x0), ptr(yd0), k0, N, rs.substeps,
+                ptr(nz), int(use_step_k), *out)
+        start = int(k0)
     if rc != OK:
         raise _init_refused(rs, rc)
-    t = np.arange(N + 1) * design.sample_time
+    t = (start + np.arange(N + 1)) * design.sample_time
     return RunLog(t=t, x=logs["x"], u=logs["u"], theta_hat=logs["th"], xc=logs["xc"][:, :nc],
                   Delta=logs["D"], delta=logs["d"], codes=codes, noise=nz, backend="c")
 
@@ -279,53 +307,89 @@ class PythonController:
     """The generated controller's C contract, in Python (double precision).
 
     ``init``, ``step`` and ``step_k`` return the status codes of
-    :mod:`dcarc_gen.codegen.status` in the order the C checks them (NULL, range,
-    non-finite input, plausibility, non-finite result); on any error the state
-    (``theta_hat``, ``xc``, ``steps``) is unchanged and u is ``SAFE_U``. The law
-    is the prepared CasADi function the C kernel is printed from, and the
-    plausibility limits and table are the values printed into the C. ``None``
-    stands for a NULL pointer.
+    :mod:`dcarc_gen.codegen.status` in the order the C checks them (NULL, a state
+    ``init`` never accepted, range, non-finite input, plausibility, non-finite
+    result); on any error the state (``theta_hat``, ``xc``, ``steps``, ``u_last``,
+    ``flags``, ``flags_seen``) is unchanged and u is the spec's safe value (the
+    last OK command with ``safe_u: hold``). The law is the prepared CasADi
+    function the C kernel is printed from, and the plausibility limits, the
+    domain, the time window and the table are the values printed into the C.
+    ``None`` stands for a NULL pointer. A new instance is the zero-filled C
+    struct: ``step`` refuses it until ``init``.
 
     Parameters
     ----------
     design : Design
     table_end : float, optional
-        As ``--table``: enables ``step_k`` with the same off-line table.
+        As ``--table``: ``step_k`` reads the same off-line table (without it,
+        ``step_k`` evaluates the reference at k·T, as the C does).
     """
 
     def __init__(self, design: Design, table_end: float | None = None):
         with_table = table_end is not None
         self._law = {k.suffix: prepare(k.function) for k in kernel_sources(design, with_table)}
+        self._diag_law = prepare(diag_source(design).function)
         lim = plausibility_limits(design)
         self._x_lo, self._x_hi, self._yd_abs = lim.x_lo, lim.x_hi, lim.yd_abs
+        names = measured_names(design)
+        self._dom_lo = np.array([design.spec.domain[s][0] for s in names], dtype=float)
+        self._dom_hi = np.array([design.spec.domain[s][1] for s in names], dtype=float)
         self._table = table_values(design, table_end) if table_end is not None else None
         self._theta0 = np.asarray(design.theta0, dtype=float).copy()
+        self._time = time_model(design)
+        self._safe_u, self._hold = safe_u_setting(design.spec.controller.safe_u)
+        self._u_limit = design.spec.controller.u_limit
         self.nx, self.nyd = design.nx, design.nyd
-        self.sample_time = design.sample_time
+        self.sample_time = T = design.sample_time
+        self._t_first = self._time.k_first * T - 0.5 * T
+        self._t_last = self._time.k_last * T + 0.5 * T
         # before init: the zeros of a zero-initialised C state struct
         self.theta_hat = np.zeros(design.n_p)
         self.xc = np.zeros(design.n_c)
         self.steps = 0
+        self.u_last = 0.0
+        self.flags = 0
+        self.flags_seen = 0
+        self.initialised = False
+        self.diag: dict[str, np.ndarray] = {}
 
     @property
     def table_rows(self) -> int:
         return 0 if self._table is None else int(self._table.shape[0])
 
+    @property
+    def out_of_domain(self) -> bool:
+        """As ``dcarc_<name>_out_of_domain``."""
+        return self.initialised and bool(self.flags & (FLAG_OUT_OF_DOMAIN | FLAG_OUT_OF_TIME))
+
     def reference(self, t: float) -> np.ndarray:
         """y_d(t), y_d'(t), … as ``dcarc_<name>_reference``."""
         return _dm(self._law["reference"](t))
 
+    def _domain_flags(self, x: np.ndarray) -> int:
+        outside = np.any(x < self._dom_lo) or np.any(x > self._dom_hi)
+        return FLAG_OUT_OF_DOMAIN if outside else 0
+
+    def _error_u(self) -> float:
+        return self.u_last if (self._hold and self.initialised) else self._safe_u
+
     def init(self, x0: Any, yd0: Any) -> int:
-        """θ̂ ← θ̂(0), x_c ← x_c(0) of [27]; the status code."""
+        """θ̂ ← θ̂(0), x_c ← x_c(0) of [27], after step's input checks; the status code."""
         if x0 is None or yd0 is None:
             return ERR_NULL
         x0, yd0 = _vector(x0), _vector(yd0)
         if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(yd0))):
             return ERR_INPUT
+        if not self._plausible(x0, yd0):
+            return ERR_IMPLAUSIBLE
         xc0 = _dm(self._law["xc0"](x0, yd0))
         if not np.all(np.isfinite(xc0)):
             return ERR_NUMERIC
         self.theta_hat, self.xc, self.steps = self._theta0.copy(), xc0, 0
+        self.u_last = self._safe_u
+        self.flags = self.flags_seen = self._domain_flags(x0)
+        self.diag = {}
+        self.initialised = True
         return OK
 
     def _plausible(self, x: np.ndarray, yd: np.ndarray | None) -> bool:
@@ -333,46 +397,77 @@ class PythonController:
             return False
         return yd is None or not np.any(np.abs(yd) > self._yd_abs)
 
-    def _commit(self, out: Any) -> tuple[int, float]:
+    def _commit(self, out: Any, flags: int, diag_args: tuple[Any, ...] | None
+                ) -> tuple[int, float]:
         u, th, xc = float(out[0]), _dm(out[1]), _dm(out[2])
         if not (np.isfinite(u) and np.all(np.isfinite(th)) and np.all(np.isfinite(xc))):
-            return ERR_NUMERIC, SAFE_U
+            return ERR_NUMERIC, self._error_u()
+        if self._u_limit is not None and abs(u) >= self._u_limit:
+            flags |= FLAG_SATURATED
         self.theta_hat, self.xc, self.steps = th, xc, self.steps + 1
+        self.u_last, self.flags = u, flags
+        self.flags_seen |= flags
+        if diag_args is not None:
+            f = self._diag_law
+            vals = f(*diag_args)
+            self.diag = {f.name_out(i): _dm(vals[i]) for i in range(3, f.n_out())}
         return OK, u
 
     def step(self, t: Any, x: Any, yd: Any) -> tuple[int, float]:
         """One sample at time t: (status, u)."""
         if t is None or x is None or yd is None:
-            return ERR_NULL, SAFE_U
+            return ERR_NULL, self._error_u()
+        if not self.initialised:
+            return ERR_UNINIT, self._error_u()
         t, x, yd = float(t), _vector(x), _vector(yd)
         if not (np.isfinite(t) and np.all(np.isfinite(x)) and np.all(np.isfinite(yd))):
-            return ERR_INPUT, SAFE_U
+            return ERR_INPUT, self._error_u()
         if not self._plausible(x, yd):
-            return ERR_IMPLAUSIBLE, SAFE_U
-        return self._commit(self._law["control"](t, x, self.xc, self.theta_hat, yd))
+            return ERR_IMPLAUSIBLE, self._error_u()
+        flags = self._domain_flags(x)
+        if not self._time.periodic and (t < self._t_first or t > self._t_last):
+            flags |= FLAG_OUT_OF_TIME
+        args = (t, x, self.xc, self.theta_hat, yd)
+        return self._commit(self._law["control"](*args), flags, args)
 
     def step_k(self, k: int, x: Any) -> tuple[int, float]:
-        """One sample at t = k·T with the reference from the off-line table: (status, u)."""
-        if self._table is None:
-            raise RuntimeError("PythonController without table_end: no step_k")
+        """One sample at t = k·T (k the sample count): the reference from the off-line
+        table, or at the phase (k mod N)·T with a period, or at k·T inside the time window
+        (ERR_RANGE outside it): (status, u)."""
+        if isinstance(k, bool) or int(k) != k or not 0 <= int(k) <= K_MAX:
+            raise ValueError(f"step_k: k must be an integer in [0, 2**64), got {k!r}")
+        k = int(k)
         if x is None:
-            return ERR_NULL, SAFE_U
-        if not 0 <= k < self.table_rows:
-            return ERR_RANGE, SAFE_U
+            return ERR_NULL, self._error_u()
+        if not self.initialised:
+            return ERR_UNINIT, self._error_u()
+        tm = self._time
+        if self._table is not None:
+            if k >= self.table_rows:
+                return ERR_RANGE, self._error_u()
+        elif not tm.periodic and not tm.k_first <= k <= tm.k_last:
+            return ERR_RANGE, self._error_u()
         x = _vector(x)
         if not np.all(np.isfinite(x)):
-            return ERR_INPUT, SAFE_U
+            return ERR_INPUT, self._error_u()
         if not self._plausible(x, None):
-            return ERR_IMPLAUSIBLE, SAFE_U
-        row = self._table[k]
-        t = float(k) * self.sample_time
-        return self._commit(self._law["control_tab"](t, x, self.xc, self.theta_hat,
-                                                     row[: self.nyd], row[self.nyd:]))
+            return ERR_IMPLAUSIBLE, self._error_u()
+        flags = self._domain_flags(x)
+        if self._table is not None:
+            row = self._table[k]
+            t = float(k) * self.sample_time
+            return self._commit(self._law["control_tab"](t, x, self.xc, self.theta_hat,
+                                                         row[: self.nyd], row[self.nyd:]),
+                                flags, None)
+        t = float(k % tm.period_samples if tm.periodic else k) * self.sample_time
+        args = (t, x, self.xc, self.theta_hat, self.reference(t))
+        return self._commit(self._law["control"](*args), flags, args)
 
 
-def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = None
-               ) -> RunLog:
-    """The same run as :func:`run_c`, with :class:`PythonController` (reference backend)."""
+def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = None,
+               *, k0: int | None = None) -> RunLog:
+    """The same run as :func:`run_c`, with :class:`PythonController` (reference backend);
+    with ``k0``, from sample k0 on through ``step_k``, as :func:`run_c` with ``k0``."""
     plant_f = plant_function(design, *_delta_pair(rs.delta_expr))
     plant, rk4 = prepare(plant_f), prepare(rk4_function(plant_f))
     ctl = PythonController(design)
@@ -381,8 +476,10 @@ def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = 
     nz = _scenario_noise(design, rs, noise)
     T = design.sample_time
     h = T / rs.substeps
+    start = 0 if k0 is None else int(k0)
     x = np.asarray(rs.x0, dtype=float).copy()
-    code = ctl.init(x + nz[0], ctl.reference(0.0))
+    yd0 = ctl.reference(0.0) if k0 is None else _dm(design.functions["reference"](start * T))
+    code = ctl.init(x + nz[0], yd0)
     if code != OK:
         raise _init_refused(rs, code)
     X, U = np.zeros((N + 1, n)), np.zeros(N)
@@ -391,18 +488,21 @@ def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = 
     codes = np.zeros(N, dtype=np.intc)
     u = SAFE_U
     for k in range(N + 1):
-        t = k * T
+        t = (start + k) * T
         _, Dk, dk = plant(t, x, u, rs.theta, rs.delta_modes)
         X[k], TH[k], XC[k] = x, ctl.theta_hat, ctl.xc
         D[k], d[k] = float(Dk), float(dk)
         if k == N:
             break
-        codes[k], u = ctl.step(t, x + nz[k], ctl.reference(t))
+        if k0 is None:
+            codes[k], u = ctl.step(t, x + nz[k], ctl.reference(t))
+        else:
+            codes[k], u = ctl.step_k(start + k, x + nz[k])
         U[k] = u
         for j in range(rs.substeps):
             x = _dm(rk4(t + j * h, x, u, rs.theta, rs.delta_modes, h))
-    return RunLog(t=np.arange(N + 1) * T, x=X, u=U, theta_hat=TH, xc=XC, Delta=D, delta=d,
-                  codes=codes, noise=nz, backend="python")
+    return RunLog(t=(start + np.arange(N + 1)) * T, x=X, u=U, theta_hat=TH, xc=XC, Delta=D,
+                  delta=d, codes=codes, noise=nz, backend="python")
 
 
 def run(design: Design, rs: ResolvedScenario, backend: str = "c",

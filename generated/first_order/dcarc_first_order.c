@@ -1,6 +1,9 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
  * spec sha256 48fe2912d379d3268750ef61d8c5617ac198ae6d86456e365bbdb351bf19c80b */
 #include <math.h>
+#ifdef DCARC_DIAG
+#include <string.h>
+#endif
 
 #include "dcarc_first_order.h"
 #include "dcarc_first_order__kernel.h"
@@ -8,12 +11,20 @@
 /* File-local (static) helpers and constants: no symbol of this file but the API is external. */
 static const dcarc_real dcarc_theta0[DCARC_FIRST_ORDER_NP] = { 0.5, 0.25, 0.0 };
 
+/* The value init writes into s->magic (from the spec's SHA-256: a state of another
+ * controller, or of another version of this one, is not valid here). */
+#define DCARC_FIRST_ORDER__MAGIC UINT32_C(0x48FE2912)
+
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
  * measurement is a sensor fault. */
 static const dcarc_real dcarc_x_lo[DCARC_FIRST_ORDER_NX] = { -20.0 };
 static const dcarc_real dcarc_x_hi[DCARC_FIRST_ORDER_NX] = { 22.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 17.963126184154195, 24.9 };
+
+/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
+static const dcarc_real dcarc_dom_lo[DCARC_FIRST_ORDER_NX] = { 0.0 };
+static const dcarc_real dcarc_dom_hi[DCARC_FIRST_ORDER_NX] = { 2.0 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
@@ -30,6 +41,18 @@ static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
         }
     }
     return 1;
+}
+
+/* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
+static uint32_t dcarc_domain_flags(const dcarc_real x[])
+{
+    int i;
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+            return DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
+        }
+    }
+    return 0u;
 }
 
 /* 1 when v[0..count-1] are all finite */
@@ -61,6 +84,9 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
         !dcarc_finite(yd0, DCARC_FIRST_ORDER_NYD)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
+    if (!dcarc_plausible(x0, yd0)) {
+        return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
+    }
     xc0[0] = 0.0;
     dcarc_first_order__k_xc0(x0, yd0, xc0);
     if (!dcarc_finite(xc0, DCARC_FIRST_ORDER_NC)) {
@@ -72,13 +98,20 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
     for (i = 0; i < 1; ++i) {
         s->xc[i] = xc0[i];
     }
+    s->u_last = DCARC_FIRST_ORDER_SAFE_U;
     s->steps = 0UL;
+    s->flags = dcarc_domain_flags(x0);
+    s->flags_seen = s->flags;
+#ifdef DCARC_DIAG
+    memset(&s->diag, 0, sizeof s->diag);
+#endif
+    s->magic = DCARC_FIRST_ORDER__MAGIC;
     return DCARC_FIRST_ORDER_OK;
 }
 
 /* The end of step and step_k: the new values into *s and *u when all are finite. */
 static int dcarc_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcarc_real th_new[],
-                        const dcarc_real xc_new[], dcarc_real *u)
+                        const dcarc_real xc_new[], uint32_t flags, dcarc_real *u)
 {
     int i;
     if (!isfinite(u_new) ||
@@ -92,6 +125,9 @@ static int dcarc_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcar
     for (i = 0; i < DCARC_FIRST_ORDER_NC; ++i) {
         s->xc[i] = xc_new[i];
     }
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
     s->steps += 1UL;
     *u = u_new;
     return DCARC_FIRST_ORDER_OK;
@@ -103,11 +139,19 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
     dcarc_real u_new = 0.0;
     dcarc_real th_new[DCARC_FIRST_ORDER_NP];
     dcarc_real xc_new[1];
+    uint32_t flags;
+#ifdef DCARC_DIAG
+    dcarc_first_order_diag dg;
+    int code;
+#endif
     if (u != NULL) {
         *u = DCARC_FIRST_ORDER_SAFE_U;
     }
     if (s == NULL || x == NULL || yd == NULL || u == NULL) {
         return DCARC_FIRST_ORDER_ERR_NULL;
+    }
+    if (s->magic != DCARC_FIRST_ORDER__MAGIC) {
+        return DCARC_FIRST_ORDER_ERR_UNINIT;
     }
     if (!isfinite(t) ||
         !dcarc_finite(x, DCARC_FIRST_ORDER_NX) ||
@@ -117,9 +161,84 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
     if (!dcarc_plausible(x, yd)) {
         return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
+    flags = dcarc_domain_flags(x);
+    /* the time window the guarantee covers, half a sample wider on each side */
+    if (t < -5e-05 || t > 10.00005) {
+        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
+    }
     xc_new[0] = 0.0;
+#ifdef DCARC_DIAG
+    dcarc_first_order__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
+                                      dg.tau, &dg.xi, &dg.alpha_a, &dg.alpha_s1, &dg.alpha_s2,
+                                      &dg.k_s1, &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                      dg.phi_x);
+#else
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-    return dcarc_commit(s, u_new, th_new, xc_new, u);
+#endif
+#ifdef DCARC_DIAG
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    if (code == DCARC_FIRST_ORDER_OK) {
+        s->diag = dg;
+    }
+    return code;
+#else
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+#endif
+}
+
+int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc_real x[],
+                             dcarc_real *u)
+{
+    dcarc_real t;
+    dcarc_real yd[DCARC_FIRST_ORDER_NYD];
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[DCARC_FIRST_ORDER_NP];
+    dcarc_real xc_new[1];
+    uint32_t flags;
+#ifdef DCARC_DIAG
+    dcarc_first_order_diag dg;
+    int code;
+#endif
+    if (u != NULL) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
+    }
+    if (s == NULL || x == NULL || u == NULL) {
+        return DCARC_FIRST_ORDER_ERR_NULL;
+    }
+    if (s->magic != DCARC_FIRST_ORDER__MAGIC) {
+        return DCARC_FIRST_ORDER_ERR_UNINIT;
+    }
+    /* outside the time window the guarantee covers */
+    if (k > DCARC_FIRST_ORDER_K_LAST) {
+        return DCARC_FIRST_ORDER_ERR_RANGE;
+    }
+    if (!dcarc_finite(x, DCARC_FIRST_ORDER_NX)) {
+        return DCARC_FIRST_ORDER_ERR_INPUT;
+    }
+    if (!dcarc_plausible(x, NULL)) {
+        return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
+    }
+    flags = dcarc_domain_flags(x);
+    t = (dcarc_real)k * DCARC_FIRST_ORDER_SAMPLE_TIME;
+    dcarc_first_order__k_reference(&t, yd);
+    xc_new[0] = 0.0;
+#ifdef DCARC_DIAG
+    dcarc_first_order__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
+                                      dg.tau, &dg.xi, &dg.alpha_a, &dg.alpha_s1, &dg.alpha_s2,
+                                      &dg.k_s1, &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                      dg.phi_x);
+#else
+    dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+#endif
+#ifdef DCARC_DIAG
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    if (code == DCARC_FIRST_ORDER_OK) {
+        s->diag = dg;
+    }
+    return code;
+#else
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+#endif
 }
 
 void dcarc_first_order_reference(dcarc_real t, dcarc_real yd[])
@@ -127,4 +246,14 @@ void dcarc_first_order_reference(dcarc_real t, dcarc_real yd[])
     if (yd != NULL) {
         dcarc_first_order__k_reference(&t, yd);
     }
+}
+
+int dcarc_first_order_out_of_domain(const dcarc_first_order_state *s)
+{
+    uint32_t mask = DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
+    mask |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
+    if (s == NULL || s->magic != DCARC_FIRST_ORDER__MAGIC) {
+        return 0;
+    }
+    return (s->flags & mask) != 0u;
 }

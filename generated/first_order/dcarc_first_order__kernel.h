@@ -33,4 +33,20 @@ void dcarc_first_order__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc
 DCARC_FIRST_ORDER__INTERNAL
 void dcarc_first_order__k_reference(const dcarc_real *t, dcarc_real *yd);
 
+#ifdef DCARC_DIAG
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) */
+/* control_diag: (t, x[1], xc[0], theta_hat[3], yd[2]) -> (u, theta_next[3], xc_next[0], tau[3],
+ * xi, alpha_a, alpha_s1, alpha_s2, k_s1, k_s1_required, h, gain_total, phi_d[3], phi_x[3]) */
+DCARC_FIRST_ORDER__INTERNAL
+void dcarc_first_order__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                       const dcarc_real *xc, const dcarc_real *theta_hat,
+                                       const dcarc_real *yd, dcarc_real *u,
+                                       dcarc_real *theta_next, dcarc_real *xc_next,
+                                       dcarc_real *tau, dcarc_real *xi, dcarc_real *alpha_a,
+                                       dcarc_real *alpha_s1, dcarc_real *alpha_s2,
+                                       dcarc_real *k_s1, dcarc_real *k_s1_required, dcarc_real *h,
+                                       dcarc_real *gain_total, dcarc_real *phi_d,
+                                       dcarc_real *phi_x);
+#endif
+
 #endif /* DCARC_FIRST_ORDER__KERNEL_H */

@@ -12,7 +12,10 @@ in ``<library>.build``, is checked before every load.
     from linear_motor import Controller
     c = Controller()
     c.init(x0, c.reference(0.0))
-    u = c.step(t, x, c.reference(t))
+    u = c.step(t, x, c.reference(t))   # or u = c.step_k(k, x) at t = k*T
+
+``Controller(diag=True)`` builds the library with ``-DDCARC_DIAG`` and exposes what the
+law computed in the last OK step as ``c.diag``.
 """
 
 from __future__ import annotations
@@ -40,8 +43,19 @@ SPEC_SHA256 = "50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor.c', 'dcarc_linear_motor__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
-          5: "ERR_IMPLAUSIBLE"}
-SAFE_U = 0.0  # what u holds after any error
+          5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
+FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}
+SAFE_U = 0.0  # what u holds after an error
+SAFE_U_HOLD = False  # True: after an error u holds the last OK command
+THETA_MIN = [0.5, 0.1, -1.0]
+THETA_MAX = [2.0, 1.0, 1.0]
+DOMAIN = [[-0.2, 0.2], [-1.0, 1.0]]  # the operating domain of x, [low, high] per entry
+U_LIMIT = None
+PERIOD_SAMPLES = 0
+K_RANGE = (0, 100000)
+DIAG_FIELDS = [('tau', 3), ('xi', 1), ('x_xi', 1), ('alpha_a', 1), ('alpha_s1', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_s1_required', 1), ('h', 1), ('gain_total', 1), ('phi_d', 3), ('phi_x', 3)]
+_MAGIC = 0x50A4D039
+_K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent
 _REAL = ctypes.c_double
@@ -58,16 +72,34 @@ class DcarcError(RuntimeError):
         super().__init__(f"dcarc_{NAME}_{where} returned {code} ({self.status})")
 
 
+_STATE_FIELDS = [("theta_hat", _REAL * NP), ("xc", _REAL * 1), ("u_last", _REAL),
+                 ("steps", ctypes.c_ulong), ("magic", ctypes.c_uint32),
+                 ("flags", ctypes.c_uint32), ("flags_seen", ctypes.c_uint32)]
+
+
 class State(ctypes.Structure):
     """Mirror of ``dcarc_linear_motor_state``."""
 
-    _fields_ = [("theta_hat", _REAL * NP), ("xc", _REAL * 1),
-                ("steps", ctypes.c_ulong)]
+    _fields_ = _STATE_FIELDS
+
+
+class Diag(ctypes.Structure):
+    """Mirror of ``dcarc_linear_motor_diag`` (builds with ``-DDCARC_DIAG``)."""
+
+    _fields_ = [(n, _REAL * k if k > 1 else _REAL) for n, k in DIAG_FIELDS]
+
+
+class DiagState(ctypes.Structure):
+    """Mirror of ``dcarc_linear_motor_state`` when built with ``-DDCARC_DIAG``."""
+
+    _fields_ = _STATE_FIELDS + [("diag", Diag)]
 
 
 _LIB = "libdcarc_linear_motor.so"
+_LIB_DIAG = "libdcarc_linear_motor_diag.so"
 _HEADERS = ["dcarc_linear_motor.h", "dcarc_linear_motor__kernel.h"]
 _CFLAGS = ("-O2",)
+_DIAG_FLAG = "-DDCARC_DIAG"
 
 
 def _build_key(cc: str, cflags) -> str:
@@ -136,14 +168,18 @@ def _writable(folder: Path) -> bool:
     return os.access(folder, os.W_OK)
 
 
-def _default_library(key: str) -> Path:
+def _lib_name(diag: bool) -> str:
+    return _LIB_DIAG if diag else _LIB
+
+
+def _default_library(key: str, diag: bool = False) -> Path:
     """Beside this file when its folder is writable, else in the private cache."""
     if _writable(_HERE):
-        return _HERE / _LIB
-    return cache_dir() / f"libdcarc_linear_motor-{key[:16]}.so"
+        return _HERE / _lib_name(diag)
+    return cache_dir() / f"libdcarc_linear_motor{'_diag' if diag else ''}-{key[:16]}.so"
 
 
-def build(out_dir=None, cc=None, cflags=_CFLAGS) -> Path:
+def build(out_dir=None, cc=None, cflags=_CFLAGS, diag: bool = False) -> Path:
     """Compile the shared library and record its hash; return its path.
 
     Parameters
@@ -155,17 +191,21 @@ def build(out_dir=None, cc=None, cflags=_CFLAGS) -> Path:
         C compiler (default ``$CC`` or ``cc``).
     cflags : sequence of str, optional
         Compiler flags (default ``-O2``).
+    diag : bool
+        Build the ``DCARC_DIAG`` variant (``libdcarc_linear_motor_diag.so``, adds ``-DDCARC_DIAG``).
     """
     cc = cc or os.environ.get("CC", "cc")
+    if diag and _DIAG_FLAG not in cflags:
+        cflags = (*cflags, _DIAG_FLAG)
     if shutil.which(cc) is None:
         raise RuntimeError(f"C compiler '{cc}' not found on PATH: install one (Debian/Ubuntu: "
                            "apt-get install gcc) or set $CC to the C99 compiler to use")
     key = _build_key(cc, tuple(cflags))
     if out_dir is None:
-        lib = _default_library(key)
+        lib = _default_library(key, diag)
     else:
         Path(out_dir).mkdir(parents=True, exist_ok=True)
-        lib = Path(out_dir) / _LIB
+        lib = Path(out_dir) / _lib_name(diag)
     tmp = lib.with_name(f".{lib.name}.{os.getpid()}.tmp")
     stamp_tmp = tmp.with_name(tmp.name + ".build")
     cmd = [cc, "-std=c99", *cflags, "-fPIC", "-shared", "-o", str(tmp),
@@ -184,16 +224,17 @@ def build(out_dir=None, cc=None, cflags=_CFLAGS) -> Path:
     return lib
 
 
-def _library_path(build_if_needed: bool) -> Path:
+def _library_path(build_if_needed: bool, diag: bool = False) -> Path:
     """The verified library of the current sources, built when missing or stale."""
-    key = _build_key(os.environ.get("CC", "cc"), _CFLAGS)
-    lib = _default_library(key)
+    flags = (*_CFLAGS, _DIAG_FLAG) if diag else _CFLAGS
+    key = _build_key(os.environ.get("CC", "cc"), flags)
+    lib = _default_library(key, diag)
     if _verified(lib, key):
         return lib
     if not build_if_needed:
         raise RuntimeError(f"no verified build of the current sources at {lib}: call build(), "
                            "or pass lib_path to load a library you built")
-    return build()
+    return build(diag=diag)
 
 
 def _array(values, size: int, what: str) -> np.ndarray:
@@ -217,38 +258,46 @@ class Controller:
         of the sources beside this file (built once, see :func:`build`).
     build_if_needed : bool
         Build that library when it is missing or stale (else an error).
+    diag : bool
+        Use the ``DCARC_DIAG`` build: :attr:`diag` holds the law's internals.
     """
 
     NX, NYD, NP, NC, SAMPLE_TIME = NX, NYD, NP, NC, SAMPLE_TIME
     STATES, PARAMETERS, PRECISION, TABLE_ROWS = STATES, PARAMETERS, PRECISION, TABLE_ROWS
 
-    def __init__(self, lib_path=None, build_if_needed: bool = True):
-        path = Path(lib_path) if lib_path else _library_path(build_if_needed)
+    def __init__(self, lib_path=None, build_if_needed: bool = True, diag: bool = False):
+        path = Path(lib_path) if lib_path else _library_path(build_if_needed, diag)
         self.lib = lib = ctypes.CDLL(str(path))
+        self._diag = diag
+        state_type = DiagState if diag else State
         p = f"dcarc_{NAME}_"
         self._init = getattr(lib, p + "init")
-        self._init.argtypes = [ctypes.POINTER(State), _PREAL, _PREAL]
+        self._init.argtypes = [ctypes.POINTER(state_type), _PREAL, _PREAL]
         self._init.restype = ctypes.c_int
         self._step = getattr(lib, p + "step")
-        self._step.argtypes = [ctypes.POINTER(State), _REAL, _PREAL, _PREAL, _PREAL]
+        self._step.argtypes = [ctypes.POINTER(state_type), _REAL, _PREAL, _PREAL, _PREAL]
         self._step.restype = ctypes.c_int
+        self._step_k = getattr(lib, p + "step_k")
+        self._step_k.argtypes = [ctypes.POINTER(state_type), ctypes.c_uint64, _PREAL, _PREAL]
+        self._step_k.restype = ctypes.c_int
         self._reference = getattr(lib, p + "reference")
         self._reference.argtypes = [_REAL, _PREAL]
         self._reference.restype = None
+        self._out_of_domain = getattr(lib, p + "out_of_domain")
+        self._out_of_domain.argtypes = [ctypes.POINTER(state_type)]
+        self._out_of_domain.restype = ctypes.c_int
         size = getattr(lib, p + "state_size")
         size.argtypes = []
         size.restype = ctypes.c_size_t
-        if size() != ctypes.sizeof(State):
-            raise RuntimeError("state struct layout mismatch between C and Python")
-        if TABLE_ROWS:
-            self._step_k = getattr(lib, p + "step_k")
-            self._step_k.argtypes = [ctypes.POINTER(State), ctypes.c_long, _PREAL, _PREAL]
-            self._step_k.restype = ctypes.c_int
-        self.state = State()
+        if size() != ctypes.sizeof(state_type):
+            raise RuntimeError("state struct layout mismatch between C and Python (a library "
+                               "built with -DDCARC_DIAG needs Controller(diag=True), and the "
+                               "other way round)")
+        self.state = state_type()  # zero-filled: step refuses it until init
         self._u = _REAL(0)
 
     def init(self, x0, yd0) -> None:
-        """θ̂ ← initial estimate, x_c ← x_c(0) of [27]."""
+        """θ̂ ← initial estimate, x_c ← x_c(0) of [27]; x0 and yd0 are checked like step's."""
         x0 = _array(x0, NX, "x0")
         yd0 = _array(yd0, NYD, "yd0")
         code = self._init(ctypes.byref(self.state), _ptr(x0), _ptr(yd0))
@@ -256,7 +305,7 @@ class Controller:
             raise DcarcError(code, "init")
 
     def step(self, t, x, yd) -> float:
-        """One sample: returns u and advances θ̂ and x_c."""
+        """One sample: returns u and advances θ̂ and x_c (DcarcError before init)."""
         x = _array(x, NX, "x")
         yd = _array(yd, NYD, "yd")
         code = self._step(ctypes.byref(self.state), _REAL(float(t)), _ptr(x), _ptr(yd),
@@ -266,11 +315,12 @@ class Controller:
         return float(self._u.value)
 
     def step_k(self, k: int, x) -> float:
-        """One sample at t = k·T with the reference read from the off-line table."""
-        if not TABLE_ROWS:
-            raise RuntimeError("generated without --table: no step_k")
+        """One sample at t = k·T (k the sample count, 0 ≤ k < 2⁶⁴): the reference from the
+        off-line table, or evaluated at k·T (the phase k mod N with a period)."""
+        if isinstance(k, bool) or int(k) != k or not 0 <= int(k) <= _K_MAX:
+            raise ValueError(f"step_k: k must be an integer in [0, 2**64), got {k!r}")
         x = _array(x, NX, "x")
-        code = self._step_k(ctypes.byref(self.state), ctypes.c_long(int(k)), _ptr(x),
+        code = self._step_k(ctypes.byref(self.state), ctypes.c_uint64(int(k)), _ptr(x),
                             ctypes.byref(self._u))
         if code:
             raise DcarcError(code, "step_k")
@@ -283,12 +333,28 @@ class Controller:
         return out
 
     @property
+    def initialised(self) -> bool:
+        """Whether init has accepted this state (step refuses it otherwise)."""
+        return int(self.state.magic) == _MAGIC
+
+    @property
     def theta_hat(self) -> np.ndarray:
         return np.array(self.state.theta_hat[:], dtype=_DTYPE)
 
     @theta_hat.setter
     def theta_hat(self, values) -> None:
-        self.state.theta_hat[:] = _array(values, NP, "theta_hat").tolist()
+        """Set θ̂ (finite and inside [THETA_MIN, THETA_MAX], else ValueError)."""
+        arr = _array(values, NP, "theta_hat")
+        given = np.asarray(values, dtype=float).ravel()
+        if not np.all(np.isfinite(given)):
+            raise ValueError(f"theta_hat must be finite, got {given.tolist()}")
+        lo, hi = np.array(THETA_MIN), np.array(THETA_MAX)
+        # the box as the C clamps to it: its bounds rounded to dcarc_real
+        lo, hi = np.minimum(lo, lo.astype(_DTYPE)), np.maximum(hi, hi.astype(_DTYPE))
+        if np.any(given < lo) or np.any(given > hi):
+            raise ValueError(f"theta_hat {given.tolist()} lies outside the box "
+                             f"[{THETA_MIN}, {THETA_MAX}] (the projection keeps it inside)")
+        self.state.theta_hat[:] = arr.tolist()
 
     @property
     def xc(self) -> np.ndarray:
@@ -296,8 +362,42 @@ class Controller:
 
     @xc.setter
     def xc(self, values) -> None:
-        self.state.xc[:NC] = _array(values, NC, "xc").tolist()
+        """Set x_c (finite, else ValueError)."""
+        arr = _array(values, NC, "xc")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"xc must be finite, got {arr.tolist()}")
+        self.state.xc[:NC] = arr.tolist()
 
     @property
     def steps(self) -> int:
         return int(self.state.steps)
+
+    @property
+    def u_last(self) -> float:
+        """The command of the last OK step (SAFE_U after init)."""
+        return float(self.state.u_last)
+
+    @property
+    def flags(self) -> int:
+        """FLAGS bits of the last accepted call (they do not change the status)."""
+        return int(self.state.flags)
+
+    @property
+    def flags_seen(self) -> int:
+        """Every FLAGS bit raised since init."""
+        return int(self.state.flags_seen)
+
+    @property
+    def out_of_domain(self) -> bool:
+        """``dcarc_linear_motor_out_of_domain``: the last accepted x (or step's t) lay outside
+        what the guarantee covers."""
+        return bool(self._out_of_domain(ctypes.byref(self.state)))
+
+    @property
+    def diag(self) -> dict:
+        """What the law computed in the last OK step (name -> value), ``diag=True`` only."""
+        if not self._diag:
+            raise RuntimeError("Controller(diag=True) builds the DCARC_DIAG variant")
+        d = self.state.diag
+        return {n: (np.array(getattr(d, n)[:], dtype=_DTYPE) if k > 1 else
+                    float(getattr(d, n))) for n, k in DIAG_FIELDS}

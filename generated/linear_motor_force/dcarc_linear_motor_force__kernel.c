@@ -235,3 +235,243 @@ void dcarc_linear_motor_force__k_reference(const dcarc_real *t, dcarc_real *yd)
     yd[2] = w10;
     yd[3] = w0;
 }
+
+#ifdef DCARC_DIAG
+
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (243 CasADi
+ * instructions) */
+/* control_diag: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0], tau[4],
+ * xi, x_xi, z_u, alpha, alpha_a, alpha_s, alpha_s2, k_s1, k_su, k_su_required, h_u,
+ * gain_total_u, dalpha_dxi, dalpha_dxxi, dalpha_dt, v_a, v_s1, v_s2, v_s3, phi_alpha[4],
+ * phi_d[4], phi_ud[4]) */
+void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                              const dcarc_real *xc, const dcarc_real *theta_hat,
+                                              const dcarc_real *yd, dcarc_real *u,
+                                              dcarc_real *theta_next, dcarc_real *xc_next,
+                                              dcarc_real *tau, dcarc_real *xi, dcarc_real *x_xi,
+                                              dcarc_real *z_u, dcarc_real *alpha,
+                                              dcarc_real *alpha_a, dcarc_real *alpha_s,
+                                              dcarc_real *alpha_s2, dcarc_real *k_s1,
+                                              dcarc_real *k_su, dcarc_real *k_su_required,
+                                              dcarc_real *h_u, dcarc_real *gain_total_u,
+                                              dcarc_real *dalpha_dxi, dcarc_real *dalpha_dxxi,
+                                              dcarc_real *dalpha_dt, dcarc_real *v_a,
+                                              dcarc_real *v_s1, dcarc_real *v_s2,
+                                              dcarc_real *v_s3, dcarc_real *phi_alpha,
+                                              dcarc_real *phi_d, dcarc_real *phi_ud)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
+               w19, w20, w21, w22, w23, w24, w25, w26, w27, w28, w29;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real x_2 = x[2];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real theta_hat_3 = theta_hat[3];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    const dcarc_real yd_3 = yd[3];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (154) */
+    w0 = yd_1 + yd_1;
+    w0 = tanh(w0);
+    w1 = w0 * w0;
+    w2 = 1.0 - w1;
+    w2 = w2 + w2;
+    w3 = theta_hat_1 * w2;
+    w3 = theta_hat_0 + w3;
+    w3 = w3 * yd_2;
+    w3 = w3 + yd_3;
+    w4 = yd_1 * theta_hat_0;
+    w5 = w0 * theta_hat_1;
+    w4 = w4 + w5;
+    w4 = w4 + theta_hat_2;
+    w4 = yd_2 + w4;
+    w5 = w4 * theta_hat_3;
+    w3 = w3 + w5;
+    w5 = x_0 - yd_0;
+    w6 = 40.0 * w5;
+    w7 = x_1 - yd_1;
+    w8 = w6 + w7;
+    w9 = (-61.88854381999832) * w8;
+    w7 = 40.0 * w7;
+    w7 = w9 - w7;
+    w9 = 17.88854381999832 * w5;
+    w7 = w7 - w9;
+    w10 = yd_1 * yd_1;
+    w10 = w10 + 1e-06;
+    w10 = sqrt(w10);
+    w11 = 1.5 * w10;
+    w1 = w1 + 1e-06;
+    w1 = sqrt(w1);
+    w12 = 0.9 * w1;
+    w11 = w11 + w12;
+    w11 = w11 + 1.000000499999875;
+    w11 = w11 + 0.02;
+    w11 = w11 + 0.2;
+    w12 = w11 * w11;
+    w13 = w12 * w8;
+    w13 = w13 / 0.04;
+    w7 = w7 - w13;
+    w14 = w4 + w7;
+    w15 = x_2 - w14;
+    w16 = (-300.0) * w15;
+    w16 = w16 - w8;
+    w17 = (-40.0) * w5;
+    w17 = w17 + w8;
+    w6 = w6 + w17;
+    w11 = w11 + w11;
+    w10 = yd_1 / w10;
+    w10 = 1.5 * w10;
+    w18 = w0 + w0;
+    w2 = w18 * w2;
+    w1 = w1 + w1;
+    w1 = w2 / w1;
+    w1 = 0.9 * w1;
+    w1 = w10 + w1;
+    w1 = w11 * w1;
+    w1 = w6 * w1;
+    w1 = 25.0 * w1;
+    w1 = w1 * yd_2;
+    w2 = w16 - w1;
+    w6 = 1582.1114561800016 * w17;
+    w2 = w2 + w6;
+    w6 = 25.0 * w12;
+    w6 = (-101.88854381999832) - w6;
+    w10 = 61.88854381999832 * w8;
+    w10 = w15 - w10;
+    w9 = w10 - w9;
+    w9 = w9 - w13;
+    w9 = w6 * w9;
+    w2 = w2 + w9;
+    w9 = w3 + w2;
+    w10 = w6 * yd_1;
+    w11 = fabs(w10);
+    w11 = 1.5 * w11;
+    w16 = w6 * w0;
+    w17 = fabs(w16);
+    w17 = 0.9 * w17;
+    w11 = w11 + w17;
+    w17 = fabs(w6);
+    w11 = w11 + w17;
+    w18 = fabs(w4);
+    w18 = 20.0 * w18;
+    w11 = w11 + w18;
+    w11 = w11 + 0.1;
+    w18 = 0.2 * w17;
+    w11 = w11 + w18;
+    w18 = w11 * w11;
+    w19 = w18 * w15;
+    w19 = w19 / 400.0;
+    w9 = w9 - w19;
+    w20 = w10 * w15;
+    w21 = yd_1 * w8;
+    w20 = w20 - w21;
+    w21 = 0.0001 * w20;
+    w21 = theta_hat_0 + w21;
+    w21 = fmax(w21, 0.5);
+    w21 = fmin(w21, 2.0);
+    w22 = w21 - theta_hat_0;
+    w22 = yd_1 * w22;
+    w23 = w16 * w15;
+    w24 = w0 * w8;
+    w23 = w23 - w24;
+    w24 = 0.0001 * w23;
+    w24 = theta_hat_1 + w24;
+    w24 = fmax(w24, 0.1);
+    w24 = fmin(w24, 1.0);
+    w25 = w24 - theta_hat_1;
+    w25 = w0 * w25;
+    w22 = w22 + w25;
+    w25 = w6 * w15;
+    w25 = w25 - w8;
+    w26 = 0.0005 * w25;
+    w26 = theta_hat_2 + w26;
+    w26 = fmax(w26, (-0.5));
+    w26 = fmin(w26, 0.5);
+    w27 = w26 - theta_hat_2;
+    w22 = w22 + w27;
+    w22 = w22 / 0.0001;
+    w9 = w9 + w22;
+    w27 = w4 * w15;
+    w28 = 2e-05 * w27;
+    w28 = theta_hat_3 - w28;
+    w28 = fmax(w28, 50.0);
+    w28 = fmin(w28, 70.0);
+    w27 = -w27;
+    w13 = -w13;
+    w12 = w12 / 0.04;
+    w12 = 1585.3888908207236 + w12;
+    w12 = 70.0 * w12;
+    w29 = 4.0 * w17;
+    w29 = w12 + w29;
+    w29 = w29 * w29;
+    w29 = w29 / 80.0;
+    w29 = 110.0 + w29;
+    w17 = 160.0 * w17;
+    w12 = w12 + w17;
+    w12 = w12 * w12;
+    w12 = w12 / 715.5417527999327;
+    w12 = w29 + w12;
+    w17 = w18 / 400.0;
+    w17 = 300.0 + w17;
+    w18 = yd_1 * w10;
+    w29 = w0 * w16;
+    w18 = w18 + w29;
+    w29 = 5.0 * w6;
+    w18 = w18 + w29;
+    w18 = fabs(w18);
+    w17 = w17 + w18;
+    w1 = -w1;
+    w18 = -w19;
+    w19 = -w4;
+    w29 = -yd_1;
+    w0 = -w0;
+    /* outputs */
+    u[0] = w9;
+    theta_next[0] = w21;
+    theta_next[1] = w24;
+    theta_next[2] = w26;
+    theta_next[3] = w28;
+    (void)xc_next;
+    tau[0] = w20;
+    tau[1] = w23;
+    tau[2] = w25;
+    tau[3] = w27;
+    xi[0] = w8;
+    x_xi[0] = w5;
+    z_u[0] = w15;
+    alpha[0] = w14;
+    alpha_a[0] = w4;
+    alpha_s[0] = w7;
+    alpha_s2[0] = w13;
+    k_s1[0] = 61.88854381999832;
+    k_su[0] = 300.0;
+    k_su_required[0] = w12;
+    h_u[0] = w11;
+    gain_total_u[0] = w17;
+    dalpha_dxi[0] = w6;
+    dalpha_dxxi[0] = 1582.1114561800016;
+    dalpha_dt[0] = w1;
+    v_a[0] = w3;
+    v_s1[0] = w2;
+    v_s2[0] = w18;
+    v_s3[0] = w22;
+    phi_alpha[0] = w10;
+    phi_alpha[1] = w16;
+    phi_alpha[2] = w6;
+    phi_alpha[3] = w19;
+    phi_d[0] = w29;
+    phi_d[1] = w0;
+    phi_d[2] = -1.0;
+    phi_d[3] = 0.0;
+    phi_ud[0] = 0.0;
+    phi_ud[1] = 0.0;
+    phi_ud[2] = 0.0;
+    phi_ud[3] = w19;
+}
+#endif

@@ -34,4 +34,28 @@ void dcarc_linear_motor_force__k_xc0(const dcarc_real *x0, const dcarc_real *yd0
 DCARC_LINEAR_MOTOR_FORCE__INTERNAL
 void dcarc_linear_motor_force__k_reference(const dcarc_real *t, dcarc_real *yd);
 
+#ifdef DCARC_DIAG
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) */
+/* control_diag: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0], tau[4],
+ * xi, x_xi, z_u, alpha, alpha_a, alpha_s, alpha_s2, k_s1, k_su, k_su_required, h_u,
+ * gain_total_u, dalpha_dxi, dalpha_dxxi, dalpha_dt, v_a, v_s1, v_s2, v_s3, phi_alpha[4],
+ * phi_d[4], phi_ud[4]) */
+DCARC_LINEAR_MOTOR_FORCE__INTERNAL
+void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                              const dcarc_real *xc, const dcarc_real *theta_hat,
+                                              const dcarc_real *yd, dcarc_real *u,
+                                              dcarc_real *theta_next, dcarc_real *xc_next,
+                                              dcarc_real *tau, dcarc_real *xi, dcarc_real *x_xi,
+                                              dcarc_real *z_u, dcarc_real *alpha,
+                                              dcarc_real *alpha_a, dcarc_real *alpha_s,
+                                              dcarc_real *alpha_s2, dcarc_real *k_s1,
+                                              dcarc_real *k_su, dcarc_real *k_su_required,
+                                              dcarc_real *h_u, dcarc_real *gain_total_u,
+                                              dcarc_real *dalpha_dxi, dcarc_real *dalpha_dxxi,
+                                              dcarc_real *dalpha_dt, dcarc_real *v_a,
+                                              dcarc_real *v_s1, dcarc_real *v_s2,
+                                              dcarc_real *v_s3, dcarc_real *phi_alpha,
+                                              dcarc_real *phi_d, dcarc_real *phi_ud);
+#endif
+
 #endif /* DCARC_LINEAR_MOTOR_FORCE__KERNEL_H */

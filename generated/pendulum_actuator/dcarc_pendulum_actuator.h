@@ -4,6 +4,18 @@
 #define DCARC_PENDULUM_ACTUATOR_H
 
 #include <stddef.h>
+#include <stdint.h>
+
+/* Fast math (-ffast-math, -ffinite-math-only, or any flag that defines __FAST_MATH__ or
+ * __FINITE_MATH_ONLY__ = 1) lets the compiler assume that no value is NaN or Inf: it then
+ * deletes every isfinite check of init and step, and a faulty sensor (NaN, Inf) reaches the
+ * law, x_c and theta_hat. Build this controller without it. Defining DCARC_ALLOW_FAST_MATH
+ * builds anyway, at the cost of those checks. */
+#if (defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)) && \
+    !defined(DCARC_ALLOW_FAST_MATH)
+#error "fast math removes the NaN/Inf checks of init and step: build without -ffast-math " \
+    "(and -ffinite-math-only), or define DCARC_ALLOW_FAST_MATH to accept that"
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -31,57 +43,146 @@ typedef double dcarc_real;
 #define DCARC_PENDULUM_ACTUATOR_NC 0
 /* the sample time T [s] */
 #define DCARC_PENDULUM_ACTUATOR_SAMPLE_TIME 0.0001
+/* the samples step_k accepts, k*T in the time window [0, 10] that the guarantee covers (the
+ * reference declares no period) */
+#define DCARC_PENDULUM_ACTUATOR_K_FIRST UINT64_C(0)
+#define DCARC_PENDULUM_ACTUATOR_K_LAST UINT64_C(100000)
 
-/* Status codes returned by init, step. On any error the state is left unchanged (bit for bit)
- * and *u is set to DCARC_PENDULUM_ACTUATOR_SAFE_U. */
+/* Status codes returned by init, step, step_k. On any error the state is left unchanged (bit
+ * for bit) and *u (when u is not NULL) is set to DCARC_PENDULUM_ACTUATOR_SAFE_U
+ * (controller.safe_u of the spec). */
 #define DCARC_PENDULUM_ACTUATOR_OK 0  /* success */
 #define DCARC_PENDULUM_ACTUATOR_ERR_NULL 1  /* a NULL pointer argument */
 #define DCARC_PENDULUM_ACTUATOR_ERR_INPUT 2  /* NaN or +-Inf in t, x or yd */
 /* the law produced a non-finite u, theta_hat or x_c */
 #define DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC 3
-#define DCARC_PENDULUM_ACTUATOR_ERR_RANGE 4  /* step_k: k outside the table */
+/* step_k: k outside the table, or k*T outside the time window that the guarantee covers */
+#define DCARC_PENDULUM_ACTUATOR_ERR_RANGE 4
 /* x or yd outside the plausibility limits of the README: a sensor fault */
 #define DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE 5
+/* the state was never accepted by init (e.g. a zero-filled struct) */
+#define DCARC_PENDULUM_ACTUATOR_ERR_UNINIT 6
 #define DCARC_PENDULUM_ACTUATOR_SAFE_U 0.0  /* *u after any error */
+#define DCARC_PENDULUM_ACTUATOR_SAFE_U_HOLD 0  /* 1: *u after an error is the last OK command */
+
+/* Flags of the last accepted init, step or step_k (s->flags; s->flags_seen collects them since
+ * init). They do not change the status: the call returned OK, but the guarantee of the README
+ * does not cover it. */
+/* x outside the operating domain of the spec: the certificate does not cover this state */
+#define DCARC_PENDULUM_ACTUATOR_FLAG_OUT_OF_DOMAIN 1u
+/* step: t outside the time window that the certificate covers */
+#define DCARC_PENDULUM_ACTUATOR_FLAG_OUT_OF_TIME 2u
+/* u at +-u_limit: the certificate assumes the limit is never reached */
+#define DCARC_PENDULUM_ACTUATOR_FLAG_SATURATED 4u
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_PENDULUM_ACTUATOR_SPEC_SHA256 \
     "fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed"
 #define DCARC_PENDULUM_ACTUATOR_TOOL_VERSION "dcarc-gen 0.1.0"
 
-/* All controller memory: no malloc, no globals; instances are independent. */
+#ifdef DCARC_DIAG
+/* What the law computed in the last OK step or step_k: s->diag, only when DCARC_DIAG is defined
+ * (for debugging; off by default, the hot path then computes none of it). Define it alike for
+ * every file that includes this header: it changes the size of the state struct. */
+typedef struct {
+    dcarc_real tau[4];          /* adaptation function tau of [33] */
+    dcarc_real xi;              /* switching function xi of [25] */
+    dcarc_real x_xi;            /* x_xi: the filtered errors of G_xi */
+    dcarc_real z_u;             /* z_u = u - alpha */
+    dcarc_real alpha;           /* alpha, the virtual control for u */
+    dcarc_real alpha_a;         /* model compensation alpha_a [33] */
+    dcarc_real alpha_s;         /* robust part of alpha */
+    dcarc_real alpha_s2;        /* nonlinear robust feedback alpha_s2 [36] */
+    dcarc_real k_s1;            /* the gain k_s1 used */
+    dcarc_real k_su;            /* the gain k_su used */
+    dcarc_real k_su_required;   /* the gain [55] asks for at this x */
+    dcarc_real h_u;             /* h_u of [55] */
+    dcarc_real gain_total_u;    /* total gain on z_u */
+    dcarc_real dalpha_dxi;      /* d alpha / d xi */
+    dcarc_real dalpha_dxxi;     /* d alpha / d x_xi */
+    dcarc_real dalpha_dt;       /* d alpha / d t (explicit) */
+    dcarc_real v_a;             /* model compensation v_a */
+    dcarc_real v_s1;            /* robust feedback v_s1 */
+    dcarc_real v_s2;            /* robust feedback v_s2 */
+    dcarc_real v_s3;            /* cancellation term v_s3 */
+    dcarc_real phi_alpha[4];    /* regressor of alpha */
+    dcarc_real phi_d[4];        /* regressor phi(x_d) */
+    dcarc_real phi_ud[4];       /* regressor phi_u at the desired values */
+} dcarc_pendulum_actuator_diag;
+#endif
+
+/* All controller memory: no malloc, no globals; instances are independent. Only init makes a
+ * state valid: step and step_k refuse a state that init never accepted
+ * (DCARC_PENDULUM_ACTUATOR_ERR_UNINIT, detected by the magic value init writes, so a
+ * zero-filled struct is refused); a struct of uninitialised memory (garbage) is undefined
+ * behaviour. */
 typedef struct {
     dcarc_real theta_hat[4];  /* parameter estimates, always in [theta_min, theta_max] */
     dcarc_real xc[1];  /* compensator state x_c (unused: n_c = 0) */
+    dcarc_real u_last;  /* the command of the last OK step (SAFE_U after init) */
     unsigned long steps;  /* successful steps since init */
+    uint32_t magic;  /* written by init: the state is valid */
+    uint32_t flags;  /* the FLAG_* bits of the last accepted call */
+    uint32_t flags_seen;  /* every flag raised since init */
+#ifdef DCARC_DIAG
+    dcarc_pendulum_actuator_diag diag;  /* the law at the last OK step */
+#endif
 } dcarc_pendulum_actuator_state;
 
-/* Initialise: theta_hat <- its initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0).
+/* Initialise: theta_hat <- its initial estimate, x_c <- x_c(0) of [27] (so that xi(0) = 0). x0
+ * and yd0 are checked like the inputs of step (NaN/Inf, plausibility limits); a refused call
+ * leaves the state as it was (a state init never accepted stays refused by step).
  *   s         out: the state
  *   x0[NX]    the first measurement of x
- *   yd0[NYD]  the reference and its derivatives at t = 0
+ *   yd0[NYD]  the reference and its derivatives at the first sample
  * Returns DCARC_PENDULUM_ACTUATOR_OK, DCARC_PENDULUM_ACTUATOR_ERR_NULL,
- * DCARC_PENDULUM_ACTUATOR_ERR_INPUT, DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC. */
+ * DCARC_PENDULUM_ACTUATOR_ERR_INPUT, DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC,
+ * DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE. */
 int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_real x0[],
                                  const dcarc_real yd0[]);
 
-/* One sample: *u = v from (t, x, yd), then theta_hat += T*Gamma*tau clamped to the box and x_c
- * advanced by its exact zero-order-hold discretisation.
+/* One sample at a time t that the caller brings: *u = v from (t, x, yd), then theta_hat +=
+ * T*Gamma*tau clamped to the box and x_c advanced by its exact zero-order-hold discretisation.
+ * A double t keeps 53 bits (ulp(t) = 2^-52 t, 1.16e-10 s after one week); a double t += T
+ * accumulates the rounding of each addition and stops advancing at t = 1.09951e+12 s (1.27e+07
+ * days). For a sample clock, call step_k with the sample count instead.
  *   s        in/out: the state, from init
  *   t        the time of the sample [s]
  *   x[NX]    the measured x
  *   yd[NYD]  the reference and its derivatives at t (see reference)
- *   u        out: the control; DCARC_PENDULUM_ACTUATOR_SAFE_U on any error
+ *   u        out: the control; the safe value on any error
  * Returns DCARC_PENDULUM_ACTUATOR_OK, DCARC_PENDULUM_ACTUATOR_ERR_NULL,
  * DCARC_PENDULUM_ACTUATOR_ERR_INPUT, DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC,
- * DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE. */
+ * DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE, DCARC_PENDULUM_ACTUATOR_ERR_UNINIT. */
 int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t,
                                  const dcarc_real x[], const dcarc_real yd[], dcarc_real *u);
+
+/* step at sample k: y_d and its derivatives at t = k*T, computed from the integer k (no
+ * rounding accumulates). The guarantee covers the time window [0, 10] only (the reference
+ * declares no period, see reference.period in the spec format): past it, step_k returns
+ * DCARC_PENDULUM_ACTUATOR_ERR_RANGE.
+ *   s      in/out: the state, from init
+ *   k      the sample count, DCARC_PENDULUM_ACTUATOR_K_FIRST .. DCARC_PENDULUM_ACTUATOR_K_LAST
+ *   x[NX]  the measured x
+ *   u      out: the control; the safe value on any error
+ * Returns DCARC_PENDULUM_ACTUATOR_OK, DCARC_PENDULUM_ACTUATOR_ERR_NULL,
+ * DCARC_PENDULUM_ACTUATOR_ERR_INPUT, DCARC_PENDULUM_ACTUATOR_ERR_NUMERIC,
+ * DCARC_PENDULUM_ACTUATOR_ERR_RANGE, DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE,
+ * DCARC_PENDULUM_ACTUATOR_ERR_UNINIT. */
+int dcarc_pendulum_actuator_step_k(dcarc_pendulum_actuator_state *s, uint64_t k,
+                                   const dcarc_real x[], dcarc_real *u);
 
 /* The spec's reference and its derivatives at t (nothing is written when yd is NULL).
  *   t        the time [s]
  *   yd[NYD]  out: y_d(t), y_d'(t), .. */
 void dcarc_pendulum_actuator_reference(dcarc_real t, dcarc_real yd[]);
+
+/* 1 when the x of the last accepted init, step or step_k lay outside the operating domain of
+ * the spec, or step's t outside the time window the guarantee covers (FLAG_OUT_OF_DOMAIN,
+ * FLAG_OUT_OF_TIME): the call returned OK, but the guarantee does not hold there. 0 otherwise,
+ * and for NULL or a state init never accepted.
+ *   s  the state */
+int dcarc_pendulum_actuator_out_of_domain(const dcarc_pendulum_actuator_state *s);
 
 /* sizeof(dcarc_pendulum_actuator_state), for bindings that allocate it themselves. */
 size_t dcarc_pendulum_actuator_state_size(void);

@@ -206,3 +206,240 @@ void dcarc_pendulum_actuator__k_reference(const dcarc_real *t, dcarc_real *yd)
     yd[2] = w0;
     yd[3] = w1;
 }
+
+#ifdef DCARC_DIAG
+
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (235 CasADi
+ * instructions) */
+/* control_diag: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0], tau[4],
+ * xi, x_xi, z_u, alpha, alpha_a, alpha_s, alpha_s2, k_s1, k_su, k_su_required, h_u,
+ * gain_total_u, dalpha_dxi, dalpha_dxxi, dalpha_dt, v_a, v_s1, v_s2, v_s3, phi_alpha[4],
+ * phi_d[4], phi_ud[4]) */
+void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                             const dcarc_real *xc, const dcarc_real *theta_hat,
+                                             const dcarc_real *yd, dcarc_real *u,
+                                             dcarc_real *theta_next, dcarc_real *xc_next,
+                                             dcarc_real *tau, dcarc_real *xi, dcarc_real *x_xi,
+                                             dcarc_real *z_u, dcarc_real *alpha,
+                                             dcarc_real *alpha_a, dcarc_real *alpha_s,
+                                             dcarc_real *alpha_s2, dcarc_real *k_s1,
+                                             dcarc_real *k_su, dcarc_real *k_su_required,
+                                             dcarc_real *h_u, dcarc_real *gain_total_u,
+                                             dcarc_real *dalpha_dxi, dcarc_real *dalpha_dxxi,
+                                             dcarc_real *dalpha_dt, dcarc_real *v_a,
+                                             dcarc_real *v_s1, dcarc_real *v_s2, dcarc_real *v_s3,
+                                             dcarc_real *phi_alpha, dcarc_real *phi_d,
+                                             dcarc_real *phi_ud)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
+               w19, w20, w21, w22, w23, w24, w25, w26, w27, w28;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real x_2 = x[2];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real theta_hat_3 = theta_hat[3];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    const dcarc_real yd_3 = yd[3];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (151) */
+    w0 = cos(yd_0);
+    w1 = w0 * theta_hat_0;
+    w1 = w1 * yd_1;
+    w2 = theta_hat_1 * yd_2;
+    w1 = w1 + w2;
+    w1 = w1 + yd_3;
+    w2 = sin(yd_0);
+    w3 = w2 * theta_hat_0;
+    w4 = yd_1 * theta_hat_1;
+    w3 = w3 + w4;
+    w3 = yd_2 + w3;
+    w4 = w3 * theta_hat_2;
+    w4 = theta_hat_3 - w4;
+    w1 = w1 - w4;
+    w4 = x_0 - yd_0;
+    w5 = 20.0 * w4;
+    w6 = x_1 - yd_1;
+    w7 = w5 + w6;
+    w8 = (-24.452847075210475) * w7;
+    w6 = 20.0 * w6;
+    w6 = w8 - w6;
+    w8 = 3.9528470752104736 * w4;
+    w6 = w6 - w8;
+    w9 = w2 * w2;
+    w9 = w9 + 1e-06;
+    w9 = sqrt(w9);
+    w10 = 10.0 * w9;
+    w11 = yd_1 * yd_1;
+    w11 = w11 + 1e-06;
+    w11 = sqrt(w11);
+    w12 = 0.4 * w11;
+    w10 = w10 + w12;
+    w10 = w10 + 0.01;
+    w10 = w10 + 0.002;
+    w10 = w10 + 0.1;
+    w12 = w10 * w10;
+    w13 = w12 * w7;
+    w13 = w13 / 0.08;
+    w6 = w6 - w13;
+    w14 = w3 + w6;
+    w15 = x_2 - w14;
+    w16 = (-200.0) * w15;
+    w16 = w16 - w7;
+    w17 = (-20.0) * w4;
+    w17 = w17 + w7;
+    w5 = w5 + w17;
+    w10 = w10 + w10;
+    w18 = w2 + w2;
+    w0 = w18 * w0;
+    w9 = w9 + w9;
+    w0 = w0 / w9;
+    w0 = 10.0 * w0;
+    w0 = w10 * w0;
+    w0 = w5 * w0;
+    w0 = 12.5 * w0;
+    w0 = w0 * yd_1;
+    w9 = yd_1 / w11;
+    w9 = 0.4 * w9;
+    w9 = w10 * w9;
+    w5 = w5 * w9;
+    w5 = 12.5 * w5;
+    w5 = w5 * yd_2;
+    w0 = w0 + w5;
+    w5 = w16 - w0;
+    w9 = 396.04715292478954 * w17;
+    w5 = w5 + w9;
+    w9 = 12.5 * w12;
+    w9 = (-44.45284707521047) - w9;
+    w10 = 24.452847075210475 * w7;
+    w10 = w15 - w10;
+    w8 = w10 - w8;
+    w8 = w8 - w13;
+    w8 = w9 * w8;
+    w5 = w5 + w8;
+    w8 = w1 + w5;
+    w10 = w9 * w2;
+    w11 = fabs(w10);
+    w11 = 10.0 * w11;
+    w16 = w9 * yd_1;
+    w17 = fabs(w16);
+    w17 = 0.4 * w17;
+    w11 = w11 + w17;
+    w17 = fabs(w3);
+    w17 = 10.0 * w17;
+    w11 = w11 + w17;
+    w11 = w11 + 2.0;
+    w11 = w11 + 0.1;
+    w17 = fabs(w9);
+    w18 = 0.1 * w17;
+    w11 = w11 + w18;
+    w18 = w11 * w11;
+    w19 = w18 * w15;
+    w19 = w19 / 800.0;
+    w8 = w8 - w19;
+    w20 = w10 * w15;
+    w21 = w2 * w7;
+    w20 = w20 - w21;
+    w21 = 0.0001 * w20;
+    w21 = theta_hat_0 + w21;
+    w21 = fmax(w21, 5.0);
+    w21 = fmin(w21, 15.0);
+    w22 = w21 - theta_hat_0;
+    w22 = w2 * w22;
+    w23 = w16 * w15;
+    w24 = yd_1 * w7;
+    w23 = w23 - w24;
+    w24 = 0.0001 * w23;
+    w24 = theta_hat_1 + w24;
+    w24 = fmax(w24, 0.1);
+    w24 = fmin(w24, 0.5);
+    w25 = w24 - theta_hat_1;
+    w25 = yd_1 * w25;
+    w22 = w22 + w25;
+    w22 = w22 / 0.0001;
+    w8 = w8 + w22;
+    w25 = w3 * w15;
+    w26 = 0.02 * w25;
+    w26 = theta_hat_2 - w26;
+    w26 = fmax(w26, 20.0);
+    w26 = fmin(w26, 30.0);
+    w27 = 0.1 * w15;
+    w27 = theta_hat_3 + w27;
+    w27 = fmax(w27, (-1.0));
+    w27 = fmin(w27, 1.0);
+    w25 = -w25;
+    w13 = -w13;
+    w12 = w12 / 0.08;
+    w12 = 398.5340674935127 + w12;
+    w12 = 30.0 * w12;
+    w28 = 0.5 * w17;
+    w28 = w12 + w28;
+    w28 = w28 * w28;
+    w28 = w28 / 40.0;
+    w28 = 50.0 + w28;
+    w17 = 25.0 * w17;
+    w12 = w12 + w17;
+    w12 = w12 * w12;
+    w12 = w12 / 79.05694150420948;
+    w12 = w28 + w12;
+    w17 = w18 / 800.0;
+    w17 = 200.0 + w17;
+    w18 = w2 * w10;
+    w28 = yd_1 * w16;
+    w18 = w18 + w28;
+    w18 = fabs(w18);
+    w17 = w17 + w18;
+    w0 = -w0;
+    w18 = -w19;
+    w19 = -w3;
+    w2 = -w2;
+    w28 = -yd_1;
+    /* outputs */
+    u[0] = w8;
+    theta_next[0] = w21;
+    theta_next[1] = w24;
+    theta_next[2] = w26;
+    theta_next[3] = w27;
+    (void)xc_next;
+    tau[0] = w20;
+    tau[1] = w23;
+    tau[2] = w25;
+    tau[3] = w15;
+    xi[0] = w7;
+    x_xi[0] = w4;
+    z_u[0] = w15;
+    alpha[0] = w14;
+    alpha_a[0] = w3;
+    alpha_s[0] = w6;
+    alpha_s2[0] = w13;
+    k_s1[0] = 24.452847075210475;
+    k_su[0] = 200.0;
+    k_su_required[0] = w12;
+    h_u[0] = w11;
+    gain_total_u[0] = w17;
+    dalpha_dxi[0] = w9;
+    dalpha_dxxi[0] = 396.04715292478954;
+    dalpha_dt[0] = w0;
+    v_a[0] = w1;
+    v_s1[0] = w5;
+    v_s2[0] = w18;
+    v_s3[0] = w22;
+    phi_alpha[0] = w10;
+    phi_alpha[1] = w16;
+    phi_alpha[2] = w19;
+    phi_alpha[3] = 1.0;
+    phi_d[0] = w2;
+    phi_d[1] = w28;
+    phi_d[2] = 0.0;
+    phi_d[3] = 0.0;
+    phi_ud[0] = 0.0;
+    phi_ud[1] = 0.0;
+    phi_ud[2] = w19;
+    phi_ud[3] = 1.0;
+}
+#endif

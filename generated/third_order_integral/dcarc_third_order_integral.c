@@ -1,12 +1,19 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
  * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
 #include <math.h>
+#ifdef DCARC_DIAG
+#include <string.h>
+#endif
 
 #include "dcarc_third_order_integral.h"
 #include "dcarc_third_order_integral__kernel.h"
 
 /* File-local (static) helpers and constants: no symbol of this file but the API is external. */
 static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0, 0.0 };
+
+/* The value init writes into s->magic (from the spec's SHA-256: a state of another
+ * controller, or of another version of this one, is not valid here). */
+#define DCARC_THIRD_ORDER_INTEGRAL__MAGIC UINT32_C(0x8A2B763E)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
@@ -15,6 +22,10 @@ static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31
 static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 42.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 7.999995878114253,
     8.854983513761049, 13.99998826847949, 20.628062245563758 };
+
+/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
+static const dcarc_real dcarc_dom_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -1.0, -1.5, -2.0 };
+static const dcarc_real dcarc_dom_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 1.0, 1.5, 2.0 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
@@ -31,6 +42,18 @@ static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
         }
     }
     return 1;
+}
+
+/* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
+static uint32_t dcarc_domain_flags(const dcarc_real x[])
+{
+    int i;
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NX; ++i) {
+        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+            return DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_DOMAIN;
+        }
+    }
+    return 0u;
 }
 
 /* 1 when v[0..count-1] are all finite */
@@ -62,6 +85,9 @@ int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const d
         !dcarc_finite(yd0, DCARC_THIRD_ORDER_INTEGRAL_NYD)) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
     }
+    if (!dcarc_plausible(x0, yd0)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
+    }
     xc0[0] = 0.0;
     dcarc_third_order_integral__k_xc0(x0, yd0, xc0);
     if (!dcarc_finite(xc0, DCARC_THIRD_ORDER_INTEGRAL_NC)) {
@@ -73,13 +99,21 @@ int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const d
     for (i = 0; i < 1; ++i) {
         s->xc[i] = xc0[i];
     }
+    s->u_last = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
     s->steps = 0UL;
+    s->flags = dcarc_domain_flags(x0);
+    s->flags_seen = s->flags;
+#ifdef DCARC_DIAG
+    memset(&s->diag, 0, sizeof s->diag);
+#endif
+    s->magic = DCARC_THIRD_ORDER_INTEGRAL__MAGIC;
     return DCARC_THIRD_ORDER_INTEGRAL_OK;
 }
 
 /* The end of step and step_k: the new values into *s and *u when all are finite. */
 static int dcarc_commit(dcarc_third_order_integral_state *s, dcarc_real u_new,
-                        const dcarc_real th_new[], const dcarc_real xc_new[], dcarc_real *u)
+                        const dcarc_real th_new[], const dcarc_real xc_new[], uint32_t flags,
+                        dcarc_real *u)
 {
     int i;
     if (!isfinite(u_new) ||
@@ -93,6 +127,9 @@ static int dcarc_commit(dcarc_third_order_integral_state *s, dcarc_real u_new,
     for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NC; ++i) {
         s->xc[i] = xc_new[i];
     }
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
     s->steps += 1UL;
     *u = u_new;
     return DCARC_THIRD_ORDER_INTEGRAL_OK;
@@ -104,11 +141,19 @@ int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_r
     dcarc_real u_new = 0.0;
     dcarc_real th_new[DCARC_THIRD_ORDER_INTEGRAL_NP];
     dcarc_real xc_new[1];
+    uint32_t flags;
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral_diag dg;
+    int code;
+#endif
     if (u != NULL) {
         *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
     }
     if (s == NULL || x == NULL || yd == NULL || u == NULL) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
+    }
+    if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_UNINIT;
     }
     if (!isfinite(t) ||
         !dcarc_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX) ||
@@ -118,9 +163,86 @@ int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_r
     if (!dcarc_plausible(x, yd)) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
     }
+    flags = dcarc_domain_flags(x);
+    /* the time window the guarantee covers, half a sample wider on each side */
+    if (t < -5e-05 || t > 20.00005) {
+        flags |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_TIME;
+    }
     xc_new[0] = 0.0;
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
+                                               xc_new, dg.tau, &dg.xi, dg.x_xi, &dg.alpha_a,
+                                               &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
+                                               &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                               dg.phi_x);
+#else
     dcarc_third_order_integral__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-    return dcarc_commit(s, u_new, th_new, xc_new, u);
+#endif
+#ifdef DCARC_DIAG
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    if (code == DCARC_THIRD_ORDER_INTEGRAL_OK) {
+        s->diag = dg;
+    }
+    return code;
+#else
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+#endif
+}
+
+int dcarc_third_order_integral_step_k(dcarc_third_order_integral_state *s, uint64_t k,
+                                      const dcarc_real x[], dcarc_real *u)
+{
+    dcarc_real t;
+    dcarc_real yd[DCARC_THIRD_ORDER_INTEGRAL_NYD];
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[DCARC_THIRD_ORDER_INTEGRAL_NP];
+    dcarc_real xc_new[1];
+    uint32_t flags;
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral_diag dg;
+    int code;
+#endif
+    if (u != NULL) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+    }
+    if (s == NULL || x == NULL || u == NULL) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
+    }
+    if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_UNINIT;
+    }
+    /* outside the time window the guarantee covers */
+    if (k > DCARC_THIRD_ORDER_INTEGRAL_K_LAST) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_RANGE;
+    }
+    if (!dcarc_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    if (!dcarc_plausible(x, NULL)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
+    }
+    flags = dcarc_domain_flags(x);
+    t = (dcarc_real)k * DCARC_THIRD_ORDER_INTEGRAL_SAMPLE_TIME;
+    dcarc_third_order_integral__k_reference(&t, yd);
+    xc_new[0] = 0.0;
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
+                                               xc_new, dg.tau, &dg.xi, dg.x_xi, &dg.alpha_a,
+                                               &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
+                                               &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                               dg.phi_x);
+#else
+    dcarc_third_order_integral__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+#endif
+#ifdef DCARC_DIAG
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    if (code == DCARC_THIRD_ORDER_INTEGRAL_OK) {
+        s->diag = dg;
+    }
+    return code;
+#else
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+#endif
 }
 
 void dcarc_third_order_integral_reference(dcarc_real t, dcarc_real yd[])
@@ -128,4 +250,14 @@ void dcarc_third_order_integral_reference(dcarc_real t, dcarc_real yd[])
     if (yd != NULL) {
         dcarc_third_order_integral__k_reference(&t, yd);
     }
+}
+
+int dcarc_third_order_integral_out_of_domain(const dcarc_third_order_integral_state *s)
+{
+    uint32_t mask = DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_DOMAIN;
+    mask |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_TIME;
+    if (s == NULL || s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
+        return 0;
+    }
+    return (s->flags & mask) != 0u;
 }

@@ -153,3 +153,139 @@ void dcarc_third_order_integral__k_reference(const dcarc_real *t, dcarc_real *yd
     yd[2] = w0;
     yd[3] = w1;
 }
+
+#ifdef DCARC_DIAG
+
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (128 CasADi
+ * instructions) */
+/* control_diag: (t, x[3], xc[1], theta_hat[3], yd[4]) -> (u, theta_next[3], xc_next[1], tau[3],
+ * xi, x_xi[3], alpha_a, alpha_s1, alpha_s2, k_s1, k_s1_required, h, gain_total, phi_d[3],
+ * phi_x[3]) */
+void dcarc_third_order_integral__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                                const dcarc_real *xc, const dcarc_real *theta_hat,
+                                                const dcarc_real *yd, dcarc_real *u,
+                                                dcarc_real *theta_next, dcarc_real *xc_next,
+                                                dcarc_real *tau, dcarc_real *xi, dcarc_real *x_xi,
+                                                dcarc_real *alpha_a, dcarc_real *alpha_s1,
+                                                dcarc_real *alpha_s2, dcarc_real *k_s1,
+                                                dcarc_real *k_s1_required, dcarc_real *h,
+                                                dcarc_real *gain_total, dcarc_real *phi_d,
+                                                dcarc_real *phi_x)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
+               w19, w20, w21;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real x_2 = x[2];
+    const dcarc_real xc_0 = xc[0];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    const dcarc_real yd_3 = yd[3];
+    (void)t;
+    /* intermediate terms (73) */
+    w0 = yd_2 * theta_hat_0;
+    w1 = yd_1 * theta_hat_1;
+    w0 = w0 + w1;
+    w1 = sin(yd_0);
+    w2 = w1 * theta_hat_2;
+    w0 = w0 + w2;
+    w0 = yd_3 + w0;
+    w2 = x_0 - yd_0;
+    w3 = 1175.0 * w2;
+    w4 = x_1 - yd_1;
+    w5 = 60.0 * w4;
+    w3 = w3 + w5;
+    w5 = x_2 - yd_2;
+    w3 = w3 + w5;
+    w6 = 216.38031989373934 * xc_0;
+    w3 = w3 + w6;
+    w6 = (-1257.3334817248488) * w3;
+    w7 = 7500.0 * w2;
+    w6 = w6 - w7;
+    w7 = 1175.0 * w4;
+    w5 = 60.0 * w5;
+    w5 = w7 + w5;
+    w5 = w6 - w5;
+    w6 = 43.28990078143531 * xc_0;
+    w7 = 1209.791600944144 * w2;
+    w6 = w6 + w7;
+    w7 = 176.28123633665587 * w4;
+    w6 = w6 + w7;
+    w5 = w5 - w6;
+    w6 = w0 + w5;
+    w7 = fabs(yd_2);
+    w7 = 3.0 * w7;
+    w8 = fabs(yd_1);
+    w8 = w8 + w8;
+    w7 = w7 + w8;
+    w8 = fabs(w1);
+    w8 = w8 + w8;
+    w7 = w7 + w8;
+    w7 = w7 + 0.1;
+    w8 = w7 * w7;
+    w9 = w8 * w3;
+    w9 = w9 / 0.04;
+    w6 = w6 - w9;
+    w10 = yd_2 * w3;
+    w11 = 0.002 * w10;
+    w11 = theta_hat_0 - w11;
+    w11 = fmax(w11, 1.0);
+    w11 = fmin(w11, 4.0);
+    w12 = yd_1 * w3;
+    w13 = 0.002 * w12;
+    w13 = theta_hat_1 - w13;
+    w13 = fmax(w13, 0.0);
+    w13 = fmin(w13, 2.0);
+    w14 = w1 * w3;
+    w15 = 0.002 * w14;
+    w15 = theta_hat_2 - w15;
+    w15 = fmax(w15, (-1.0));
+    w15 = fmin(w15, 1.0);
+    w16 = 0.0034661192864873856 * w2;
+    w16 = xc_0 + w16;
+    w10 = -w10;
+    w12 = -w12;
+    w14 = -w14;
+    w9 = -w9;
+    w8 = w8 / 0.04;
+    w8 = 1257.3334817248488 + w8;
+    w17 = -yd_2;
+    w18 = -yd_1;
+    w1 = -w1;
+    w19 = -x_2;
+    w20 = -x_1;
+    w21 = sin(x_0);
+    w21 = -w21;
+    /* outputs */
+    u[0] = w6;
+    theta_next[0] = w11;
+    theta_next[1] = w13;
+    theta_next[2] = w15;
+    xc_next[0] = w16;
+    tau[0] = w10;
+    tau[1] = w12;
+    tau[2] = w14;
+    xi[0] = w3;
+    x_xi[0] = xc_0;
+    x_xi[1] = w2;
+    x_xi[2] = w4;
+    alpha_a[0] = w0;
+    alpha_s1[0] = w5;
+    alpha_s2[0] = w9;
+    k_s1[0] = 1257.3334817248488;
+    k_s1_required[0] = 1257.3334817248488;
+    h[0] = w7;
+    gain_total[0] = w8;
+    phi_d[0] = w17;
+    phi_d[1] = w18;
+    phi_d[2] = w1;
+    phi_x[0] = w19;
+    phi_x[1] = w20;
+    phi_x[2] = w21;
+}
+#endif

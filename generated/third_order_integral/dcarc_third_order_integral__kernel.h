@@ -35,4 +35,22 @@ void dcarc_third_order_integral__k_xc0(const dcarc_real *x0, const dcarc_real *y
 DCARC_THIRD_ORDER_INTEGRAL__INTERNAL
 void dcarc_third_order_integral__k_reference(const dcarc_real *t, dcarc_real *yd);
 
+#ifdef DCARC_DIAG
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) */
+/* control_diag: (t, x[3], xc[1], theta_hat[3], yd[4]) -> (u, theta_next[3], xc_next[1], tau[3],
+ * xi, x_xi[3], alpha_a, alpha_s1, alpha_s2, k_s1, k_s1_required, h, gain_total, phi_d[3],
+ * phi_x[3]) */
+DCARC_THIRD_ORDER_INTEGRAL__INTERNAL
+void dcarc_third_order_integral__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                                const dcarc_real *xc, const dcarc_real *theta_hat,
+                                                const dcarc_real *yd, dcarc_real *u,
+                                                dcarc_real *theta_next, dcarc_real *xc_next,
+                                                dcarc_real *tau, dcarc_real *xi, dcarc_real *x_xi,
+                                                dcarc_real *alpha_a, dcarc_real *alpha_s1,
+                                                dcarc_real *alpha_s2, dcarc_real *k_s1,
+                                                dcarc_real *k_s1_required, dcarc_real *h,
+                                                dcarc_real *gain_total, dcarc_real *phi_d,
+                                                dcarc_real *phi_x);
+#endif
+
 #endif /* DCARC_THIRD_ORDER_INTEGRAL__KERNEL_H */
