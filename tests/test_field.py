@@ -471,6 +471,8 @@ def test_diag_struct_holds_what_the_law_computed(prec, tmp_path):
         x0 = 0.5 * (dom[:, 0] + dom[:, 1])
         for c in (plain, diag):
             c.init(x0, c.reference(0.0))
+        twin = simulate.PythonController(d)
+        assert twin.diag == {} and twin.init(x0, plain.reference(0.0)) == 0
         for j in range(20):
             t = 0.01 * j
             x = rng.uniform(dom[:, 0], dom[:, 1]).astype(mod._DTYPE)
@@ -478,6 +480,11 @@ def test_diag_struct_holds_what_the_law_computed(prec, tmp_path):
             th, xc = diag.theta_hat.astype(float), diag.xc.astype(float)
             u = plain.step(t, x, yd)
             assert diag.step(t, x, yd) == u  # the same u, bit for bit
+            if prec == "double":  # the twin's diag: the same numbers
+                assert twin.step(t, x, yd)[0] == 0
+                for name, value in twin.diag.items():
+                    assert np.allclose(value, np.atleast_1d(diag.diag[name]), rtol=1e-12,
+                                       atol=1e-12), name
             ref = d.control(float(np.asarray(t, mod._DTYPE)), x.astype(float), xc, th,
                             yd.astype(float))
             tol = 1e-9 if prec == "double" else 2e-3

@@ -351,11 +351,21 @@ class PythonController:
         self.flags = 0
         self.flags_seen = 0
         self.initialised = False
-        self.diag: dict[str, np.ndarray] = {}
+        self._diag_args: tuple[Any, ...] | None = None  # the inputs of the last OK law call
 
     @property
     def table_rows(self) -> int:
         return 0 if self._table is None else int(self._table.shape[0])
+
+    @property
+    def diag(self) -> dict[str, np.ndarray]:
+        """What the law computed in the last OK ``step`` (or ``step_k`` without a table), as
+        the C's DCARC_DIAG struct: output name -> values; empty before (evaluated on access)."""
+        if self._diag_args is None:
+            return {}
+        f = self._diag_law
+        vals = f(*self._diag_args)
+        return {f.name_out(i): _dm(vals[i]) for i in range(3, f.n_out())}
 
     @property
     def out_of_domain(self) -> bool:
@@ -388,7 +398,7 @@ class PythonController:
         self.theta_hat, self.xc, self.steps = self._theta0.copy(), xc0, 0
         self.u_last = self._safe_u
         self.flags = self.flags_seen = self._domain_flags(x0)
-        self.diag = {}
+        self._diag_args = None
         self.initialised = True
         return OK
 
@@ -408,9 +418,7 @@ class PythonController:
         self.u_last, self.flags = u, flags
         self.flags_seen |= flags
         if diag_args is not None:
-            f = self._diag_law
-            vals = f(*diag_args)
-            self.diag = {f.name_out(i): _dm(vals[i]) for i in range(3, f.n_out())}
+            self._diag_args = diag_args
         return OK, u
 
     def step(self, t: Any, x: Any, yd: Any) -> tuple[int, float]:
