@@ -642,6 +642,11 @@ def _numbers(d: Design, js: dict[str, Any]) -> list[tuple[str, str]]:
     rows += _stage_rows(g, "k_s1", "[34]", "xi", "h")
     rows.append(("largest total gain the sampled loop bears",
                  _fmt(g["largest_bearable_total_gain"])))
+    aw = js["anti_windup"]
+    if aw is not None:
+        rows.append(("anti-wind-up clamp \\|x_c\\| ≤", _fmt(aw["xc_limit"])))
+        rows.append(("\\|u\\| bound, even after a jam (domain × x_c box × Ω_θ)",
+                     _fmt(aw["u_bound"])))
     ra = js["adaptation_rate"]
     rows.append(("adaptation as a gain ω_a = √(φ_dᵀΓφ_d), ω_a·T",
                  f"≤ {_fmt(ra['omega_a'])} 1/s, {_fmt(ra['omega_a_times_T'])}"))

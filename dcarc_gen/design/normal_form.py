@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from dcarc_gen.design.adaptation import Adaptation, alpha_a, saturate
+from dcarc_gen.design.anti_windup import clamp, xc_box
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi, transformed
 from dcarc_gen.design.linear import SampledLoop, SlidingDesign
 from dcarc_gen.design.model import SymbolicModel
@@ -129,11 +130,13 @@ def _xc0_function(lin: SlidingDesign, n: int) -> ca.Function:
     return ca.Function("xc0", [x0, yd0], [xc0], ["x0", "yd0"], ["xc0"])
 
 
-def compensator_update(loop: SampledLoop, xc: ca.SX, e1: ca.SX) -> ca.SX:
-    """x_c[k+1] = A_d x_c[k] + B_d e_1[k], the exact ZOH of [24]."""
+def compensator_update(loop: SampledLoop, xc: ca.SX, e1: ca.SX,
+                       box: FloatArray | None = None) -> ca.SX:
+    """x_c[k+1] = A_d x_c[k] + B_d e_1[k], the exact ZOH of [24], clamped to ±box
+    (anti-wind-up, :mod:`dcarc_gen.design.anti_windup`)."""
     if loop.Ad.shape[0] == 0:
         return ca.SX(0, 1)
-    return ca.mtimes(ca.DM(loop.Ad), xc) + ca.DM(loop.Bd) * e1
+    return clamp(ca.mtimes(ca.DM(loop.Ad), xc) + ca.DM(loop.Bd) * e1, box)
 
 
 def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
@@ -181,7 +184,8 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     u = saturate(a_a + alpha_s1 + alpha_s2, c.u_limit)
     tau = phi_r * xi
     theta_next = adapt.update(th, tau, c.sample_time)
-    xc_next = compensator_update(loop, xc, e1)
+    box = xc_box(spec, lin, float(min(lin.lambda_V_x, 2.0 * c.k_xi)))
+    xc_next = compensator_update(loop, xc, e1, box)
 
     out = {"u": u, "tau": tau, "theta_next": theta_next, "xc_next": xc_next, "xi": xi,
            "x_xi": x_xi, "alpha_a": a_a, "alpha_s1": alpha_s1, "alpha_s2": alpha_s2,
@@ -216,4 +220,5 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
         hint_auto="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
                   "sample time, or an explicit gain k_s1",
         hint_given="lower the explicit k_s1 (the certificate then says whether [34] still "
-                   "holds), use a smoother model, a smaller domain or a shorter sample time")
+                   "holds), use a smoother model, a smaller domain or a shorter sample time",
+        info={"xc_box": box})

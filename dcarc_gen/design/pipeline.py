@@ -22,7 +22,7 @@ from typing import Generic, TypeVar, cast
 import casadi as ca
 import numpy as np
 
-from dcarc_gen.design import domain_checks, linear, linear_spec, sampled_check
+from dcarc_gen.design import anti_windup, domain_checks, linear, linear_spec, sampled_check
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
@@ -47,6 +47,17 @@ class Forward(Generic[T]):
 
     def __get__(self, obj: object, owner: type | None = None) -> T:
         return cast(T, self._get(obj))
+
+
+@dataclass(frozen=True)
+class AntiWindup:
+    """|x_c,i| ≤ box_i (the clamp in the generated step), the |ξ| it implies while the
+    state is in the domain, and a proved bound of |u| over the domain × box × Ω_θ ×
+    window: the largest command even after the axis was jammed."""
+
+    box: FloatArray
+    xi_bound: float
+    u_bound: float
 
 
 @dataclass
@@ -76,6 +87,8 @@ class Design:
     warnings: list[str] = field(default_factory=list)
     adaptation_rate: AdaptationRate = field(default_factory=lambda: AdaptationRate(0, 0, None))
     """ω_a = max √(φ_dᵀΓφ_d) and ω_a·T: how fast θ̂ moves, sampled (theory §6)."""
+    anti_windup: AntiWindup | None = None
+    """The x_c box of the anti-wind-up clamp and what it bounds (theory §7)."""
     reference_peaks: FloatArray = field(default_factory=lambda: np.zeros(0))
     """Proved upper bounds of max |y_d^(k)| over the time window, k = 0, 1, …
     (interval branch and bound: the plausibility limits of the generated C)."""
@@ -352,6 +365,13 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                   functions=functions, lambda_V=last.lambda_V, epsilon_V=last.epsilon_V,
                   certified=certified, certificate=lines, warnings=warnings,
                   reference_peaks=peaks, adaptation_rate=rate)
+    box = stages[0].info.get("xc_box")
+    if box is not None:
+        d.anti_windup = AntiWindup(
+            box=box, xi_bound=anti_windup.xi_bound(spec, lin, box),
+            u_bound=anti_windup.command_bound(spec, functions["control"], reference,
+                                              adapt.theta_min, adapt.theta_max, box,
+                                              model.param_names))
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)

@@ -98,6 +98,9 @@ def design_json(d: Design) -> dict[str, Any]:
         "adaptation_rate": {"omega_a": d.adaptation_rate.omega,
                             "omega_a_times_T": d.adaptation_rate.omega_T,
                             "dominant_parameter": d.adaptation_rate.dominant},
+        "anti_windup": None if d.anti_windup is None else {
+            "xc_limit": _mat(d.anti_windup.box), "xi_bound": _num(d.anti_windup.xi_bound),
+            "u_bound": _num(d.anti_windup.u_bound)},
         "certified": d.certified,
         "certificate": list(d.certificate),
         "warnings": list(d.warnings),
@@ -208,6 +211,10 @@ def design_text(d: Design) -> str:
         w("  A_c =\n" + _fmt_mat(lin.A_c))
         w("  B_c =\n" + _fmt_mat(lin.B_c))
         w("  C_c =\n" + _fmt_mat(lin.C_c))
+    if d.anti_windup is not None:
+        aw = d.anti_windup
+        w(f"  anti-wind-up: |x_c| ≤ {np.array2string(aw.box, precision=6)} (clamp); in the "
+          f"domain |ξ| ≤ {aw.xi_bound:.6g}, |u| ≤ {aw.u_bound:.6g} even after a jam")
     if lin.m:
         w("  A_ξ [29] =\n" + _fmt_mat(lin.A_xi))
         w("  achieved poles: " + ", ".join(_pole(z) for z in

@@ -299,7 +299,18 @@ class Controller(_Model):
     safe_u: Union[float, Literal["hold"]] = Field(
         0.0, description="the output of the generated init/step on any error: a number, or "
         "hold (the command of the last OK step; 0 before the first one)")
+    xc_limit: Union[Literal["auto", "none"], list[float]] = Field(
+        "auto", description="anti-wind-up box |x_c,i| ≤ limit_i on the compensator state: "
+        "auto (derived from the operating domain and P_ξ, theory §7; none with input "
+        "dynamics), none, or one positive number per compensator state")
     limits: Limits = Field(default_factory=Limits)
+
+    @field_validator("xc_limit")
+    @classmethod
+    def _xc_limit(cls, v):
+        if isinstance(v, list) and not all(math.isfinite(x) and x > 0 for x in v):
+            raise ValueError("every x_c limit must be a finite number > 0")
+        return v
 
     @model_validator(mode="after")
     def _safe_u(self):

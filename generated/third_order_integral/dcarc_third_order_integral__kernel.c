@@ -7,7 +7,7 @@
 #include "dcarc_third_order_integral__kernel.h"
 
 /* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
- * [4], ZOH of [24] (94 CasADi instructions) */
+ * [4], ZOH of [24] (98 CasADi instructions) */
 /* control: (t, x[3], xc[1], theta_hat[3], yd[4]) -> (u, theta_next[3], xc_next[1]) */
 void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real *x,
                                            const dcarc_real *xc, const dcarc_real *theta_hat,
@@ -28,7 +28,7 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
     const dcarc_real yd_2 = yd[2];
     const dcarc_real yd_3 = yd[3];
     (void)t;
-    /* intermediate terms (60) */
+    /* intermediate terms (62) */
     w0 = yd_2 * theta_hat_0;
     w1 = yd_1 * theta_hat_1;
     w0 = w0 + w1;
@@ -89,6 +89,8 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
     w1 = fmin(w1, 1.0);
     w2 = 0.0034661192864873856 * w2;
     w2 = xc_0 + w2;
+    w2 = fmax(w2, (-24.82857944608364));
+    w2 = fmin(w2, 24.82857944608364);
     /* outputs */
     u[0] = w0;
     theta_next[0] = w4;
@@ -156,7 +158,7 @@ void dcarc_third_order_integral__k_reference(const dcarc_real *t, dcarc_real *yd
 
 #ifdef DCARC_DIAG
 
-/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (128 CasADi
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (132 CasADi
  * instructions) */
 /* control_diag: (t, x[3], xc[1], theta_hat[3], yd[4]) -> (u, theta_next[3], xc_next[1], tau[3],
  * xi, x_xi[3], alpha_a, alpha_s1, alpha_s2, k_s1, k_s1_required, h, gain_total, phi_d[3],
@@ -187,7 +189,7 @@ void dcarc_third_order_integral__k_control_diag(const dcarc_real *t, const dcarc
     const dcarc_real yd_2 = yd[2];
     const dcarc_real yd_3 = yd[3];
     (void)t;
-    /* intermediate terms (73) */
+    /* intermediate terms (75) */
     w0 = yd_2 * theta_hat_0;
     w1 = yd_1 * theta_hat_1;
     w0 = w0 + w1;
@@ -248,6 +250,8 @@ void dcarc_third_order_integral__k_control_diag(const dcarc_real *t, const dcarc
     w15 = fmin(w15, 1.0);
     w16 = 0.0034661192864873856 * w2;
     w16 = xc_0 + w16;
+    w16 = fmax(w16, (-24.82857944608364));
+    w16 = fmin(w16, 24.82857944608364);
     w10 = -w10;
     w12 = -w12;
     w14 = -w14;
