@@ -73,12 +73,28 @@ def design_for(spec_path: str) -> Design:
     return design(load_spec(spec_path))
 
 
-def generate_into(spec_path, out_dir, precision="double", table_end=None):
-    """Generate a spec's controller into ``out_dir``: (design, folder)."""
-    d = design_for(str(spec_path))
-    folder = generate(d, Path(spec_path).read_bytes(), out_dir,
-                      CConfig(precision=precision, table_end=table_end))
+def generate_into(spec_path, out_dir, precision="double", table_end=None, rate_check=False):
+    """Generate a spec's controller into ``out_dir``: (design, folder).
+
+    Without ``rate_check`` the spec's ``limits.sensor_rate_margin`` is set to null: most
+    tests feed the generated step unrelated inputs one after the other (random states,
+    repeated times), which the rate plausibility check rightly refuses; it has its own
+    tests (``rate_check=True``, as shipped)."""
+    if rate_check:
+        d = design_for(str(spec_path))
+        data = Path(spec_path).read_bytes()
+    else:
+        d, data = _without_rate_check(str(spec_path))
+    folder = generate(d, data, out_dir, CConfig(precision=precision, table_end=table_end))
     return d, folder
+
+
+@cache
+def _without_rate_check(spec_path: str):
+    data = YAML(typ="safe").load(Path(spec_path).read_text())
+    data["controller"].setdefault("limits", {})["sensor_rate_margin"] = None
+    text = to_yaml(data)
+    return design(load_spec_text(text, Path(spec_path).name)), text.encode()
 
 
 def import_wrapper(folder: Path):

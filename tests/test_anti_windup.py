@@ -33,7 +33,10 @@ int main(void) {
         dcarc_NAME_reference((dcarc_real)t, yd);
         for (int i = 0; i < DCARC_UNAME_NX; ++i) x[i] = yd[i];
         if (k < n_jam) { x[0] = X1; for (int i = 1; i < DCARC_UNAME_NX; ++i) x[i] = 0; }
-        if (dcarc_NAME_step(&s, (dcarc_real)t, x, yd, &u)) return 3;
+        int code = dcarc_NAME_step(&s, (dcarc_real)t, x, yd, &u);
+        /* the jump to the jammed reading and back is a glitch until the rate check's
+           allowance covers it (then the reading is taken): refused samples are fine */
+        if (code != DCARC_UNAME_OK && code != DCARC_UNAME_ERR_IMPLAUSIBLE) return 3;
         for (int j = 0; j < DCARC_UNAME_NC; ++j)
             if (fabs(s.xc[j]) > xc_max) xc_max = fabs(s.xc[j]);
         if (k < n_jam) { if (fabs(u) > u_jam) u_jam = fabs(u); }

@@ -233,7 +233,8 @@ def test_u_limit_saturates_and_is_reported(tmp_path):
     from dcarc_gen.spec import load_spec_text
 
     text = (ROOT / "examples" / "linear_motor.yaml").read_text()
-    text = text.replace("  k_xi: 40", "  u_limit: 2.0\n  k_xi: 40", 1)
+    text = text.replace("  k_xi: 40", "  u_limit: 2.0\n  limits: {sensor_rate_margin: null}\n"
+                        "  k_xi: 40", 1)   # unrelated inputs below: no rate check
     assert "u_limit" in text
     spec_file = tmp_path / "lim.yaml"
     spec_file.write_text(text)

@@ -285,11 +285,12 @@ int main(void) {{
     assert float(out[2]) == pytest.approx(expect(s2, -1), rel=1e-14)
 
 
-def test_folder_carries_spec_and_hash(generated):
+def test_folder_carries_spec_and_hash(tmp_path):
     import hashlib
 
     for stem in IDS:
-        _, folder = generated[(stem, "double")]
+        _, folder = generate_into(ROOT / "examples" / f"{stem}.yaml", tmp_path / stem,
+                                  rate_check=True)   # the example exactly as shipped
         spec = (folder / "spec.yaml").read_bytes()
         assert spec == (ROOT / "examples" / f"{stem}.yaml").read_bytes()
         sha = hashlib.sha256(spec).hexdigest()

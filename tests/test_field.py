@@ -49,6 +49,7 @@ def _yaml_data(path):
 def _variant(tmp_path, base, edit, name):
     """A spec file derived from ``base`` by ``edit(data)``: (design, spec path)."""
     data = _yaml_data(base)
+    data["controller"].setdefault("limits", {})["sensor_rate_margin"] = None  # unrelated inputs
     edit(data)
     data["name"] = name
     path = tmp_path / f"{name}.yaml"
@@ -254,7 +255,10 @@ def test_step_k_phase_is_exact_for_ever(prec, tmp_path):
         assert k0 % N == 0
         c = mod.Controller()
         c.init(xs[0], c.reference(0.0))
-        runs.append(([c.step_k(k0 + 137 + j, x) for j, x in enumerate(xs)], _state_bytes(c)))
+        us = [c.step_k(k0 + 137 + j, x) for j, x in enumerate(xs)]
+        assert c.state.k_last == k0 + 137 + len(xs) - 1
+        c.state.k_last = 0   # the only field that records k itself
+        runs.append((us, _state_bytes(c)))
     assert all(r == runs[0] for r in runs[1:])
     if prec == "double":  # step_k(k) is step(t = k*T) with the reference at t
         c = mod.Controller()

@@ -184,6 +184,17 @@ def _sequence(d, table):
     return seq
 
 
+def _without_rate_check(spec, tmp_path):
+    from helpers import to_yaml
+    from ruamel.yaml import YAML
+
+    data = YAML(typ="safe").load(spec.read_text())
+    data["controller"].setdefault("limits", {})["sensor_rate_margin"] = None
+    out = tmp_path / spec.name
+    out.write_text(to_yaml(data))
+    return out
+
+
 def _tables(stem):
     d = design_for(str(ROOT / "examples" / f"{stem}.yaml"))
     return [None] if d.backstepping is not None else [None, TABLE_END]
@@ -191,7 +202,9 @@ def _tables(stem):
 
 @pytest.mark.parametrize("stem,table", [(s, t) for s in IDS for t in _tables(s)])
 def test_faulty_sequence_same_in_c_and_python(stem, table, tmp_path):
-    spec = ROOT / "examples" / f"{stem}.yaml"
+    # the plausibility window and the other checks; the rate check (jumps since the last
+    # accepted sample) is off here and has its own sequence below
+    spec = _without_rate_check(ROOT / "examples" / f"{stem}.yaml", tmp_path)
     d = design_for(str(spec))
     _, folder = generate_into(spec, tmp_path, "double", table_end=table)
     sides = {"c": _C(import_wrapper(folder)), "python": _Py(d, table)}
@@ -344,6 +357,8 @@ def test_periodic_hold_saturation_same_in_c_and_python(tmp_path):
 
     data = YAML(typ="safe").load((ROOT / "examples" / "firmware" / "servo.yaml").read_text())
     data["controller"]["u_limit"] = 3.0
+    # random readings far apart: the rate check (its own test above) is off here
+    data["controller"].setdefault("limits", {})["sensor_rate_margin"] = None
     d = design_of(data)
     spec = tmp_path / "servo.yaml"
     spec.write_text(to_yaml(data))
@@ -390,3 +405,75 @@ def test_periodic_hold_saturation_same_in_c_and_python(tmp_path):
         elif expect_u == 0.0:
             assert u_c == 0.0
     assert sides["c"].c.flags_seen & 1 and ok_u is not None
+
+
+@pytest.mark.parametrize("api", ["step", "step_k"])
+def test_rate_glitch_and_resync_same_in_c_and_python(api, tmp_path):
+    """third_order_integral: a 4 m glitch of x1 for one sample is refused (state unchanged),
+    the next sample is accepted; a real 0.5 m step of the sensor is refused until the
+    allowance samples·dx (dx = margin·T·max|x2| over the domain = 10·1e-4·1.5, computed
+    here from the spec) covers it, then accepted. Both backends alike."""
+    spec = ROOT / "examples" / "third_order_integral.yaml"
+    d = design_for(str(spec))
+    _, folder = generate_into(spec, tmp_path, rate_check=True)
+    sides = {"c": _C(import_wrapper(folder)), "python": _Py(d, None)}
+    T = d.sample_time
+    margin = d.spec.controller.limits.sensor_rate_margin
+    # ẋ1 = x2, ẋ2 = x3: the largest |x_{i+1}| over the domain; x3 (ẋ3 has u): unchecked
+    dx = np.array([margin * T * max(abs(v) for v in d.spec.domain[s]) for s in ("x2", "x3")]
+                  + [0.0])
+
+    def x_at(k, offset=0.0):
+        x = np.array(d.functions["reference"](k * T), dtype=float).ravel()[: d.nx]
+        x[0] += offset
+        return x
+
+    def call(side, k, x):
+        if api == "step":
+            yd = np.array(d.functions["reference"](k * T), dtype=float).ravel()
+            return side.step(k * T, x, yd)
+        return side.step_k(k, x)
+
+    x_last, k_last = x_at(0), None
+    for s in sides.values():
+        assert s.init(x_last, np.array(d.functions["reference"](0.0)).ravel()) == 0
+    need = int(np.ceil(0.5 / dx[0]))           # about the samples a 0.5 m step must wait
+    schedule = [(1, 0.0), (2, 4.0), (3, 0.0)] + [(3 + j, 0.5) for j in range(1, 2 * need)]
+    seen = set()
+    for k, off in schedule:
+        x = x_at(k, off)
+        if k_last is None:
+            want = status.OK                    # the first step after init: nothing to compare
+        else:
+            allowed = max(1, k - k_last) * dx
+            jumped = (np.abs(x - x_last) > allowed) & (dx > 0)
+            want = status.ERR_IMPLAUSIBLE if jumped.any() else status.OK
+        before = {n: s.state() for n, s in sides.items()}
+        got = {n: call(s, k, x) for n, s in sides.items()}
+        assert got["c"][0] == got["python"][0] == want, (k, off, got)
+        seen.add((off, want))
+        if want == status.OK:
+            x_last, k_last = x, k
+        else:
+            for n, s in sides.items():
+                assert all(np.array_equal(a, b) for a, b in zip(s.state(), before[n])), n
+    # the glitch was refused, the sample after it accepted, the real step refused, then taken
+    assert {(4.0, status.ERR_IMPLAUSIBLE), (0.0, status.OK), (0.5, status.ERR_IMPLAUSIBLE),
+            (0.5, status.OK)} <= seen
+
+
+def test_glitch_inside_the_window_keeps_the_guarantee():
+    """One sample of x1 read 4 m off (inside the ±4.2 m plausibility window of
+    third_order_integral) is refused by the rate check, and e1 stays within the
+    guaranteed final bound (C closed loop)."""
+    d = design_for(str(ROOT / "examples" / "third_order_integral.yaml"))
+    rs = resolve(Scenario(name="glitch", theta="initial", delta=0.0, duration=1.0), d)
+    N = round(rs.duration / d.sample_time)
+    noise = np.zeros((N + 1, d.nx))
+    noise[5000, 0] = 4.0
+    log = simulate.run_c(d, rs, noise=noise)
+    assert log.codes[5000] == status.ERR_IMPLAUSIBLE
+    assert np.count_nonzero(log.codes) == 1
+    yd = np.array(d.functions["reference"].map(log.t.size)(log.t[None, :]), dtype=float)
+    e1 = log.x[:, 0] - yd[0]
+    assert np.max(np.abs(e1)) <= d.e1_final_bound

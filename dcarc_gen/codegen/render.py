@@ -430,6 +430,19 @@ def plausibility_limits(d: Design) -> Limits:
                   yd_abs=np.minimum(yd_abs, FLOAT32_CAP))
 
 
+def _rate_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
+    """README rows of the rate check: the largest jump per sample of each measured state,
+    and after how many samples a jump across the whole plausibility window is taken."""
+    rows = []
+    for s, dx, lo, hi in zip(lim.names, d.sensor_steps, lim.x_lo, lim.x_hi):
+        if dx > 0:
+            rows.append((s, f"{float(dx):.6g} per sample (a jump across the window is "
+                            f"accepted after {math.ceil((hi - lo) / dx)} samples)"))
+        else:
+            rows.append((s, "not checked (its rate depends on the command; set u_limit)"))
+    return rows
+
+
 def _limit_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
     """README rows: one interval per measured state and per reference derivative (the
     double-precision limits, shortest round-trip decimal; a single-precision build
@@ -444,10 +457,10 @@ def _limit_rows(d: Design, lim: Limits) -> list[tuple[str, str]]:
 
 def _struct_bytes(d: Design, real_bytes: int) -> int:
     """sizeof the state struct on a 64-bit host (without DCARC_DIAG): the reals (theta_hat,
-    x_c, u_last), padded, then unsigned long steps, then three uint32_t (magic, flags,
-    flags_seen), padded."""
-    reals = (d.n_p + max(d.n_c, 1) + 1) * real_bytes
-    tail = HOST_WORD + 3 * 4
+    x_c, u_last, x_last, t_last), padded, then unsigned long steps and uint64_t k_last,
+    then four uint32_t (magic, flags, flags_seen, last_api), padded."""
+    reals = (d.n_p + max(d.n_c, 1) + 1 + d.nx + 1) * real_bytes
+    tail = 2 * HOST_WORD + 4 * 4
     return -(-reals // HOST_WORD) * HOST_WORD + -(-tail // HOST_WORD) * HOST_WORD
 
 
@@ -528,7 +541,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "fsuffix": prec.suffix, "footprint": None,
         "float32_notes": float32_notes(d) if config.precision == "single" else [],
         "x_lo": literals(lim.x_lo), "x_hi": literals(lim.x_hi), "yd_abs": literals(lim.yd_abs),
-        "limit_rows": _limit_rows(d, lim),
+        "limit_rows": _limit_rows(d, lim), "rate_rows": _rate_rows(d, lim),
         "name": name, "NAME": name.upper(), "lib": f"dcarc_{name}", "version": __version__,
         "spec_sha256": sha, "precision": config.precision, "real": prec.ctype,
         "real_macro": "DOUBLE" if prec.ctype == "double" else "FLOAT",
@@ -541,6 +554,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "flags": FLAGS, "flags_py": [f'"{f.name}": {f.bit}' for f in FLAGS],
         "magic": f"0x{state_magic(sha):08X}",
         "dom_lo": literals(dom_lo), "dom_hi": literals(dom_hi),
+        "dx_max": literals(np.asarray(d.sensor_steps, dtype=float)),
         "dom_rows": [(s_, f"[{lo!r}, {hi!r}]") for s_, lo, hi in zip(names_x, dom_lo, dom_hi)],
         "dom_py": repr([[lo, hi] for lo, hi in zip(dom_lo, dom_hi)]),
         "u_limit": None if u_limit is None else prec.literal(u_limit),
@@ -554,7 +568,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "api": _api(name),
         "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
                     for fn in ("init", "step", "step_k")},
-        "zero": prec.literal(0.0), "theta0": literals(d.theta0),
+        "zero": prec.literal(0.0), "one": prec.literal(1.0), "theta0": literals(d.theta0),
         "state_list": ", ".join(measured_names(d)), "output_name": output_name,
         "param_list": ", ".join(d.model.param_names),
         "states_py": repr(measured_names(d)), "params_py": repr(list(d.model.param_names)),

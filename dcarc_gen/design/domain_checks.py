@@ -14,6 +14,7 @@ and makes the design NOT CERTIFIED.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -209,3 +210,45 @@ def reference_peaks(spec: Spec, model: SymbolicModel) -> FloatArray:
     out = [proofs.maximum(ca.fabs(e), syms, box, rtol=PEAK_RTOL, max_boxes=PEAK_BOXES).upper
            for e in model.yd]
     return np.array(out, dtype=float)
+
+
+def sensor_steps(spec: Spec, model: SymbolicModel) -> FloatArray:
+    """The largest plausible change of each measured state in one sample (0: unchecked).
+
+    margin·T·max|ẋ_i| with ẋ_i = x_{i+1} (its domain) for i < n, and for x_n the proved
+    max of |f_0 + φᵀθ| + δ over domain × Ω_θ × window plus the largest |u| (the input's
+    domain with input dynamics, else u_limit; unchecked without either). With input
+    dynamics the input itself is checked only with u_limit (its rate is v).
+    """
+    c = spec.controller
+    margin = c.limits.sensor_rate_margin
+    states = list(model.state_names)
+    n = model.n
+    names = states + ([spec.plant.input] if spec.has_input_dynamics else [])
+    out = np.zeros(len(names))
+    if margin is None:
+        return out
+    T = c.sample_time
+    for i in range(n - 1):
+        lo, hi = spec.domain[states[i + 1]]
+        out[i] = margin * T * max(abs(lo), abs(hi))
+    u_max = None
+    if spec.has_input_dynamics:
+        lo, hi = spec.domain[spec.plant.input]
+        u_max = max(abs(lo), abs(hi))
+    elif c.u_limit is not None:
+        u_max = c.u_limit
+    symbols = model.named_symbols()
+    box = interval_box(model, spec, u=spec.has_input_dynamics)
+    if u_max is not None:
+        f = proofs.maximum(ca.fabs(model.f0 + ca.dot(model.theta, model.phi)) + model.delta,
+                           symbols, box, rtol=0.1, max_boxes=100).upper
+        if math.isfinite(f):
+            out[n - 1] = margin * T * (f + u_max)
+    if spec.has_input_dynamics and c.u_limit is not None and model.phi_u is not None \
+            and model.fu0 is not None and model.delta_u is not None:
+        g = proofs.maximum(ca.fabs(model.fu0 + ca.dot(model.theta, model.phi_u)) +
+                           model.delta_u, symbols, box, rtol=0.1, max_boxes=100).upper
+        if math.isfinite(g):
+            out[n] = margin * T * (g + c.u_limit)
+    return out

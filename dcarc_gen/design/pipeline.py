@@ -90,6 +90,9 @@ class Design:
     anti_windup: AntiWindup | None = None
     """The x_c box of the anti-wind-up clamp and what it bounds (theory §7)."""
     reference_peaks: FloatArray = field(default_factory=lambda: np.zeros(0))
+    sensor_steps: FloatArray = field(default_factory=lambda: np.zeros(0))
+    """The largest plausible change of each measured state in one sample (0: not
+    checked): the generated step's rate plausibility (theory §8)."""
     """Proved upper bounds of max |y_d^(k)| over the time window, k = 0, 1, …
     (interval branch and bound: the plausibility limits of the generated C)."""
 
@@ -359,12 +362,13 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                             "reached and the guarantee does not apply")
 
     peaks = domain_checks.reference_peaks(spec, model)
+    steps = domain_checks.sensor_steps(spec, model)
     d = Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
                   stages=stages, law=law, realisation=choice.realisation,
                   requested_poles=choice.requested_poles,
                   functions=functions, lambda_V=last.lambda_V, epsilon_V=last.epsilon_V,
                   certified=certified, certificate=lines, warnings=warnings,
-                  reference_peaks=peaks, adaptation_rate=rate)
+                  reference_peaks=peaks, adaptation_rate=rate, sensor_steps=steps)
     box = stages[0].info.get("xc_box")
     if box is not None:
         d.anti_windup = AntiWindup(

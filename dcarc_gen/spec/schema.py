@@ -252,6 +252,10 @@ class Limits(_Model):
                                  "(status 5) measurements beyond the domain widened by this "
                                  "many widths, and references beyond this many times their "
                                  "largest value: sensor faults that would poison x_c and θ̂")
+    sensor_rate_margin: Optional[float] = Field(
+        10.0, gt=0, description="the generated step also refuses (status 5) a measurement "
+        "that moved further since the last accepted one than this many times what the plant "
+        "can move in that time (the domain's rates; null: no rate check)")
     enforce: bool = Field(True, description="refuse a design the sampled loop cannot bear "
                           "(false: emit it anyway, with a warning, e.g. to study it)")
 

@@ -339,6 +339,7 @@ class PythonController:
         self._time = time_model(design)
         self._safe_u, self._hold = safe_u_setting(design.spec.controller.safe_u)
         self._u_limit = design.spec.controller.u_limit
+        self._dx = np.asarray(design.sensor_steps, dtype=float)
         self.nx, self.nyd = design.nx, design.nyd
         self.sample_time = T = design.sample_time
         self._t_first = self._time.k_first * T - 0.5 * T
@@ -350,6 +351,8 @@ class PythonController:
         self.u_last = 0.0
         self.flags = 0
         self.flags_seen = 0
+        self.x_last = np.zeros(design.nx)
+        self.t_last, self.k_last, self.last_api = 0.0, 0, 0
         self.initialised = False
         self._diag_args: tuple[Any, ...] | None = None  # the inputs of the last OK law call
 
@@ -397,6 +400,7 @@ class PythonController:
             return ERR_NUMERIC
         self.theta_hat, self.xc, self.steps = self._theta0.copy(), xc0, 0
         self.u_last = self._safe_u
+        self.x_last, self.t_last, self.k_last, self.last_api = x0.copy(), 0.0, 0, 0
         self.flags = self.flags_seen = self._domain_flags(x0)
         self._diag_args = None
         self.initialised = True
@@ -407,14 +411,25 @@ class PythonController:
             return False
         return yd is None or not np.any(np.abs(yd) > self._yd_abs)
 
-    def _commit(self, out: Any, flags: int, diag_args: tuple[Any, ...] | None
-                ) -> tuple[int, float]:
+    def resync(self) -> None:
+        """As the driver's ``resync``: the next step is not rate-checked."""
+        self.last_api = 0
+
+    def _rate_ok(self, x: np.ndarray, samples: float) -> bool:
+        """As dcarc_rate_ok: x moved at most max(1, samples)·dx_max since the last OK x."""
+        samples = samples if samples >= 1.0 else 1.0
+        moved = np.abs(x - self.x_last) > samples * self._dx
+        return not np.any(moved & (self._dx > 0))
+
+    def _commit(self, out: Any, flags: int, diag_args: tuple[Any, ...] | None,
+                last: tuple[np.ndarray, float, int, int]) -> tuple[int, float]:
         u, th, xc = float(out[0]), _dm(out[1]), _dm(out[2])
         if not (np.isfinite(u) and np.all(np.isfinite(th)) and np.all(np.isfinite(xc))):
             return ERR_NUMERIC, self._error_u()
         if self._u_limit is not None and abs(u) >= self._u_limit:
             flags |= FLAG_SATURATED
         self.theta_hat, self.xc, self.steps = th, xc, self.steps + 1
+        self.x_last, self.t_last, self.k_last, self.last_api = last[0].copy(), *last[1:]
         self.u_last, self.flags = u, flags
         self.flags_seen |= flags
         if diag_args is not None:
@@ -430,13 +445,15 @@ class PythonController:
         t, x, yd = float(t), _vector(x), _vector(yd)
         if not (np.isfinite(t) and np.all(np.isfinite(x)) and np.all(np.isfinite(yd))):
             return ERR_INPUT, self._error_u()
-        if not self._plausible(x, yd):
+        if not self._plausible(x, yd) or (
+                self.last_api == 1 and
+                not self._rate_ok(x, abs(t - self.t_last) / self.sample_time)):
             return ERR_IMPLAUSIBLE, self._error_u()
         flags = self._domain_flags(x)
         if not self._time.periodic and (t < self._t_first or t > self._t_last):
             flags |= FLAG_OUT_OF_TIME
         args = (t, x, self.xc, self.theta_hat, yd)
-        return self._commit(self._law["control"](*args), flags, args)
+        return self._commit(self._law["control"](*args), flags, args, (x, t, 0, 1))
 
     def step_k(self, k: int, x: Any) -> tuple[int, float]:
         """One sample at t = k·T (k the sample count): the reference from the off-line
@@ -458,7 +475,8 @@ class PythonController:
         x = _vector(x)
         if not np.all(np.isfinite(x)):
             return ERR_INPUT, self._error_u()
-        if not self._plausible(x, None):
+        if not self._plausible(x, None) or (
+                self.last_api == 2 and not self._rate_ok(x, float(abs(k - self.k_last)))):
             return ERR_IMPLAUSIBLE, self._error_u()
         flags = self._domain_flags(x)
         if self._table is not None:
@@ -466,10 +484,10 @@ class PythonController:
             t = float(k) * self.sample_time
             return self._commit(self._law["control_tab"](t, x, self.xc, self.theta_hat,
                                                          row[: self.nyd], row[self.nyd:]),
-                                flags, None)
+                                flags, None, (x, t, k, 2))
         t = float(k % tm.period_samples if tm.periodic else k) * self.sample_time
         args = (t, x, self.xc, self.theta_hat, self.reference(t))
-        return self._commit(self._law["control"](*args), flags, args)
+        return self._commit(self._law["control"](*args), flags, args, (x, t, k, 2))
 
 
 def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = None,

@@ -43,6 +43,31 @@ static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
     return 1;
 }
 
+/* Rate plausibility: the largest change of each measured state in one sample that the
+ * plant allows (limits.sensor_rate_margin times T times its largest rate over the domain;
+ * 0: not checked). A measurement further than samples * this from the last accepted one
+ * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
+ * the samples elapsed, a real jump of the sensor is accepted after at most
+ * (plausibility window width) / (this) samples. */
+static const dcarc_real dcarc_dx_max[DCARC_FIRST_ORDER_NX] = { 0.0 };
+
+/* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
+static int dcarc_rate_ok(const dcarc_first_order_state *s, const dcarc_real x[],
+                         dcarc_real samples)
+{
+    int i;
+    if (!(samples >= 1.0)) {
+        samples = 1.0;
+    }
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        if (dcarc_dx_max[i] > 0.0 &&
+            fabs(x[i] - s->x_last[i]) > samples * dcarc_dx_max[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
 static uint32_t dcarc_domain_flags(const dcarc_real x[])
 {
@@ -99,6 +124,12 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
         s->xc[i] = xc0[i];
     }
     s->u_last = DCARC_FIRST_ORDER_SAFE_U;
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        s->x_last[i] = x0[i];
+    }
+    s->t_last = 0.0;
+    s->k_last = 0u;
+    s->last_api = 0u;
     s->steps = 0UL;
     s->flags = dcarc_domain_flags(x0);
     s->flags_seen = s->flags;
@@ -111,7 +142,8 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
 
 /* The end of step and step_k: the new values into *s and *u when all are finite. */
 static int dcarc_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcarc_real th_new[],
-                        const dcarc_real xc_new[], uint32_t flags, dcarc_real *u)
+                        const dcarc_real xc_new[], uint32_t flags, const dcarc_real x[],
+                        dcarc_real t, uint64_t k, uint32_t api, dcarc_real *u)
 {
     int i;
     if (!isfinite(u_new) ||
@@ -125,6 +157,12 @@ static int dcarc_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcar
     for (i = 0; i < DCARC_FIRST_ORDER_NC; ++i) {
         s->xc[i] = xc_new[i];
     }
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = k;
+    s->last_api = api;
     s->u_last = u_new;
     s->flags = flags;
     s->flags_seen |= flags;
@@ -158,7 +196,10 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
         !dcarc_finite(yd, DCARC_FIRST_ORDER_NYD)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
-    if (!dcarc_plausible(x, yd)) {
+    if (!dcarc_plausible(x, yd) ||
+        (s->last_api == 1u &&
+         !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
+                              DCARC_FIRST_ORDER_SAMPLE_TIME))) {
         return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
@@ -176,13 +217,13 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
 #ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
     if (code == DCARC_FIRST_ORDER_OK) {
         s->diag = dg;
     }
     return code;
 #else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
 #endif
 }
 
@@ -215,7 +256,10 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
     if (!dcarc_finite(x, DCARC_FIRST_ORDER_NX)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
-    if (!dcarc_plausible(x, NULL)) {
+    if (!dcarc_plausible(x, NULL) ||
+        (s->last_api == 2u &&
+         !dcarc_rate_ok(s, x, (dcarc_real)(k >= s->k_last ? k - s->k_last
+                                                           : s->k_last - k)))) {
         return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
@@ -231,13 +275,13 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
 #ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
     if (code == DCARC_FIRST_ORDER_OK) {
         s->diag = dg;
     }
     return code;
 #else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, u);
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
 #endif
 }
 

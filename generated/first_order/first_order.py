@@ -73,8 +73,10 @@ class DcarcError(RuntimeError):
 
 
 _STATE_FIELDS = [("theta_hat", _REAL * NP), ("xc", _REAL * 1), ("u_last", _REAL),
-                 ("steps", ctypes.c_ulong), ("magic", ctypes.c_uint32),
-                 ("flags", ctypes.c_uint32), ("flags_seen", ctypes.c_uint32)]
+                 ("x_last", _REAL * NX), ("t_last", _REAL),
+                 ("steps", ctypes.c_ulong), ("k_last", ctypes.c_uint64),
+                 ("magic", ctypes.c_uint32), ("flags", ctypes.c_uint32),
+                 ("flags_seen", ctypes.c_uint32), ("last_api", ctypes.c_uint32)]
 
 
 class State(ctypes.Structure):
@@ -325,6 +327,11 @@ class Controller:
         if code:
             raise DcarcError(code, "step_k")
         return float(self._u.value)
+
+    def resync(self) -> None:
+        """Forget the last accepted measurement: the next step is not rate-checked (after a
+        known jump of the sensor, or between unrelated test inputs; in C: s.last_api = 0)."""
+        self.state.last_api = 0
 
     def reference(self, t) -> np.ndarray:
         """y_d(t), y_d'(t), … (NYD values)."""

@@ -109,10 +109,15 @@ typedef struct {
     dcarc_real theta_hat[3];  /* parameter estimates, always in [theta_min, theta_max] */
     dcarc_real xc[1];  /* compensator state x_c */
     dcarc_real u_last;  /* the command of the last OK step (SAFE_U after init) */
+    dcarc_real x_last[3];  /* x of the last OK step (the rate plausibility check) */
+    dcarc_real t_last;  /* t of the last OK step */
     unsigned long steps;  /* successful steps since init */
+    uint64_t k_last;  /* k of the last OK step_k */
     uint32_t magic;  /* written by init: the state is valid */
     uint32_t flags;  /* the FLAG_* bits of the last accepted call */
     uint32_t flags_seen;  /* every flag raised since init */
+    uint32_t last_api;  /* 0 after init, 1 after an OK step, 2 after an OK step_k; set it
+                           to 0 to accept the next sample without the rate check */
 #ifdef DCARC_DIAG
     dcarc_third_order_integral_diag diag;  /* the law at the last OK step */
 #endif
