@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf */
+ * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
 #include <math.h>
 
 #include "dcarc_linear_motor_force.h"

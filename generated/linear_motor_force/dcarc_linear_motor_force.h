@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf */
+ * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
 #ifndef DCARC_LINEAR_MOTOR_FORCE_H
 #define DCARC_LINEAR_MOTOR_FORCE_H
 
@@ -46,7 +46,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_LINEAR_MOTOR_FORCE_SPEC_SHA256 \
-    "3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf"
+    "a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4"
 #define DCARC_LINEAR_MOTOR_FORCE_TOOL_VERSION "dcarc-gen 0.1.0"
 
 /* All controller memory: no malloc, no globals; instances are independent. */

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf */
+ * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -50,10 +50,10 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w6 = 40.0 * w5;
     w7 = x_1 - yd_1;
     w8 = w6 + w7;
-    w9 = (-61.88854381999832) * w8;
+    w9 = (-24.853333333333335) * w8;
     w7 = 40.0 * w7;
     w7 = w9 - w7;
-    w9 = 17.888543819998322 * w5;
+    w9 = 375.0 * w5;
     w7 = w7 - w9;
     w10 = yd_1 * yd_1;
     w10 = w10 + 1e-06;
@@ -72,7 +72,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w7 = w7 - w13;
     w7 = w4 + w7;
     w7 = x_2 - w7;
-    w14 = (-300.0) * w7;
+    w14 = (-2000.0) * w7;
     w14 = w14 - w8;
     w5 = (-40.0) * w5;
     w5 = w5 + w8;
@@ -91,11 +91,11 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w1 = 25.0 * w1;
     w1 = w1 * yd_2;
     w1 = w14 - w1;
-    w2 = 1582.1114561800016 * w5;
+    w2 = 1225.0 * w5;
     w1 = w1 + w2;
     w2 = 25.0 * w12;
-    w2 = (-101.88854381999832) - w2;
-    w5 = 61.88854381999832 * w8;
+    w2 = (-64.85333333333334) - w2;
+    w5 = 24.853333333333335 * w8;
     w5 = w7 - w5;
     w5 = w5 - w9;
     w5 = w5 - w13;
@@ -119,7 +119,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w5 = w5 + w9;
     w5 = w5 * w5;
     w5 = w5 * w7;
-    w5 = w5 / 400.0;
+    w5 = w5 / 160.0;
     w1 = w1 - w5;
     w3 = w3 * w7;
     w5 = yd_1 * w8;

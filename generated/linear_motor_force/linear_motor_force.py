@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor_force`` (ctypes).
 
 Builds ``libdcarc_linear_motor_force.so`` from the C sources beside this file with the system
@@ -36,7 +36,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'u']
 PARAMETERS = ['b', 'fc', 'd', 'r']
-SPEC_SHA256 = "3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf"
+SPEC_SHA256 = "a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor_force.c', 'dcarc_linear_motor_force__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",

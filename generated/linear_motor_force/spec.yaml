@@ -8,6 +8,14 @@
 # with the lag's bandwidth r unknown too. u is measured; v is the new input.
 # The tool derives u_d = α_a, the backstepping partial derivatives of α_s,
 # φ_α, v_s1..v_s3 and τ = φ_d ξ + φ_α z_u automatically.
+#
+# Theorem 4 is NOT CERTIFIED here, and cannot be at this sample time: its gain condition
+# [55] asks for k_su ≈ 2·10^8, i.e. (total gain on z_u)·T ≈ 2·10^4, while the loop
+# sampled at 10 kHz bears gain·T up to about 2 (`check` refuses above 2 and warns above
+# 0.5). The example uses k_su = 2000 (gain·T ≈ 0.41) and `dcarc-gen check` says NOT
+# CERTIFIED. The bound Theorem 4 would give, |e_1(∞)| ≤ 0.10 m, is kept meaningful on
+# the ±0.2 m domain (not VACUOUS); in simulation V_su stays under it only from small
+# initial errors (see `scenarios`).
 name: linear_motor_force
 description: Linear motor with an uncertain first-order force lag (backstepping).
 
@@ -39,16 +47,42 @@ controller:
   law: dcarc
   sample_time: 1.0e-4
   poles: [-40]
-  k_xi: 40
+  # λ_V = min{(λ_min(Q_ξ) − k_0 − 2d_2)/λ_max(P_ξ), 2(k_ξ − d_ξ), 2g_u} [56] is 20 with
+  # k_ξ = 20 as with 40 (the pole binds it); the smaller k_ξ keeps ∂α_s/∂ξ, hence h_u and
+  # the disturbance r·α_s that z_u must reject, small
+  k_xi: 20
   epsilon: 0.01
+  # Q_ξ above auto (1431): P_ξ = 375 weighs e_1 in V_su more, which shrinks the guaranteed
+  # |e_1| (its square is 2ε_V/(λ_V P_ξ) = 8ε_V/Q_ξ here) and lowers k_s1 (its term
+  # δ_x²/(2k_0) = δ_x²/Q_ξ); the price is a position gain ‖B_ξᵀP_ξ‖ = 375 in α_s
+  Q_xi: 30000
   # v_s3 = −φ_dᵀΓτ feeds Γ φ_d φ_α z_u back: backstepping needs a much smaller Γ
   # than the normal-form loop (theory §6)
   gamma: {b: 1, fc: 1, d: 5, r: 0.2}
   backstepping:
-    epsilon_u: 100         # the robust term's gain is h_u²/(4ε_u) with h_u ≈ 500 here:
-                           # a small ε_u asks for more than the 10 kHz loop bears
-    # [55] asks for k_su ≈ 2·10^8 here (`dcarc-gen check` prints the range; it grows
-    # with (∂α_s/∂ξ)²):
-    # more than a 10 kHz loop bears. A constant gain the sampled loop does bear
-    # is used instead; the report states that Theorem 4 is then NOT certified.
-    k_su: 300
+    epsilon_u: 40          # ε_V = ε + ε_u sets the guarantee; the robust gain
+                           # h_u²/(4ε_u), h_u ≤ 414, reaches ~1070: a smaller ε_u asks
+                           # for more than the loop bears
+    # [55] asks for k_su ≈ 2·10^8 (`dcarc-gen check` prints the range; it grows with
+    # (∂α_s/∂ξ)² and with r): see the header. k_su = 2000 makes the total gain on z_u
+    # 2600 .. 4100, gain·T ≈ 0.41: fast enough that z_u follows α through the transient.
+    k_su: 2000
+
+# Below [55], V_su stays under the Theorem 4 bound only for small initial errors: the
+# uncompensated force-lag term r·(u − u_d) ≈ r·α_s drives z_u in proportion to the initial
+# error, while the bound grows only like ε_V·t. A 2 mm start keeps V_su/bound near 0.6; the
+# default 8 mm (2 % of the x1 domain) exceeds it. The scenarios below are the pair that
+# `dcarc-gen simulate` runs for a spec without them, with the smaller initial error.
+scenarios:
+  - name: nominal
+    theta: random
+    delta: random
+    initial_error: 0.002
+    duration: 2.0
+    seed: 1
+  - name: no-delta
+    theta: random
+    delta: 0.0
+    initial_error: 0.002
+    duration: 10.0
+    seed: 2

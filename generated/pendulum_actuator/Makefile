@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_pendulum_actuator.a and libdcarc_pendulum_actuator.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_pendulum_actuator.a

@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+ * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
 #include <math.h>
 
 #include "dcarc_pendulum_actuator.h"
@@ -11,8 +11,8 @@ static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
  * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -252.0 };
-static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 252.0 };
+static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -420.0 };
+static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 420.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_PENDULUM_ACTUATOR_NYD] = { 5.000000000000001,
     6.300000000000002, 9.290000000000001, 16.167 };
 

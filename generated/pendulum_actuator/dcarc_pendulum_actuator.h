@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+ * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
 #ifndef DCARC_PENDULUM_ACTUATOR_H
 #define DCARC_PENDULUM_ACTUATOR_H
 
@@ -46,7 +46,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_PENDULUM_ACTUATOR_SPEC_SHA256 \
-    "fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed"
+    "dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079"
 #define DCARC_PENDULUM_ACTUATOR_TOOL_VERSION "dcarc-gen 0.1.0"
 
 /* All controller memory: no malloc, no globals; instances are independent. */

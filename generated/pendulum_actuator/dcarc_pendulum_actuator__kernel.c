@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+ * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -48,10 +48,10 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w5 = 20.0 * w4;
     w6 = x_1 - yd_1;
     w7 = w5 + w6;
-    w8 = (-24.452847075210475) * w7;
+    w8 = (-20.708333333333332) * w7;
     w6 = 20.0 * w6;
     w6 = w8 - w6;
-    w8 = 3.9528470752104736 * w4;
+    w8 = 75.0 * w4;
     w6 = w6 - w8;
     w9 = w2 * w2;
     w9 = w9 + 1e-06;
@@ -67,11 +67,11 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w10 = w10 + 0.1;
     w12 = w10 * w10;
     w13 = w12 * w7;
-    w13 = w13 / 0.08;
+    w13 = w13 / 0.8;
     w6 = w6 - w13;
     w6 = w3 + w6;
     w6 = x_2 - w6;
-    w14 = (-200.0) * w6;
+    w14 = (-2000.0) * w6;
     w14 = w14 - w7;
     w4 = (-20.0) * w4;
     w4 = w4 + w7;
@@ -84,21 +84,21 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w0 = 10.0 * w0;
     w0 = w10 * w0;
     w0 = w5 * w0;
-    w0 = 12.5 * w0;
+    w0 = 1.25 * w0;
     w0 = w0 * yd_1;
     w9 = yd_1 / w11;
     w9 = 0.4 * w9;
     w9 = w10 * w9;
     w5 = w5 * w9;
-    w5 = 12.5 * w5;
+    w5 = 1.25 * w5;
     w5 = w5 * yd_2;
     w0 = w0 + w5;
     w0 = w14 - w0;
-    w4 = 396.04715292478954 * w4;
+    w4 = 325.0 * w4;
     w0 = w0 + w4;
-    w4 = 12.5 * w12;
-    w4 = (-44.45284707521047) - w4;
-    w5 = 24.452847075210475 * w7;
+    w4 = 1.25 * w12;
+    w4 = (-40.70833333333333) - w4;
+    w5 = 20.708333333333332 * w7;
     w5 = w6 - w5;
     w5 = w5 - w8;
     w5 = w5 - w13;
@@ -122,12 +122,12 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w4 = w5 + w4;
     w4 = w4 * w4;
     w4 = w4 * w6;
-    w4 = w4 / 800.0;
+    w4 = w4 / 80.0;
     w0 = w0 - w4;
     w1 = w1 * w6;
     w4 = w2 * w7;
     w1 = w1 - w4;
-    w1 = 0.0001 * w1;
+    w1 = 0.002 * w1;
     w1 = theta_hat_0 + w1;
     w1 = fmax(w1, 5.0);
     w1 = fmin(w1, 15.0);
@@ -136,7 +136,7 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w4 = w8 * w6;
     w5 = yd_1 * w7;
     w4 = w4 - w5;
-    w4 = 0.0001 * w4;
+    w4 = 0.002 * w4;
     w4 = theta_hat_1 + w4;
     w4 = fmax(w4, 0.1);
     w4 = fmin(w4, 0.5);

@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079; do not edit
 """Python driver of the generated C controller ``dcarc_pendulum_actuator`` (ctypes).
 
 Builds ``libdcarc_pendulum_actuator.so`` from the C sources beside this file with the system
@@ -36,7 +36,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'u']
 PARAMETERS = ['a', 'b', 'c', 'e']
-SPEC_SHA256 = "fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed"
+SPEC_SHA256 = "dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_pendulum_actuator.c', 'dcarc_pendulum_actuator__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",

@@ -1,4 +1,4 @@
-# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92; do not edit
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5; do not edit
 # Static and shared library of this controller.
 #   cmake -S . -B build && cmake --build build
 # Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:

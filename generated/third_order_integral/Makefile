@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_third_order_integral.a and libdcarc_third_order_integral.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_third_order_integral.a

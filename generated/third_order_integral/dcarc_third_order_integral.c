@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+ * spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5 */
 #include <math.h>
 
 #include "dcarc_third_order_integral.h"
@@ -11,8 +11,8 @@ static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
  * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -42.0 };
-static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 42.0 };
+static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -84.0 };
+static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 84.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 8.000000000000002,
     8.932531045552736, 14.000000000000004, 20.815719084938046 };
 

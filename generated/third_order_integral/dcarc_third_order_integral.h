@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+ * spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5 */
 #ifndef DCARC_THIRD_ORDER_INTEGRAL_H
 #define DCARC_THIRD_ORDER_INTEGRAL_H
 
@@ -46,7 +46,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_THIRD_ORDER_INTEGRAL_SPEC_SHA256 \
-    "8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92"
+    "609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5"
 #define DCARC_THIRD_ORDER_INTEGRAL_TOOL_VERSION "dcarc-gen 0.1.0"
 
 /* All controller memory: no malloc, no globals; instances are independent. */

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+ * spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5 */
 #ifndef DCARC_THIRD_ORDER_INTEGRAL__KERNEL_H
 #define DCARC_THIRD_ORDER_INTEGRAL__KERNEL_H
 

@@ -23,7 +23,9 @@ reference: "0.5*sin(t) - 0.2*cos(2*t)"
 domain:
   x1: [-1.0, 1.0]
   x2: [-1.5, 1.5]
-  x3: [-2.0, 2.0]
+  x3: [-4.0, 4.0]           # y_d'' stays within ±1.3, but a position error e0 becomes an
+                            # acceleration of order e0·|p|²: the default 0.04 (2 % of the x1
+                            # domain) reaches |x3| ≈ 2.7 in the first 30 ms
   t: [0, 20]
 
 controller:

@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5; do not edit
 """Python driver of the generated C controller ``dcarc_third_order_integral`` (ctypes).
 
 Builds ``libdcarc_third_order_integral.so`` from the C sources beside this file with the system
@@ -36,7 +36,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'x3']
 PARAMETERS = ['a', 'b', 'g']
-SPEC_SHA256 = "8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92"
+SPEC_SHA256 = "609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_third_order_integral.c', 'dcarc_third_order_integral__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
