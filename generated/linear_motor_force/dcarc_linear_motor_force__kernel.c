@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 3957efcd71b508f9f09fbdfe2d8493b457b970593c7a06f4590121041fdbc8cf */
+ * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -50,10 +50,10 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w6 = 40.0 * w5;
     w7 = x_1 - yd_1;
     w8 = w6 + w7;
-    w9 = (-61.88854381999832) * w8;
+    w9 = (-24.853333333333335) * w8;
     w7 = 40.0 * w7;
     w7 = w9 - w7;
-    w9 = 17.888543819998322 * w5;
+    w9 = 375.0 * w5;
     w7 = w7 - w9;
     w10 = yd_1 * yd_1;
     w10 = w10 + 1e-06;
@@ -72,7 +72,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w7 = w7 - w13;
     w7 = w4 + w7;
     w7 = x_2 - w7;
-    w14 = (-300.0) * w7;
+    w14 = (-2000.0) * w7;
     w14 = w14 - w8;
     w5 = (-40.0) * w5;
     w5 = w5 + w8;
@@ -91,11 +91,11 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w1 = 25.0 * w1;
     w1 = w1 * yd_2;
     w1 = w14 - w1;
-    w2 = 1582.1114561800016 * w5;
+    w2 = 1225.0 * w5;
     w1 = w1 + w2;
     w2 = 25.0 * w12;
-    w2 = (-101.88854381999832) - w2;
-    w5 = 61.88854381999832 * w8;
+    w2 = (-64.85333333333334) - w2;
+    w5 = 24.853333333333335 * w8;
     w5 = w7 - w5;
     w5 = w5 - w9;
     w5 = w5 - w13;
@@ -119,7 +119,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w5 = w5 + w9;
     w5 = w5 * w5;
     w5 = w5 * w7;
-    w5 = w5 / 400.0;
+    w5 = w5 / 160.0;
     w1 = w1 - w5;
     w3 = w3 * w7;
     w5 = yd_1 * w8;
@@ -238,7 +238,7 @@ void dcarc_linear_motor_force__k_reference(const dcarc_real *t, dcarc_real *yd)
 
 #ifdef DCARC_DIAG
 
-/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (243 CasADi
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (242 CasADi
  * instructions) */
 /* control_diag: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0], tau[4],
  * xi, x_xi, z_u, alpha, alpha_a, alpha_s, alpha_s2, k_s1, k_su, k_su_required, h_u,
@@ -297,10 +297,10 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w6 = 40.0 * w5;
     w7 = x_1 - yd_1;
     w8 = w6 + w7;
-    w9 = (-61.88854381999832) * w8;
+    w9 = (-24.853333333333335) * w8;
     w7 = 40.0 * w7;
     w7 = w9 - w7;
-    w9 = 17.888543819998322 * w5;
+    w9 = 375.0 * w5;
     w7 = w7 - w9;
     w10 = yd_1 * yd_1;
     w10 = w10 + 1e-06;
@@ -319,7 +319,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w7 = w7 - w13;
     w14 = w4 + w7;
     w15 = x_2 - w14;
-    w16 = (-300.0) * w15;
+    w16 = (-2000.0) * w15;
     w16 = w16 - w8;
     w17 = (-40.0) * w5;
     w17 = w17 + w8;
@@ -338,11 +338,11 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w1 = 25.0 * w1;
     w1 = w1 * yd_2;
     w2 = w16 - w1;
-    w6 = 1582.1114561800016 * w17;
+    w6 = 1225.0 * w17;
     w2 = w2 + w6;
     w6 = 25.0 * w12;
-    w6 = (-101.88854381999832) - w6;
-    w10 = 61.88854381999832 * w8;
+    w6 = (-64.85333333333334) - w6;
+    w10 = 24.853333333333335 * w8;
     w10 = w15 - w10;
     w9 = w10 - w9;
     w9 = w9 - w13;
@@ -366,7 +366,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w11 = w11 + w18;
     w18 = w11 * w11;
     w19 = w18 * w15;
-    w19 = w19 / 400.0;
+    w19 = w19 / 160.0;
     w9 = w9 - w19;
     w20 = w10 * w15;
     w21 = yd_1 * w8;
@@ -405,20 +405,20 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w27 = -w27;
     w13 = -w13;
     w12 = w12 / 0.04;
-    w12 = 1585.3888908207236 + w12;
+    w12 = 1226.7155150418716 + w12;
     w12 = 70.0 * w12;
     w29 = 4.000000000000001 * w17;
     w29 = w12 + w29;
     w29 = w29 * w29;
-    w29 = w29 / 80.0;
-    w29 = 110.0 + w29;
+    w29 = w29 / 40.0;
+    w29 = 90.0 + w29;
     w17 = 160.00000000000003 * w17;
     w12 = w12 + w17;
     w12 = w12 * w12;
-    w12 = w12 / 715.5417527999329;
+    w12 = w12 / 15000.0;
     w12 = w29 + w12;
-    w17 = w18 / 400.0;
-    w17 = 300.0 + w17;
+    w17 = w18 / 160.0;
+    w17 = 2000.0 + w17;
     w18 = yd_1 * w10;
     w29 = w0 * w16;
     w18 = w18 + w29;
@@ -449,13 +449,13 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     alpha_a[0] = w4;
     alpha_s[0] = w7;
     alpha_s2[0] = w13;
-    k_s1[0] = 61.88854381999832;
-    k_su[0] = 300.0;
+    k_s1[0] = 24.853333333333335;
+    k_su[0] = 2000.0;
     k_su_required[0] = w12;
     h_u[0] = w11;
     gain_total_u[0] = w17;
     dalpha_dxi[0] = w6;
-    dalpha_dxxi[0] = 1582.1114561800016;
+    dalpha_dxxi[0] = 1225.0;
     dalpha_dt[0] = w1;
     v_a[0] = w3;
     v_s1[0] = w2;

@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+ * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -13,19 +13,19 @@ static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_PENDULUM_ACTUATOR__MAGIC UINT32_C(0xFCA426A4)
+#define DCARC_PENDULUM_ACTUATOR__MAGIC UINT32_C(0xDBFF2EBF)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
  * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -252.0 };
-static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 252.0 };
+static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -420.0 };
+static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 420.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_PENDULUM_ACTUATOR_NYD] = { 5.000000000000001,
     6.300000000000002, 9.290000000000001, 16.167 };
 
 /* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
-static const dcarc_real dcarc_dom_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -0.6, -0.8, -12.0 };
-static const dcarc_real dcarc_dom_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 0.6, 0.8, 12.0 };
+static const dcarc_real dcarc_dom_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -0.6, -0.8, -20.0 };
+static const dcarc_real dcarc_dom_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 0.6, 0.8, 20.0 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
@@ -50,7 +50,7 @@ static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
  * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
  * the samples elapsed, a real jump of the sensor is accepted after at most
  * (plausibility window width) / (this) samples. */
-static const dcarc_real dcarc_dx_max[DCARC_PENDULUM_ACTUATOR_NX] = { 0.0008, 0.020969637100925538,
+static const dcarc_real dcarc_dx_max[DCARC_PENDULUM_ACTUATOR_NX] = { 0.0008, 0.028969637100925538,
     0.0 };
 
 /* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */

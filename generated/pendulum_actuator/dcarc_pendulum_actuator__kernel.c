@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 fca426a48ad9c7f66c761a42f4ebaea8c5ac5eb3084e879954f0a7e816b1deed */
+ * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -48,10 +48,10 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w5 = 20.0 * w4;
     w6 = x_1 - yd_1;
     w7 = w5 + w6;
-    w8 = (-24.452847075210475) * w7;
+    w8 = (-20.708333333333332) * w7;
     w6 = 20.0 * w6;
     w6 = w8 - w6;
-    w8 = 3.9528470752104736 * w4;
+    w8 = 75.0 * w4;
     w6 = w6 - w8;
     w9 = w2 * w2;
     w9 = w9 + 1e-06;
@@ -67,11 +67,11 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w10 = w10 + 0.1;
     w12 = w10 * w10;
     w13 = w12 * w7;
-    w13 = w13 / 0.08;
+    w13 = w13 / 0.8;
     w6 = w6 - w13;
     w6 = w3 + w6;
     w6 = x_2 - w6;
-    w14 = (-200.0) * w6;
+    w14 = (-2000.0) * w6;
     w14 = w14 - w7;
     w4 = (-20.0) * w4;
     w4 = w4 + w7;
@@ -84,21 +84,21 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w0 = 10.0 * w0;
     w0 = w10 * w0;
     w0 = w5 * w0;
-    w0 = 12.5 * w0;
+    w0 = 1.25 * w0;
     w0 = w0 * yd_1;
     w9 = yd_1 / w11;
     w9 = 0.4 * w9;
     w9 = w10 * w9;
     w5 = w5 * w9;
-    w5 = 12.5 * w5;
+    w5 = 1.25 * w5;
     w5 = w5 * yd_2;
     w0 = w0 + w5;
     w0 = w14 - w0;
-    w4 = 396.04715292478954 * w4;
+    w4 = 325.0 * w4;
     w0 = w0 + w4;
-    w4 = 12.5 * w12;
-    w4 = (-44.45284707521047) - w4;
-    w5 = 24.452847075210475 * w7;
+    w4 = 1.25 * w12;
+    w4 = (-40.70833333333333) - w4;
+    w5 = 20.708333333333332 * w7;
     w5 = w6 - w5;
     w5 = w5 - w8;
     w5 = w5 - w13;
@@ -122,12 +122,12 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w4 = w5 + w4;
     w4 = w4 * w4;
     w4 = w4 * w6;
-    w4 = w4 / 800.0;
+    w4 = w4 / 80.0;
     w0 = w0 - w4;
     w1 = w1 * w6;
     w4 = w2 * w7;
     w1 = w1 - w4;
-    w1 = 0.0001 * w1;
+    w1 = 0.002 * w1;
     w1 = theta_hat_0 + w1;
     w1 = fmax(w1, 5.0);
     w1 = fmin(w1, 15.0);
@@ -136,7 +136,7 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w4 = w8 * w6;
     w5 = yd_1 * w7;
     w4 = w4 - w5;
-    w4 = 0.0001 * w4;
+    w4 = 0.002 * w4;
     w4 = theta_hat_1 + w4;
     w4 = fmax(w4, 0.1);
     w4 = fmin(w4, 0.5);
@@ -209,7 +209,7 @@ void dcarc_pendulum_actuator__k_reference(const dcarc_real *t, dcarc_real *yd)
 
 #ifdef DCARC_DIAG
 
-/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (235 CasADi
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (237 CasADi
  * instructions) */
 /* control_diag: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0], tau[4],
  * xi, x_xi, z_u, alpha, alpha_a, alpha_s, alpha_s2, k_s1, k_su, k_su_required, h_u,
@@ -247,7 +247,7 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     const dcarc_real yd_3 = yd[3];
     (void)t;
     (void)xc;
-    /* intermediate terms (151) */
+    /* intermediate terms (153) */
     w0 = cos(yd_0);
     w1 = w0 * theta_hat_0;
     w1 = w1 * yd_1;
@@ -266,10 +266,10 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w5 = 20.0 * w4;
     w6 = x_1 - yd_1;
     w7 = w5 + w6;
-    w8 = (-24.452847075210475) * w7;
+    w8 = (-20.708333333333332) * w7;
     w6 = 20.0 * w6;
     w6 = w8 - w6;
-    w8 = 3.9528470752104736 * w4;
+    w8 = 75.0 * w4;
     w6 = w6 - w8;
     w9 = w2 * w2;
     w9 = w9 + 1e-06;
@@ -285,11 +285,11 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w10 = w10 + 0.1;
     w12 = w10 * w10;
     w13 = w12 * w7;
-    w13 = w13 / 0.08;
+    w13 = w13 / 0.8;
     w6 = w6 - w13;
     w14 = w3 + w6;
     w15 = x_2 - w14;
-    w16 = (-200.0) * w15;
+    w16 = (-2000.0) * w15;
     w16 = w16 - w7;
     w17 = (-20.0) * w4;
     w17 = w17 + w7;
@@ -302,21 +302,21 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w0 = 10.0 * w0;
     w0 = w10 * w0;
     w0 = w5 * w0;
-    w0 = 12.5 * w0;
+    w0 = 1.25 * w0;
     w0 = w0 * yd_1;
     w9 = yd_1 / w11;
     w9 = 0.4 * w9;
     w9 = w10 * w9;
     w5 = w5 * w9;
-    w5 = 12.5 * w5;
+    w5 = 1.25 * w5;
     w5 = w5 * yd_2;
     w0 = w0 + w5;
     w5 = w16 - w0;
-    w9 = 396.04715292478954 * w17;
+    w9 = 325.0 * w17;
     w5 = w5 + w9;
-    w9 = 12.5 * w12;
-    w9 = (-44.45284707521047) - w9;
-    w10 = 24.452847075210475 * w7;
+    w9 = 1.25 * w12;
+    w9 = (-40.70833333333333) - w9;
+    w10 = 20.708333333333332 * w7;
     w10 = w15 - w10;
     w8 = w10 - w8;
     w8 = w8 - w13;
@@ -340,12 +340,12 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w11 = w11 + w18;
     w18 = w11 * w11;
     w19 = w18 * w15;
-    w19 = w19 / 800.0;
+    w19 = w19 / 80.0;
     w8 = w8 - w19;
     w20 = w10 * w15;
     w21 = w2 * w7;
     w20 = w20 - w21;
-    w21 = 0.0001 * w20;
+    w21 = 0.002 * w20;
     w21 = theta_hat_0 + w21;
     w21 = fmax(w21, 5.0);
     w21 = fmin(w21, 15.0);
@@ -354,7 +354,7 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w23 = w16 * w15;
     w24 = yd_1 * w7;
     w23 = w23 - w24;
-    w24 = 0.0001 * w23;
+    w24 = 0.002 * w23;
     w24 = theta_hat_1 + w24;
     w24 = fmax(w24, 0.1);
     w24 = fmin(w24, 0.5);
@@ -374,8 +374,8 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w27 = fmin(w27, 1.0);
     w25 = -w25;
     w13 = -w13;
-    w12 = w12 / 0.08;
-    w12 = 398.5340674935127 + w12;
+    w12 = w12 / 0.8;
+    w12 = 327.53956769034454 + w12;
     w12 = 30.0 * w12;
     w28 = 0.5 * w17;
     w28 = w12 + w28;
@@ -385,12 +385,14 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w17 = 25.0 * w17;
     w12 = w12 + w17;
     w12 = w12 * w12;
-    w12 = w12 / 79.05694150420948;
+    w12 = w12 / 1500.0;
     w12 = w28 + w12;
-    w17 = w18 / 800.0;
-    w17 = 200.0 + w17;
-    w18 = w2 * w10;
-    w28 = yd_1 * w16;
+    w17 = w18 / 80.0;
+    w17 = 2000.0 + w17;
+    w18 = 20.0 * w10;
+    w18 = w2 * w18;
+    w28 = 20.0 * w16;
+    w28 = yd_1 * w28;
     w18 = w18 + w28;
     w18 = fabs(w18);
     w17 = w17 + w18;
@@ -417,13 +419,13 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     alpha_a[0] = w3;
     alpha_s[0] = w6;
     alpha_s2[0] = w13;
-    k_s1[0] = 24.452847075210475;
-    k_su[0] = 200.0;
+    k_s1[0] = 20.708333333333332;
+    k_su[0] = 2000.0;
     k_su_required[0] = w12;
     h_u[0] = w11;
     gain_total_u[0] = w17;
     dalpha_dxi[0] = w9;
-    dalpha_dxxi[0] = 396.04715292478954;
+    dalpha_dxxi[0] = 325.0;
     dalpha_dt[0] = w0;
     v_a[0] = w1;
     v_s1[0] = w5;

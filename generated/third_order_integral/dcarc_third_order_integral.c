@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+ * spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5 */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -13,19 +13,19 @@ static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_THIRD_ORDER_INTEGRAL__MAGIC UINT32_C(0x8A2B763E)
+#define DCARC_THIRD_ORDER_INTEGRAL__MAGIC UINT32_C(0x609525D4)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
  * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -42.0 };
-static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 42.0 };
+static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -84.0 };
+static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 84.0 };
 static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 8.000000000000002,
     8.932531045552736, 14.000000000000004, 20.815719084938046 };
 
 /* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
-static const dcarc_real dcarc_dom_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -1.0, -1.5, -2.0 };
-static const dcarc_real dcarc_dom_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 1.0, 1.5, 2.0 };
+static const dcarc_real dcarc_dom_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -1.0, -1.5, -4.0 };
+static const dcarc_real dcarc_dom_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 1.0, 1.5, 4.0 };
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
@@ -50,7 +50,7 @@ static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
  * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
  * the samples elapsed, a real jump of the sensor is accepted after at most
  * (plausibility window width) / (this) samples. */
-static const dcarc_real dcarc_dx_max[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 0.0015, 0.002, 0.0 };
+static const dcarc_real dcarc_dx_max[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 0.0015, 0.004, 0.0 };
 
 /* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
 static int dcarc_rate_ok(const dcarc_third_order_integral_state *s, const dcarc_real x[],

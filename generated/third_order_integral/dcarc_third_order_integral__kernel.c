@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92 */
+ * spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -89,8 +89,8 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
     w1 = fmin(w1, 1.0);
     w2 = 0.0034661192864873856 * w2;
     w2 = xc_0 + w2;
-    w2 = fmax(w2, (-24.82857944608364));
-    w2 = fmin(w2, 24.82857944608364);
+    w2 = fmax(w2, (-24.852906958239263));
+    w2 = fmin(w2, 24.852906958239263);
     /* outputs */
     u[0] = w0;
     theta_next[0] = w4;
@@ -250,8 +250,8 @@ void dcarc_third_order_integral__k_control_diag(const dcarc_real *t, const dcarc
     w15 = fmin(w15, 1.0);
     w16 = 0.0034661192864873856 * w2;
     w16 = xc_0 + w16;
-    w16 = fmax(w16, (-24.82857944608364));
-    w16 = fmin(w16, 24.82857944608364);
+    w16 = fmax(w16, (-24.852906958239263));
+    w16 = fmin(w16, 24.852906958239263);
     w10 = -w10;
     w12 = -w12;
     w14 = -w14;

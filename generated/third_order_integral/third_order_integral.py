@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5; do not edit
 """Python driver of the generated C controller ``dcarc_third_order_integral`` (ctypes).
 
 Builds ``libdcarc_third_order_integral.so`` from the C sources beside this file with the system
@@ -39,7 +39,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'x3']
 PARAMETERS = ['a', 'b', 'g']
-SPEC_SHA256 = "8a2b763ef8d2368199ed9ac2c6c859bde28f6241e6ff1fb70962913f88321b92"
+SPEC_SHA256 = "609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_third_order_integral.c', 'dcarc_third_order_integral__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
@@ -49,12 +49,12 @@ SAFE_U = 0.0  # what u holds after an error
 SAFE_U_HOLD = False  # True: after an error u holds the last OK command
 THETA_MIN = [1.0, 0.0, -1.0]
 THETA_MAX = [4.0, 2.0, 1.0]
-DOMAIN = [[-1.0, 1.0], [-1.5, 1.5], [-2.0, 2.0]]  # the operating domain of x, [low, high] per entry
+DOMAIN = [[-1.0, 1.0], [-1.5, 1.5], [-4.0, 4.0]]  # the operating domain of x, [low, high] per entry
 U_LIMIT = None
 PERIOD_SAMPLES = 0
 K_RANGE = (0, 200000)
 DIAG_FIELDS = [('tau', 3), ('xi', 1), ('x_xi', 3), ('alpha_a', 1), ('alpha_s1', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_s1_required', 1), ('h', 1), ('gain_total', 1), ('phi_d', 3), ('phi_x', 3)]
-_MAGIC = 0x8A2B763E
+_MAGIC = 0x609525D4
 _K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent
