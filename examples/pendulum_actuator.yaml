@@ -8,7 +8,7 @@
 # Theorem 4 is NOT CERTIFIED here, and cannot be at this sample time: its gain condition
 # [55] asks for k_su ≈ 2.8·10^6, i.e. (total gain on z_u)·T ≈ 280, while the loop
 # sampled at 10 kHz bears gain·T up to about 2 (`check` refuses above 2 and warns above
-# 0.5). The example uses k_su = 2000 (gain·T ≈ 0.31) and `dcarc-gen check` says NOT
+# 0.5). The example uses k_su = 1200 (gain·T ≈ 0.23) and `dcarc-gen check` says NOT
 # CERTIFIED. The bound Theorem 4 would give, |e_1(∞)| ≤ 0.23 rad, is kept meaningful on
 # the ±0.6 rad domain (not VACUOUS), and in simulation V_su stays under it from the
 # default 0.024 rad initial error.
@@ -63,6 +63,7 @@ controller:
                             # h_u²/(4ε_u) reaches ~950 here: a smaller ε_u asks for
                             # more than the loop bears
     # [55] asks for k_su ≈ 2.8·10^6 (`dcarc-gen check` prints the range; it grows with
-    # (∂α_s/∂ξ)² and with c): see the header. k_su = 2000 makes the total gain on z_u
-    # 2060 .. 3130, gain·T ≈ 0.31: fast enough that z_u follows α through the transient.
-    k_su: 2000
+    # (∂α_s/∂ξ)² and with c): see the header. k_su = 1200 makes the total gain on z_u
+    # up to ~2330, gain·T ≈ 0.23 (half the warning level): fast enough that z_u follows α
+    # through the transient.
+    k_su: 1200

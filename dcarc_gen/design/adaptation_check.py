@@ -52,7 +52,7 @@ def adaptation_rate(spec: Spec, model: SymbolicModel, adapt: Adaptation,
     w2 = sum(parts[1:], parts[0])
     symbols = model.named_symbols(theta=False)
     box = interval_box(model, spec, theta=False)
-    m = proofs.maximum(w2, symbols, box, rtol=0.05, max_boxes=200)
+    m = proofs.maximum(w2, symbols, box, rtol=0.05, max_boxes=64)
     omega = math.sqrt(max(m.upper, 0.0))
     at = {k: (v, v) for k, v in m.at.items()}
     shares = []

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from typing import TypeAlias
 
 import casadi as ca
+import numpy as np
 
 Interval: TypeAlias = tuple[float, float]
 """(low, high), low ≤ high; ±inf allowed."""
@@ -118,16 +119,37 @@ def _sub(a: Interval, b: Interval) -> Interval:
     return _clean(_sum_lo(a[0], -b[1]), _sum_hi(a[1], -b[0]))
 
 
+def _plo(x: float, y: float) -> float:
+    """A float ≤ x·y (exact when a factor is 0, also for 0 × inf = 0 of intervals)."""
+    return 0.0 if x == 0.0 or y == 0.0 else _dn(x * y)
+
+
+def _phi(x: float, y: float) -> float:
+    """A float ≥ x·y (see :func:`_plo`)."""
+    return 0.0 if x == 0.0 or y == 0.0 else _up(x * y)
+
+
 def _mul(a: Interval, b: Interval) -> Interval:
-    lo, hi = INF, -INF
-    for x in a:
-        for y in b:
-            if x == 0.0 or y == 0.0:   # exact, and 0 × inf = 0 for intervals
-                lo, hi = min(lo, 0.0), max(hi, 0.0)
-            else:
-                p = x * y
-                lo, hi = min(lo, _dn(p)), max(hi, _up(p))
-    return (lo, hi)
+    """The interval product by the signs of the endpoints (two products but in one case)."""
+    a0, a1 = a
+    b0, b1 = b
+    if a0 >= 0.0:
+        if b0 >= 0.0:
+            return (_plo(a0, b0), _phi(a1, b1))
+        if b1 <= 0.0:
+            return (_plo(a1, b0), _phi(a0, b1))
+        return (_plo(a1, b0), _phi(a1, b1))
+    if a1 <= 0.0:
+        if b0 >= 0.0:
+            return (_plo(a0, b1), _phi(a1, b0))
+        if b1 <= 0.0:
+            return (_plo(a1, b1), _phi(a0, b0))
+        return (_plo(a0, b1), _phi(a0, b0))
+    if b0 >= 0.0:
+        return (_plo(a0, b1), _phi(a1, b1))
+    if b1 <= 0.0:
+        return (_plo(a1, b0), _phi(a0, b0))
+    return (min(_plo(a0, b1), _plo(a1, b0)), max(_phi(a0, b0), _phi(a1, b1)))
 
 
 def _div(a: Interval, b: Interval) -> Interval | None:
@@ -351,6 +373,7 @@ class IntervalProgram:
         except RuntimeError as exc:
             raise Unsupported(f"free symbol ({str(exc).splitlines()[0][:80]})") from None
         names = [n for n, _ in symbols]
+        self._function = f
         self._n_work = f.sz_w()
         self.n_out = int(f.nnz_out(0))
         """Number of (scalar) outputs."""
@@ -417,6 +440,13 @@ class IntervalProgram:
         if result is None:
             raise Undefined("the expression may be undefined in the box")
         return result
+
+    def value_at(self, point: Mapping[str, float]) -> list[float]:
+        """Every output at a point in plain floating point (CasADi): an estimate, not an
+        enclosure (NaN where undefined)."""
+        x = [float(point.get(n, 0.0)) for n in self._names]
+        out = self._function(x) if x else self._function(ca.DM(0, 1))
+        return [float(v) for v in np.array(out, dtype=float).ravel()]
 
     def evaluate_all(self, box: Mapping[str, tuple[float, float]]) -> list[Interval | None]:
         """Interval value of every output over the box; None where an output may be

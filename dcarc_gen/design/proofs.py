@@ -24,7 +24,7 @@ import casadi as ca
 from dcarc_gen.design.intervals import Box, IntervalProgram, Symbols
 
 PROOF_BOXES = 2000     # budget of one claim (boxes evaluated)
-REPORT_BOXES = 60      # budget of one reported maximum (a proved bound, maybe loose)
+REPORT_BOXES = 32      # budget of one reported maximum (a proved bound, maybe loose)
 REPORT_RTOL = 0.05     # a reported maximum stops splitting within 5 % of the sampled one
 FINITE = sys.float_info.max
 
@@ -172,8 +172,8 @@ def maxima(prog: IntervalProgram, box: Box, rtol: float = REPORT_RTOL,
         return [math.inf if v is None or math.isnan(v[1]) else v[1] for v in vals]
 
     def lowers(p: Mapping[str, float]) -> list[float]:
-        vals = prog.evaluate_all({q: (v, v) for q, v in p.items()})
-        return [math.inf if v is None or math.isnan(v[0]) else v[0] for v in vals]
+        # sampled values only decide when to stop splitting: a float evaluation will do
+        return [math.inf if math.isnan(v) else v for v in prog.value_at(p)]
 
     best = lowers(_centre(root))
     leaves: list[tuple[list[float], Box]] = [(uppers(root), root)]

@@ -1,4 +1,4 @@
-# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4; do not edit
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b; do not edit
 # Static and shared library of this controller.
 #   cmake -S . -B build && cmake --build build
 # Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:

@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_linear_motor_force.a and libdcarc_linear_motor_force.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_linear_motor_force.a

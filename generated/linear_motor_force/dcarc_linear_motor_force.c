@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
+ * spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -13,7 +13,7 @@ static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_FORCE_NP] = { 1.0, 0.5, 
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_LINEAR_MOTOR_FORCE__MAGIC UINT32_C(0xA26420D4)
+#define DCARC_LINEAR_MOTOR_FORCE__MAGIC UINT32_C(0x10A61A30)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a

@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
+ * spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b */
 #ifndef DCARC_LINEAR_MOTOR_FORCE_H
 #define DCARC_LINEAR_MOTOR_FORCE_H
 
@@ -77,7 +77,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_LINEAR_MOTOR_FORCE_SPEC_SHA256 \
-    "a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4"
+    "10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b"
 #define DCARC_LINEAR_MOTOR_FORCE_TOOL_VERSION "dcarc-gen 0.1.0"
 
 #ifdef DCARC_DIAG

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
+ * spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -7,7 +7,7 @@
 #include "dcarc_linear_motor_force__kernel.h"
 
 /* v of [46] (backstepping), theta_hat and x_c after one sample from (t, x, x_c, theta_hat,
- * y_d): projection [4], ZOH of [24] (169 CasADi instructions) */
+ * y_d): projection [4], ZOH of [24] (170 CasADi instructions) */
 /* control: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0]) */
 void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *x,
                                          const dcarc_real *xc, const dcarc_real *theta_hat,
@@ -72,7 +72,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w7 = w7 - w13;
     w7 = w4 + w7;
     w7 = x_2 - w7;
-    w14 = (-2000.0) * w7;
+    w14 = (-1000.0) * w7;
     w14 = w14 - w8;
     w5 = (-40.0) * w5;
     w5 = w5 + w8;
@@ -119,12 +119,12 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w5 = w5 + w9;
     w5 = w5 * w5;
     w5 = w5 * w7;
-    w5 = w5 / 160.0;
+    w5 = w5 / 200.0;
     w1 = w1 - w5;
     w3 = w3 * w7;
     w5 = yd_1 * w8;
     w3 = w3 - w5;
-    w3 = 0.0001 * w3;
+    w3 = 2.5e-05 * w3;
     w3 = theta_hat_0 + w3;
     w3 = fmax(w3, 0.5);
     w3 = fmin(w3, 2.0);
@@ -133,7 +133,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w6 = w6 * w7;
     w9 = w0 * w8;
     w6 = w6 - w9;
-    w6 = 0.0001 * w6;
+    w6 = 2.5e-05 * w6;
     w6 = theta_hat_1 + w6;
     w6 = fmax(w6, 0.1);
     w6 = fmin(w6, 1.0);
@@ -142,7 +142,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w0 = w5 + w0;
     w2 = w2 * w7;
     w2 = w2 - w8;
-    w2 = 0.0005 * w2;
+    w2 = 0.000125 * w2;
     w2 = theta_hat_2 + w2;
     w2 = fmax(w2, (-0.5));
     w2 = fmin(w2, 0.5);
@@ -151,7 +151,7 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w0 = w0 / 0.0001;
     w0 = w1 + w0;
     w1 = w4 * w7;
-    w1 = 2e-05 * w1;
+    w1 = 5e-06 * w1;
     w1 = theta_hat_3 - w1;
     w1 = fmax(w1, 50.0);
     w1 = fmin(w1, 70.0);
@@ -238,7 +238,7 @@ void dcarc_linear_motor_force__k_reference(const dcarc_real *t, dcarc_real *yd)
 
 #ifdef DCARC_DIAG
 
-/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (242 CasADi
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (246 CasADi
  * instructions) */
 /* control_diag: (t, x[3], xc[0], theta_hat[4], yd[4]) -> (u, theta_next[4], xc_next[0], tau[4],
  * xi, x_xi, z_u, alpha, alpha_a, alpha_s, alpha_s2, k_s1, k_su, k_su_required, h_u,
@@ -276,7 +276,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     const dcarc_real yd_3 = yd[3];
     (void)t;
     (void)xc;
-    /* intermediate terms (154) */
+    /* intermediate terms (156) */
     w0 = yd_1 + yd_1;
     w0 = tanh(w0);
     w1 = w0 * w0;
@@ -319,7 +319,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w7 = w7 - w13;
     w14 = w4 + w7;
     w15 = x_2 - w14;
-    w16 = (-2000.0) * w15;
+    w16 = (-1000.0) * w15;
     w16 = w16 - w8;
     w17 = (-40.0) * w5;
     w17 = w17 + w8;
@@ -366,12 +366,12 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w11 = w11 + w18;
     w18 = w11 * w11;
     w19 = w18 * w15;
-    w19 = w19 / 160.0;
+    w19 = w19 / 200.0;
     w9 = w9 - w19;
     w20 = w10 * w15;
     w21 = yd_1 * w8;
     w20 = w20 - w21;
-    w21 = 0.0001 * w20;
+    w21 = 2.5e-05 * w20;
     w21 = theta_hat_0 + w21;
     w21 = fmax(w21, 0.5);
     w21 = fmin(w21, 2.0);
@@ -380,7 +380,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w23 = w16 * w15;
     w24 = w0 * w8;
     w23 = w23 - w24;
-    w24 = 0.0001 * w23;
+    w24 = 2.5e-05 * w23;
     w24 = theta_hat_1 + w24;
     w24 = fmax(w24, 0.1);
     w24 = fmin(w24, 1.0);
@@ -389,7 +389,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w22 = w22 + w25;
     w25 = w6 * w15;
     w25 = w25 - w8;
-    w26 = 0.0005 * w25;
+    w26 = 0.000125 * w25;
     w26 = theta_hat_2 + w26;
     w26 = fmax(w26, (-0.5));
     w26 = fmin(w26, 0.5);
@@ -398,7 +398,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w22 = w22 / 0.0001;
     w9 = w9 + w22;
     w27 = w4 * w15;
-    w28 = 2e-05 * w27;
+    w28 = 5e-06 * w27;
     w28 = theta_hat_3 - w28;
     w28 = fmax(w28, 50.0);
     w28 = fmin(w28, 70.0);
@@ -417,12 +417,14 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w12 = w12 * w12;
     w12 = w12 / 15000.0;
     w12 = w29 + w12;
-    w17 = w18 / 160.0;
-    w17 = 2000.0 + w17;
-    w18 = yd_1 * w10;
-    w29 = w0 * w16;
+    w17 = w18 / 200.0;
+    w17 = 1000.0 + w17;
+    w18 = 0.25 * w10;
+    w18 = yd_1 * w18;
+    w29 = 0.25 * w16;
+    w29 = w0 * w29;
     w18 = w18 + w29;
-    w29 = 5.0 * w6;
+    w29 = 1.25 * w6;
     w18 = w18 + w29;
     w18 = fabs(w18);
     w17 = w17 + w18;
@@ -450,7 +452,7 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     alpha_s[0] = w7;
     alpha_s2[0] = w13;
     k_s1[0] = 24.853333333333335;
-    k_su[0] = 2000.0;
+    k_su[0] = 1000.0;
     k_su_required[0] = w12;
     h_u[0] = w11;
     gain_total_u[0] = w17;

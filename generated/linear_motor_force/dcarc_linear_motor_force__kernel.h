@@ -1,5 +1,5 @@
 /* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4 */
+ * spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b */
 #ifndef DCARC_LINEAR_MOTOR_FORCE__KERNEL_H
 #define DCARC_LINEAR_MOTOR_FORCE__KERNEL_H
 

@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor_force`` (ctypes).
 
 Builds ``libdcarc_linear_motor_force.so`` from the C sources beside this file with the system
@@ -39,7 +39,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'u']
 PARAMETERS = ['b', 'fc', 'd', 'r']
-SPEC_SHA256 = "a26420d475b575693adf5336ccd71185f7e11836f7cdba168f7dd387071d6cc4"
+SPEC_SHA256 = "10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor_force.c', 'dcarc_linear_motor_force__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
@@ -54,7 +54,7 @@ U_LIMIT = None
 PERIOD_SAMPLES = 0
 K_RANGE = (0, 100000)
 DIAG_FIELDS = [('tau', 4), ('xi', 1), ('x_xi', 1), ('z_u', 1), ('alpha', 1), ('alpha_a', 1), ('alpha_s', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_su', 1), ('k_su_required', 1), ('h_u', 1), ('gain_total_u', 1), ('dalpha_dxi', 1), ('dalpha_dxxi', 1), ('dalpha_dt', 1), ('v_a', 1), ('v_s1', 1), ('v_s2', 1), ('v_s3', 1), ('phi_alpha', 4), ('phi_d', 4), ('phi_ud', 4)]
-_MAGIC = 0xA26420D4
+_MAGIC = 0x10A61A30
 _K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent

@@ -12,7 +12,7 @@
 # Theorem 4 is NOT CERTIFIED here, and cannot be at this sample time: its gain condition
 # [55] asks for k_su ≈ 2·10^8, i.e. (total gain on z_u)·T ≈ 2·10^4, while the loop
 # sampled at 10 kHz bears gain·T up to about 2 (`check` refuses above 2 and warns above
-# 0.5). The example uses k_su = 2000 (gain·T ≈ 0.41) and `dcarc-gen check` says NOT
+# 0.5). The example uses k_su = 1000 (gain·T ≈ 0.21) and `dcarc-gen check` says NOT
 # CERTIFIED. The bound Theorem 4 would give, |e_1(∞)| ≤ 0.10 m, is kept meaningful on
 # the ±0.2 m domain (not VACUOUS); in simulation V_su stays under it only from small
 # initial errors (see `scenarios`).
@@ -58,15 +58,16 @@ controller:
   Q_xi: 30000
   # v_s3 = −φ_dᵀΓτ feeds Γ φ_d φ_α z_u back: backstepping needs a much smaller Γ
   # than the normal-form loop (theory §6)
-  gamma: {b: 1, fc: 1, d: 5, r: 0.2}
+  gamma: {b: 0.25, fc: 0.25, d: 1.25, r: 0.05}   # the adaptation feedback on z_u ∝ Γ
   backstepping:
-    epsilon_u: 40          # ε_V = ε + ε_u sets the guarantee; the robust gain
-                           # h_u²/(4ε_u), h_u ≤ 414, reaches ~1070: a smaller ε_u asks
+    epsilon_u: 50          # ε_V = ε + ε_u sets the guarantee; the robust gain
+                           # h_u²/(4ε_u), h_u ≤ 414, reaches ~860: a smaller ε_u asks
                            # for more than the loop bears
     # [55] asks for k_su ≈ 2·10^8 (`dcarc-gen check` prints the range; it grows with
-    # (∂α_s/∂ξ)² and with r): see the header. k_su = 2000 makes the total gain on z_u
-    # 2600 .. 4100, gain·T ≈ 0.41: fast enough that z_u follows α through the transient.
-    k_su: 2000
+    # (∂α_s/∂ξ)² and with r): see the header. k_su = 1000 makes the total gain on z_u
+    # up to ~2100, gain·T ≈ 0.21 (half the warning level): fast enough that z_u follows α
+    # through the transient.
+    k_su: 1000
 
 # Below [55], V_su stays under the Theorem 4 bound only for small initial errors: the
 # uncompensated force-lag term r·(u − u_d) ≈ r·α_s drives z_u in proportion to the initial

@@ -1,4 +1,4 @@
-# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079; do not edit
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891; do not edit
 # Static and shared library of this controller.
 #   cmake -S . -B build && cmake --build build
 # Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:

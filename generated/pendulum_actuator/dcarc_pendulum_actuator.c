@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
+ * spec sha256 f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891 */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -13,7 +13,7 @@ static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_PENDULUM_ACTUATOR__MAGIC UINT32_C(0xDBFF2EBF)
+#define DCARC_PENDULUM_ACTUATOR__MAGIC UINT32_C(0xF7C5C179)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
+ * spec sha256 f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -71,7 +71,7 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w6 = w6 - w13;
     w6 = w3 + w6;
     w6 = x_2 - w6;
-    w14 = (-2000.0) * w6;
+    w14 = (-1200.0) * w6;
     w14 = w14 - w7;
     w4 = (-20.0) * w4;
     w4 = w4 + w7;
@@ -289,7 +289,7 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w6 = w6 - w13;
     w14 = w3 + w6;
     w15 = x_2 - w14;
-    w16 = (-2000.0) * w15;
+    w16 = (-1200.0) * w15;
     w16 = w16 - w7;
     w17 = (-20.0) * w4;
     w17 = w17 + w7;
@@ -388,7 +388,7 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w12 = w12 / 1500.0;
     w12 = w28 + w12;
     w17 = w18 / 80.0;
-    w17 = 2000.0 + w17;
+    w17 = 1200.0 + w17;
     w18 = 20.0 * w10;
     w18 = w2 * w18;
     w28 = 20.0 * w16;
@@ -420,7 +420,7 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     alpha_s[0] = w6;
     alpha_s2[0] = w13;
     k_s1[0] = 20.708333333333332;
-    k_su[0] = 2000.0;
+    k_su[0] = 1200.0;
     k_su_required[0] = w12;
     h_u[0] = w11;
     gain_total_u[0] = w17;

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079 */
+ * spec sha256 f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891 */
 #ifndef DCARC_PENDULUM_ACTUATOR__KERNEL_H
 #define DCARC_PENDULUM_ACTUATOR__KERNEL_H
 

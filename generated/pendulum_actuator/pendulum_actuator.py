@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891; do not edit
 """Python driver of the generated C controller ``dcarc_pendulum_actuator`` (ctypes).
 
 Builds ``libdcarc_pendulum_actuator.so`` from the C sources beside this file with the system
@@ -39,7 +39,7 @@ SAMPLE_TIME = 0.0001
 PRECISION = "double"
 STATES = ['x1', 'x2', 'u']
 PARAMETERS = ['a', 'b', 'c', 'e']
-SPEC_SHA256 = "dbff2ebf0501bf9849214c02be426a41f15f233e527e8729196809fc1dd26079"
+SPEC_SHA256 = "f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_pendulum_actuator.c', 'dcarc_pendulum_actuator__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
@@ -54,7 +54,7 @@ U_LIMIT = None
 PERIOD_SAMPLES = 0
 K_RANGE = (0, 100000)
 DIAG_FIELDS = [('tau', 4), ('xi', 1), ('x_xi', 1), ('z_u', 1), ('alpha', 1), ('alpha_a', 1), ('alpha_s', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_su', 1), ('k_su_required', 1), ('h_u', 1), ('gain_total_u', 1), ('dalpha_dxi', 1), ('dalpha_dxxi', 1), ('dalpha_dt', 1), ('v_a', 1), ('v_s1', 1), ('v_s2', 1), ('v_s3', 1), ('phi_alpha', 4), ('phi_d', 4), ('phi_ud', 4)]
-_MAGIC = 0xDBFF2EBF
+_MAGIC = 0xF7C5C179
 _K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent
