@@ -276,7 +276,11 @@ def test_null_u_pointer_is_err_null(tmp_path):
     assert code == status.ERR_NULL and u == 0.0  # but *u is the safe value when it exists
 
 
-@pytest.mark.parametrize("stem", IDS)
+FAST_FAULT_STEMS = ("linear_motor", "third_order_integral")   # the rest: slow (CI runs all)
+
+
+@pytest.mark.parametrize("stem", [s if s in FAST_FAULT_STEMS else
+                                  pytest.param(s, marks=pytest.mark.slow) for s in IDS])
 def test_closed_loop_backends_identical_with_sensor_faults(stem):
     """run_c and run_python: the same codes at the same samples, and the same signals
     (one RK4, one step): equal to 1e-12 over a run with NaN, Inf and 1e300 readings."""
@@ -302,7 +306,7 @@ def test_closed_loop_backends_identical_with_sensor_faults(stem):
         assert _close(A, B), (key, float(np.max(np.abs(A - B))) if A.size else 0.0)
 
 
-@pytest.mark.parametrize("k0", [None, 6_048_000_000])
+@pytest.mark.parametrize("k0", [pytest.param(None, marks=pytest.mark.slow), 6_048_000_000])
 def test_closed_loop_backends_identical_through_step_k(k0):
     """The firmware servo (period, safe_u: hold) run by run_c and run_python from sample k0
     through step_k (or step from 0): the same codes, u (the held command on faults) and

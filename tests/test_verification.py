@@ -112,6 +112,7 @@ def test_plant_integration_matches_scipy():
         assert np.allclose(sol.y[:, -1], log.x[k + 1], rtol=1e-10, atol=1e-13)
 
 
+@pytest.mark.slow
 def test_comparison_on_the_linear_motor(tmp_path):
     spec = design_for(str(ROOT / "examples" / "linear_motor.yaml")).spec
     base = Scenario(name="cmp", theta="random", delta="random", duration=1.5,

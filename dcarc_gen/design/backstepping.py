@@ -75,6 +75,20 @@ def design_values(spec: Spec, lin: SlidingDesign) -> tuple[float, float, float, 
     return float(eps_u), float(g_u), float(d2), float(d_xi)
 
 
+def _phi_u_field(spec: Spec) -> SpecPath:
+    """The input-dynamics regressor entry an automatic δ_φu is computed from (the first
+    that uses an operation that can be unbounded or undefined, else the regressor)."""
+    indyn = spec.plant.input_dynamics
+    base: SpecPath = ("plant", "input_dynamics", "regressor")
+    if indyn is None or not indyn.regressor:
+        return ("plant", "input_dynamics")
+    risky = ("/", "**", "sqrt", "log", "tan", "abs", "sign", "min", "max")
+    for q, text in indyn.regressor.items():
+        if isinstance(text, str) and any(r in text for r in risky):
+            return base + (q,)
+    return base
+
+
 def auto_delta_phi_u(model: SymbolicModel, spec: Spec) -> list[AutoBound]:
     """δ_φu1 ≥ sup‖∇_x(φ_uᵀθ)‖, δ_φu2 ≥ sup|∂(φ_uᵀθ)/∂u| over domain × Ω_θ [44]."""
     g = ca.dot(model.theta, cast(ca.SX, model.phi_u))
@@ -237,7 +251,8 @@ def _k_su_required(spec: Spec, model: SymbolicModel, lin: SlidingDesign, delta_x
         try:
             auto = auto_delta_phi_u(model, spec)
         except ValueError as exc:
-            raise smap.error(("controller", "backstepping", "delta_phi_u"), str(exc)) from None
+            # δ_φu is not written: the bound fails on φ_u, where the user wrote it
+            raise smap.error(_phi_u_field(spec), str(exc)) from None
         d1, d2u = ca.SX(auto[0].upper), ca.SX(auto[1].upper)
     else:
         if len(b.delta_phi_u) != 2:
