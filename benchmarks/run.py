@@ -209,6 +209,7 @@ def bench_step_cost(work, N, R, NP) -> dict:
             cc = mod.Controller()
             cc.init([0.0, 0.0], [0.0, 0.05, 0.1])
             for k, want in enumerate(check):
+                cc.resync()  # unrelated inputs one after the other: no rate check here
                 got = cc.step(0.0, [1e-3 * (k % 7), -2e-3 * (k % 5)], [0.0, 0.05, 0.1])
                 assert abs(got - want) <= 1e-9 * max(1.0, abs(got)), (k, got, want)
             row["hand_c_ns"] = stats(run([exe, N, R]).stdout.split())
