@@ -423,6 +423,49 @@ def schema() -> None:
 
 
 @main.command()
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("dcarc-demo"), show_default=True,
+              help="Folder for the generated controller and the verification report.")
+@click.option("--force", is_flag=True, help="Regenerate over hand-edited generated files.")
+def demo(out_dir: Path, force: bool) -> None:
+    """Generate, compile, simulate and report the bundled linear-motor example.
+
+    Writes OUT/linear_motor/ (the C and Python driver, compiled once to check that it
+    builds) and OUT/report/ (plots, report.md, results.json of the closed-loop runs
+    against the true plant), then prints the tracking error against the guarantee.
+    """
+    import tempfile
+
+    from dcarc_gen.resources import example_path
+
+    path = example_path("linear_motor")
+    spec_obj = _load(str(path))
+    _writable_folder(out_dir, "--out")
+    from dcarc_gen.codegen import build
+    from dcarc_gen.codegen.render import CConfig
+    from dcarc_gen.codegen.render import generate as gen
+    from dcarc_gen.verify.harness import default_scenarios, simulate_scenarios
+
+    d = _design(spec_obj)
+    folder = gen(d, path.read_bytes(), out_dir, CConfig(), force)
+    with tempfile.TemporaryDirectory() as tmp:
+        build.compile_shared(folder, Path(tmp) / "libdemo.so")
+    scenarios = list(spec_obj.scenarios or default_scenarios(d))
+    outcome = simulate_scenarios(d, scenarios, "c", out_dir / "report")
+    click.echo(f"design: {'CERTIFIED' if d.certified else 'NOT CERTIFIED'}, guaranteed final "
+               f"|e_1| <= {d.e1_final_bound:.3g}; generated C in {folder} (compiled)")
+    for r in outcome.results:
+        m = r.metrics
+        click.echo(f"  {r.name}: {'PASS' if r.passed else 'FAIL'}, max |e_1| after the "
+                   f"transient {m['max_abs_e1_after_transient']:.3g} (guaranteed "
+                   f"{d.e1_final_bound:.3g}), peak |u| {m['max_abs_u']:.3g}")
+    click.echo(f"report: {out_dir / 'report' / 'report.md'}")
+    if not outcome.passed:
+        click.echo("error: some checks failed (see the report)", err=True)
+        raise SystemExit(1)
+
+
+@main.command()
 @click.option("--copy", "dest", type=click.Path(file_okay=False, path_type=Path),
               help="Copy the bundled examples into this folder.")
 @click.option("--force", is_flag=True, help="With --copy: overwrite existing files.")

@@ -107,3 +107,24 @@ def test_design_report_doc_lists_every_json_key(name):
     keys = set(data) | set(data["gains"]) | set(data["backstepping"] or {})
     missing = sorted(k for k in keys if f"`{k}`" not in doc)
     assert not missing, missing
+
+
+def test_demo_generates_compiles_simulates_and_reports(tmp_path):
+    """`dcarc-gen demo`: the C, the report with plots, and a summary whose tracking error
+    is within the design's guarantee (checked against the report's own results.json);
+    a second run into the same folder works (regeneration keeps the folder)."""
+    import re
+
+    out = tmp_path / "demo"
+    for _ in range(2):
+        res = CliRunner().invoke(main, ["demo", "--out", str(out)])
+        assert res.exit_code == 0, res.output
+    assert (out / "linear_motor" / "dcarc_linear_motor.h").is_file()
+    assert any(p.suffix == ".png" for p in (out / "report").iterdir())
+    results = json.loads((out / "report" / "results.json").read_text())
+    guarantee = float(re.search(r"guaranteed final \|e_1\| <= ([0-9.e+-]+)", res.output)[1])
+    assert guarantee == pytest.approx(results["guaranteed_final_abs_e1"], rel=1e-2)
+    printed = [float(v) for v in re.findall(r"after the transient ([0-9.e+-]+)", res.output)]
+    assert len(printed) == len(results["runs"]) >= 1
+    assert all(v <= guarantee for v in printed)
+    assert "PASS" in res.output and "report.md" in res.output

@@ -100,3 +100,14 @@ def test_wheel_built_from_the_sdist_ships_templates_and_examples(tmp_path):
         assert f"dcarc_gen/templates/{t}" in names, t
     for e in examples:
         assert f"dcarc_gen/examples/{e}" in names, e
+
+
+def test_readme_first_command_runs_the_demo_from_elsewhere(installed, tmp_path):
+    """The README's first command after a plain install: `dcarc-gen demo` generates,
+    compiles, simulates and reports from any folder."""
+    readme = (ROOT / "README.md").read_text()
+    assert "pip install . && dcarc-gen demo" in readme
+    res = _run(installed, "demo", cwd=tmp_path)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert (tmp_path / "dcarc-demo" / "report" / "report.md").is_file()
+    assert (tmp_path / "dcarc-demo" / "linear_motor" / "dcarc_linear_motor.c").is_file()
