@@ -427,6 +427,30 @@ def bench_float_printer(work) -> dict:
     return out
 
 
+def bench_emulated(work, n_steps, examples=None) -> dict:
+    """Issue 15: instructions per step_k (min/median/max) on an emulated Cortex-M4F,
+    single precision, along the reference (dcarc_gen.codegen.emulate), and the
+    estimated Cortex-M4 cycles."""
+    if shutil.which("arm-none-eabi-gcc") is None:
+        return ARM_MISSING
+    from dcarc_gen.codegen.emulate import profile, reference_inputs
+
+    out = {}
+    for p, d in designed_examples():
+        if examples is not None and p.stem not in examples:
+            continue
+        folder = generate(d, p.read_bytes(), work / "emu", CConfig(precision="single"),
+                          force=True)
+        x0, yd0, xs = reference_inputs(folder, "single", n_steps)
+        r = profile(folder, "single", x0, yd0, xs)
+        bad = sum(1 for rc in r["rc"] if rc != 0)
+        if r["init_rc"] != 0 or bad:
+            raise RuntimeError(f"{p.stem}: emulated init rc {r['init_rc']}, {bad} failed steps")
+        out[f"{p.stem}/m4f/single"] = {k: r[k] for k in ("steps", "init_instructions",
+                                                          "instructions", "cycles", "mix")}
+    return out
+
+
 # ------------------------------------------------------------------ output
 
 def markdown(res: dict) -> str:
@@ -498,6 +522,17 @@ def markdown(res: dict) -> str:
             fa = ", ".join(a["soft_double_helpers"] + a["double_libm"]) or "none"
             fb = ", ".join(b["soft_double_helpers"] + b["double_libm"]) or "none"
             L.append(f"| {k} | {a['text']} | {fa} | {b['text']} | {fb} |")
+    em = res.get("emulated", {})
+    L += ["", "### Instructions per step on an emulated Cortex-M4F (unicorn, -O2, single)", ""]
+    if "skipped" in em:
+        L.append(em["skipped"])
+    elif em:
+        L += ["| controller | steps | instructions min / median / max | est. cycles median "
+              "(low–high) |", "|---|---|---|---|"]
+        for k, v in em.items():
+            i, c = v["instructions"], v["cycles"]
+            L.append(f"| {k} | {v['steps']} | {i['min']} / {i['median']:g} / {i['max']} | "
+                     f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']}) |")
     return "\n".join(L) + "\n"
 
 
@@ -577,6 +612,9 @@ def main(argv=None) -> int:
     print("footprint ...", flush=True)
     res["footprint"] = bench_footprint(work)
     res["float_printer"] = bench_float_printer(work)
+    print("emulated Cortex-M4F ...", flush=True)
+    res["emulated"] = bench_emulated(work, 20 if smoke else 500,
+                                     ["linear_motor"] if smoke else None)
     (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
     md = markdown(res)
     (out / "results.md").write_text(md)

@@ -32,7 +32,8 @@ def test_benchmark_smoke(tmp_path):
                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=900)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-4000:]
     data = json.loads((tmp_path / "results.json").read_text())
-    for key in ("machine", "step_cost", "callgrind", "scaling", "harness", "footprint"):
+    for key in ("machine", "step_cost", "callgrind", "scaling", "harness", "footprint",
+                "emulated"):
         assert key in data, key
     assert set(data["step_cost"]) >= {"linear_motor", "first_order"}
     lm = data["step_cost"]["linear_motor"]
