@@ -22,8 +22,9 @@ Error range: the estimate brackets the core's own cycles between ``cycles_low`` 
 load pipelined, P = 1, divides 2) and ``cycles_high`` (no pipelining, P = 3, divides 12);
 ``cycles`` is the middle guess (loads 2, P = 2, divides 7). It ignores flash wait states
 and caches (a part at 168 MHz with 5 wait states and no ART accelerator can be well over
-``cycles_high``), bus contention, interrupts and the FPU's lazy stacking; on zero-wait
-memory expect the measured DWT cycle count within about ±20 % of ``cycles``.
+``cycles_high``), bus contention, interrupts and the FPU's lazy stacking. On zero-wait
+memory a measured DWT cycle count should lie between the low and high figures; this has
+not been checked against hardware here (no Cortex-M board on this machine).
 """
 
 from __future__ import annotations
