@@ -128,14 +128,23 @@ def test_lyapunov_and_expm_match_scipy():
 
 
 def test_map_in_chunks_equals_one_evaluation_per_column():
-    f = ca.Function("g", [T, ca.vertcat(X, Y)], [X * ca.sin(T) + Y, ca.exp(-X * Y)])
+    """Both paths: numpy over all columns (to rounding: numpy's ufuncs may differ from the C
+    library by an ulp) and, for an operation it does not map (asin), CasADi's map chunk by
+    chunk (bit for bit)."""
     n = MAP_CHUNK + 37   # one full chunk and a padded one
     rng = np.random.default_rng(5)
     tt, zz = rng.uniform(0, 1, (1, n)), rng.uniform(-1, 1, (2, n))
-    a, b = map_in_chunks(f, tt, zz)
-    for k in (0, 1, MAP_CHUNK - 1, MAP_CHUNK, n - 1):
-        ra, rb = (float(v) for v in f(tt[0, k], zz[:, k]))
-        assert (a[k], b[k]) == (ra, rb)
+    for exact, extra in ((False, 0), (True, ca.asin(X / 2))):
+        f = ca.Function("g", [T, ca.vertcat(X, Y)], [X * ca.sin(T) + Y + extra,
+                                                    ca.exp(-X * Y)])
+        a, b = map_in_chunks(f, tt, zz)
+        for k in (0, 1, MAP_CHUNK - 1, MAP_CHUNK, n - 1):
+            ra, rb = (float(v) for v in f(tt[0, k], zz[:, k]))
+            if exact:
+                assert (a[k], b[k]) == (ra, rb)
+            else:
+                assert a[k] == pytest.approx(ra, rel=1e-15, abs=1e-15)
+                assert b[k] == pytest.approx(rb, rel=1e-15)
 
 
 def test_check_imports_neither_sympy_nor_scipy():
@@ -211,3 +220,27 @@ def test_arithmetic_encloses_exact_rational_results():
                 assert exact <= Fraction(hi), (x, y, hi, exact)
     assert IntervalProgram(X + 0.5, SYMS).evaluate({"x": (-0.5, 0.5)})[0] == 0.0
     assert bound_abs(IntervalProgram(ca.sqrt(X + 0.5), SYMS), {"x": (-0.5, 0.5)}) < 1.0 + 1e-9
+
+
+def test_numpy_grid_evaluation_matches_casadi():
+    """The numpy walk of the instruction list (the grids of the sampled check) gives CasADi's
+    values to rounding on every op the design uses, and declines what it does not map."""
+    from dcarc_gen.design.vector_eval import evaluate_columns
+
+    Z = ca.SX.sym("z", 2)
+    exprs = [ca.sin(Z[0]) * ca.tanh(3 * Z[1]) + ca.exp(-Z[0] ** 2) / (1 + Z[1] ** 2),
+             ca.fmin(Z[0], Z[1]) - ca.fmax(ca.fabs(Z[0]), 0.2) + ca.sign(Z[1]) * ca.sqrt(
+                 ca.fabs(Z[0]) + 1),
+             ca.atan(Z[0] * T) + ca.log(2 + ca.cos(T)) + ca.tan(Z[1] / 3) + Z[0] ** 3,
+             ca.jacobian(ca.fmin(Z[0], Z[1]) * ca.tanh(Z[0]), Z[0]),
+             ca.if_else(Z[0] > 0.1, Z[1], -Z[1]), (Z[0] + 2) ** Z[1]]
+    f = ca.Function("g", [T, Z], exprs)
+    rng = np.random.default_rng(9)
+    cols = (rng.uniform(0, 3, (1, 5000)), rng.uniform(-1.5, 1.5, (2, 5000)))
+    got = evaluate_columns(f, *cols)
+    want = [np.array(v, dtype=float).ravel() for v in f.map(5000)(*cols)]
+    assert got is not None
+    for g, w in zip(got, want):
+        # libm and numpy's ufuncs may differ by an ulp; sums near 0 amplify it
+        assert np.allclose(g, w, rtol=1e-13, atol=1e-14, equal_nan=True)
+    assert evaluate_columns(ca.Function("h", [T, Z], [ca.asin(Z[0] / 2)]), *cols) is None

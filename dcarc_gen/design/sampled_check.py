@@ -31,6 +31,7 @@ from dcarc_gen.design.options import GridOptions
 from dcarc_gen.design.proofs import describe
 from dcarc_gen.design.stage import GainReport, LawStage, LoopCheck
 from dcarc_gen.design.types import FloatArray
+from dcarc_gen.design.vector_eval import evaluate_columns
 from dcarc_gen.spec.schema import source_map
 
 if TYPE_CHECKING:
@@ -79,6 +80,9 @@ def map_in_chunks(f: ca.Function, *columns: FloatArray) -> list[FloatArray]:
     size = min(total, MAP_CHUNK)
     if any(f.size1_out(i) * f.size2_out(i) != 1 for i in range(f.n_out())):
         raise ValueError("map_in_chunks: every output must be scalar")
+    fast = evaluate_columns(f, *columns)   # numpy over all columns at once, when it can
+    if fast is not None:
+        return fast
     buf, run = f.map(size, "serial").buffer()
     results = [np.empty(total) for _ in range(f.n_out())]
     out = [np.empty(size) for _ in range(f.n_out())]
