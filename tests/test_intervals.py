@@ -13,8 +13,9 @@ import pytest
 import scipy.linalg as sla
 
 from dcarc_gen.design.expr_text import split_linear, to_text
-from dcarc_gen.design.intervals import IntervalProgram, Undefined, bound_abs, sup_abs
+from dcarc_gen.design.intervals import IntervalProgram, Undefined, bound_abs
 from dcarc_gen.design.linear import expm, lyapunov
+from dcarc_gen.design.proofs import sup_abs
 from dcarc_gen.design.sampled_check import MAP_CHUNK, map_in_chunks
 from dcarc_gen.spec.expressions import parse_expression, to_casadi
 
@@ -51,7 +52,7 @@ def test_enclosure_contains_every_sampled_value(k):
     v = _dense(expr, BOX)
     assert np.all(v >= lo) and np.all(v <= hi), (lo, hi, v.min(), v.max())
     # and branch and bound is sound and close to the sampled maximum
-    res = sup_abs(prog, SYMS, BOX, max_boxes=600)
+    res = sup_abs(expr, SYMS, BOX, max_boxes=600)
     assert res.upper >= np.abs(v).max() * (1 - 1e-12)
     assert res.lower <= res.upper
 

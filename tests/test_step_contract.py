@@ -184,17 +184,6 @@ def _sequence(d, table):
     return seq
 
 
-def _without_rate_check(spec, tmp_path):
-    from helpers import to_yaml
-    from ruamel.yaml import YAML
-
-    data = YAML(typ="safe").load(spec.read_text())
-    data["controller"].setdefault("limits", {})["sensor_rate_margin"] = None
-    out = tmp_path / spec.name
-    out.write_text(to_yaml(data))
-    return out
-
-
 def _tables(stem):
     d = design_for(str(ROOT / "examples" / f"{stem}.yaml"))
     return [None] if d.backstepping is not None else [None, TABLE_END]
@@ -204,9 +193,8 @@ def _tables(stem):
 def test_faulty_sequence_same_in_c_and_python(stem, table, tmp_path):
     # the plausibility window and the other checks; the rate check (jumps since the last
     # accepted sample) is off here and has its own sequence below
-    spec = _without_rate_check(ROOT / "examples" / f"{stem}.yaml", tmp_path)
-    d = design_for(str(spec))
-    _, folder = generate_into(spec, tmp_path, "double", table_end=table)
+    d, folder = generate_into(ROOT / "examples" / f"{stem}.yaml", tmp_path, "double",
+                              table_end=table)
     sides = {"c": _C(import_wrapper(folder)), "python": _Py(d, table)}
     dom = _limits(d)[0]
     t1 = d.spec.time_window()[1]

@@ -54,13 +54,9 @@ def adaptation_rate(spec: Spec, model: SymbolicModel, adapt: Adaptation,
     box = interval_box(model, spec, theta=False)
     m = proofs.maximum(w2, symbols, box, rtol=0.05, max_boxes=64)
     omega = math.sqrt(max(m.upper, 0.0))
-    at = {k: (v, v) for k, v in m.at.items()}
-    shares = []
-    for part in parts:
-        val = IntervalProgram(ca.SX(part), symbols).evaluate_all(
-            {**box, **at})[0]
-        shares.append(val[1] if val is not None else math.inf)
-    dominant = adapt.names[int(np.argmax(shares))]
+    # each parameter's Γ_i φ_i² where ω_a is largest
+    shares = IntervalProgram(ca.vertcat(*parts), symbols).value_at(m.at)
+    dominant = adapt.names[int(np.nanargmax(shares))]
     return AdaptationRate(omega, omega * T, dominant)
 
 

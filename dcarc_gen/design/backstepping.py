@@ -23,7 +23,6 @@ import casadi as ca
 import numpy as np
 
 from dcarc_gen.design.adaptation import alpha_a, saturate
-from dcarc_gen.design.anti_windup import xc_box
 from dcarc_gen.design.bounds import AutoBound, gradient_sup, interval_box
 from dcarc_gen.design.normal_form import compensator_update
 from dcarc_gen.design.robust import regressor_bound, robust_term
@@ -181,8 +180,7 @@ def backstepping_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign, ada
     g_adapt = ca.fabs(ca.dot(phi_d, ca.DM(adapt.gamma) * phi_alpha))
     v_a = dta - ca.dot(phi_ud, th) - model.at(cast(ca.SX, model.fu0), x, t, u)
     v = saturate(v_a + v_s1 + v_s2 + v_s3, c.u_limit)
-    xc_next = compensator_update(loop, xc, x[0] - yd[0],
-                                 xc_box(spec, lin, float(min(lin.lambda_V_x, 2.0 * c.k_xi))))
+    xc_next = compensator_update(loop, xc, x[0] - yd[0], xi_stage.info.get("xc_box"))
     total = k_su + g_rob + g_adapt
 
     out = {"u": v, "theta_next": theta_next, "xc_next": xc_next, "tau": tau, "xi": xi,

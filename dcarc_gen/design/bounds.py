@@ -3,7 +3,7 @@
 ``auto``: by the mean-value theorem, for x and x_d in the (convex) domain box
 and θ in Ω_θ, |φ(x)ᵀθ − φ(x_d)ᵀθ| ≤ Σ_i sup|∂(φᵀθ)/∂x_i| · |e_i|, so
 δ_φ,i = sup over box × Ω_θ (× time window) of |∂(φᵀθ)/∂x_i|, enclosed from
-above by interval branch-and-bound (:mod:`dcarc_gen.design.intervals`). With
+above by interval branch-and-bound (:mod:`dcarc_gen.design.proofs`). With
 desired compensation of the known term, ∂f_0/∂x_i is added.
 """
 
@@ -15,8 +15,9 @@ from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 
-from dcarc_gen.design.intervals import Box, NotLipschitz, SupBound, Unsupported, sup_abs
+from dcarc_gen.design.intervals import Box, NotLipschitz, Unsupported
 from dcarc_gen.design.model import SymbolicModel
+from dcarc_gen.design.proofs import SupBound, sup_abs
 
 if TYPE_CHECKING:
     from dcarc_gen.spec.schema import Spec

@@ -24,11 +24,8 @@ sampling and against mpmath's interval arithmetic.
 
 from __future__ import annotations
 
-import heapq
-import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import TypeAlias
 
 import casadi as ca
@@ -493,64 +490,3 @@ def bound_abs(prog: IntervalProgram, box: Mapping[str, tuple[float, float]]) -> 
     if math.isnan(lo) or math.isnan(hi):
         return math.inf
     return max(abs(lo), abs(hi))
-
-
-@dataclass
-class SupBound:
-    """Result of :func:`sup_abs`: ``lower ≤ sup|g| ≤ upper``."""
-
-    upper: float
-    lower: float
-    boxes: int
-
-
-def sup_abs(expr: ca.SX | IntervalProgram, symbols: Symbols, box: Box,
-            max_boxes: int = 400, rtol: float = 0.01) -> SupBound:
-    """Branch-and-bound enclosure of sup |expr| over a box.
-
-    Bisects the box where the interval upper bound is largest until the gap to
-    the best sampled value is below ``rtol`` or ``max_boxes`` is reached. The
-    upper bound stays sound throughout.
-
-    Parameters
-    ----------
-    expr : casadi.SX or IntervalProgram
-    symbols : sequence of (str, casadi.SX)
-        The named symbols ``expr`` may depend on.
-    box : dict
-        name -> (low, high) for every symbol ``expr`` depends on.
-    """
-    prog = expr if isinstance(expr, IntervalProgram) else IntervalProgram(expr, symbols)
-    syms = [s for s in prog.depends if s in box]
-    if not syms:
-        v = bound_abs(prog, box)
-        return SupBound(v, v, 1)
-    base: Box = {s: box[s] for s in syms}
-    widths = {s: (box[s][1] - box[s][0]) or 1.0 for s in syms}
-    counter = itertools.count()
-
-    def point_value(b: Box) -> float:
-        mid = {s: (0.5 * (lo + hi),) * 2 for s, (lo, hi) in b.items()}
-        return bound_abs(prog, mid)
-
-    best = point_value(base)
-    heap: list[tuple[float, int, Box]] = [(-bound_abs(prog, base), next(counter), base)]
-    n = 1
-    while n < max_boxes:
-        neg_ub, _, b = heap[0]
-        ub = -neg_ub
-        if not math.isfinite(ub) and n > 64:
-            break
-        if ub - best <= rtol * max(best, 1e-12):
-            break
-        heapq.heappop(heap)
-        s = max(syms, key=lambda q: (b[q][1] - b[q][0]) / widths[q])
-        lo, hi = b[s]
-        mid = 0.5 * (lo + hi)
-        for part in ((lo, mid), (mid, hi)):
-            child = dict(b)
-            child[s] = part
-            best = max(best, point_value(child))
-            heapq.heappush(heap, (-bound_abs(prog, child), next(counter), child))
-            n += 1
-    return SupBound(-heap[0][0], best, n)

@@ -184,7 +184,8 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     u = saturate(a_a + alpha_s1 + alpha_s2, c.u_limit)
     tau = phi_r * xi
     theta_next = adapt.update(th, tau, c.sample_time)
-    box = xc_box(spec, lin, float(min(lin.lambda_V_x, 2.0 * c.k_xi)))
+    lambda_V = float(min(lin.lambda_V_x, 2.0 * c.k_xi))   # Theorem 3 [38]
+    box = xc_box(spec, lin, lambda_V)
     xc_next = compensator_update(loop, xc, e1, box)
 
     out = {"u": u, "tau": tau, "theta_next": theta_next, "xc_next": xc_next, "xi": xi,
@@ -215,7 +216,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
         grid_function=grid_function, grid_axes=tuple(model.state_names),
         terms=(("k_s1", "k_s1 (auto: k_ξ, δ_φ, i.e. the model's smoothness and the domain)"),
                (ROBUST_LABEL[c.robust_term], "epsilon")),
-        lambda_V=float(min(lin.lambda_V_x, 2.0 * c.k_xi)), epsilon_V=float(c.epsilon),
+        lambda_V=lambda_V, epsilon_V=float(c.epsilon),
         loop_check=linear_loop_check(loop, options.gain_sweep), grid=options.grid_xi,
         hint_auto="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
                   "sample time, or an explicit gain k_s1",

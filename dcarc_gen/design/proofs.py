@@ -193,3 +193,20 @@ def maxima(prog: IntervalProgram, box: Box, rtol: float = REPORT_RTOL,
             n += 1
     top = [max(max(u[j] for u, _ in leaves), best[j]) for j in range(k)]
     return Maxima(tuple(top), tuple(best), n)
+
+
+@dataclass(frozen=True)
+class SupBound:
+    """Result of :func:`sup_abs`: ``lower ≤ sup|g| ≤ upper``."""
+
+    upper: float
+    lower: float
+    boxes: int
+
+
+def sup_abs(expr: ca.SX, symbols: Symbols, box: Box, max_boxes: int = 400,
+            rtol: float = 0.01) -> SupBound:
+    """Branch-and-bound enclosure of sup |expr| over a box (:func:`maximum` of |expr|,
+    until the gap to the best sampled value is below ``rtol`` or the budget is used)."""
+    m = maximum(ca.fabs(ca.SX(expr)), symbols, box, rtol=rtol, max_boxes=max_boxes)
+    return SupBound(m.upper, m.sampled, m.boxes)
