@@ -355,6 +355,7 @@ def test_ctrl_c_at_any_step_cleans_up_at_once(tmp_path, monkeypatch, exchange):
 real_exchange = folder_mod._exchange
 
 
+@pytest.mark.slow   # the kill before every file-system call (fast, above) covers each step
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
 def test_sigkill_at_random_moments(tmp_path):
     """SIGKILL of a child running write_folder, 120 times at random moments of the run."""

@@ -264,7 +264,7 @@ def test_null_u_pointer_is_err_null(tmp_path):
     assert code == status.ERR_NULL and u == 0.0  # but *u is the safe value when it exists
 
 
-FAST_FAULT_STEMS = ("linear_motor", "third_order_integral")   # the rest: slow (CI runs all)
+FAST_FAULT_STEMS = ("linear_motor",)   # the rest: slow (CI runs all)
 
 
 @pytest.mark.parametrize("stem", [s if s in FAST_FAULT_STEMS else
