@@ -209,5 +209,23 @@ def auto_q(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray, l: FloatAr
         floor = 2.0 * float(c.k0)
     else:
         floor = 0.0
+    if not (0 < cross < math.inf):
+        refuse_ill_conditioned_p(spec, np.eye(m), f"degenerate (‖B_ξᵀP_ξ‖ = {cross:.4g} "
+                                 "for Q_ξ = I)")
     q = dx / math.sqrt(cross) if dx > 0 else c.k_xi / cross
     return max(q, floor * 1.0000001) * np.eye(m)
+
+
+def refuse_ill_conditioned_p(spec: Spec, Q: FloatArray, what: str) -> None:
+    """Refuse a P_ξ of [30] that double precision cannot represent, naming the knob.
+
+    The field is Q_xi when the spec gives a Q_ξ of extreme magnitude, else the poles (or l).
+    """
+    c = spec.controller
+    q_abs = np.abs(Q[Q != 0]) if np.any(Q != 0) else np.ones(1)
+    extreme_q = c.Q_xi != "auto" and not 1e-100 < q_abs.min() <= q_abs.max() < 1e100
+    field = "Q_xi" if extreme_q else ("l" if c.l is not None else "poles")
+    raise source_map(spec).error(("controller", field),
+                                 f"P_ξ solving A_ξᵀP_ξ + P_ξA_ξ = −Q_ξ [30] is {what} in double "
+                                 "precision: choose poles (or l) and Q_ξ of moderate magnitude "
+                                 "and spread")

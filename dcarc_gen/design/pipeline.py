@@ -223,6 +223,12 @@ def lyapunov_part(spec: Spec, model: SymbolicModel, choice: LinearChoice,
         raise smap.error(("controller", "l" if c.l is not None else "poles"),
                          "A_ξ is not Hurwitz (eigenvalues "
                          f"{', '.join(f'{z:.4g}' for z in lin.poles)}): G_ξ is unstable")
+    if m:
+        lam_p = np.linalg.eigvalsh(lin.P_xi) if np.all(np.isfinite(lin.P_xi)) else None
+        if lam_p is None or not lam_p.min() > 0 or not np.isfinite(lam_p.max()):
+            what = ("not finite" if lam_p is None else
+                    f"not positive definite (eigenvalues {lam_p.min():.4g} … {lam_p.max():.4g})")
+            linear_spec.refuse_ill_conditioned_p(spec, Q, what)
     return lin
 
 

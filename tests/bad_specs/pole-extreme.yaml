@@ -1,4 +1,4 @@
-# expect: 17: controller.poles[0]: the computation divides by zero with this value (-1e+300); check the number and its unit
+# expect: 17: controller.poles: P_ξ solving A_ξᵀP_ξ + P_ξA_ξ = −Q_ξ [30] is degenerate (‖B_ξᵀP_ξ‖ = 0 for Q_ξ = I) in double precision: choose poles (or l) and Q_ξ of moderate magnitude and spread
 name: motor
 plant:
   states: [x1, x2]
