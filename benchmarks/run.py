@@ -427,27 +427,36 @@ def bench_float_printer(work) -> dict:
     return out
 
 
+EMULATED_TARGETS = (("m4f", "single"), ("m4f", "double"), ("m0plus", "single"))
+
+
 def bench_emulated(work, n_steps, examples=None) -> dict:
-    """Issue 15: instructions per step_k (min/median/max) on an emulated Cortex-M4F,
-    single precision, along the reference (dcarc_gen.codegen.emulate), and the
-    estimated Cortex-M4 cycles."""
+    """Issue 15: instructions per step_k (min/median/max) on an emulated Cortex-M4F (single
+    and double precision) and Cortex-M0+ (single, soft float), along the reference
+    (dcarc_gen.codegen.emulate), the estimated Cortex-M4 cycles (M4F only: the cycle table
+    is the M4's) and the largest sample rate at 168 MHz with a 50 % CPU budget."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return ARM_MISSING
-    from dcarc_gen.codegen.emulate import profile, reference_inputs
+    from dcarc_gen.codegen.emulate import largest_rate, profile, reference_inputs
 
     out = {}
     for p, d in designed_examples():
         if examples is not None and p.stem not in examples:
             continue
-        folder = generate(d, p.read_bytes(), work / "emu", CConfig(precision="single"),
-                          force=True)
-        x0, yd0, xs = reference_inputs(folder, "single", n_steps)
-        r = profile(folder, "single", x0, yd0, xs)
-        bad = sum(1 for rc in r["rc"] if rc != 0)
-        if r["init_rc"] != 0 or bad:
-            raise RuntimeError(f"{p.stem}: emulated init rc {r['init_rc']}, {bad} failed steps")
-        out[f"{p.stem}/m4f/single"] = {k: r[k] for k in ("steps", "init_instructions",
-                                                          "instructions", "cycles", "mix")}
+        for target, precision in EMULATED_TARGETS:
+            folder = generate(d, p.read_bytes(), work / f"emu-{target}-{precision}",
+                              CConfig(precision=precision), force=True)
+            x0, yd0, xs = reference_inputs(folder, precision, n_steps, target=target)
+            r = profile(folder, precision, x0, yd0, xs, target=target)
+            bad = sum(1 for rc in r["rc"] if rc != 0)
+            if r["init_rc"] != 0 or bad:
+                raise RuntimeError(f"{p.stem} {target} {precision}: emulated init rc "
+                                   f"{r['init_rc']}, {bad} failed steps")
+            row = {k: r[k] for k in ("steps", "init_instructions", "instructions", "mix")}
+            if target == "m4f":
+                row["cycles"] = r["cycles"]
+                row["rate_168mhz_hz"] = largest_rate(r["cycles"]["max_high"])
+            out[f"{p.stem}/{target}/{precision}"] = row
     return out
 
 
@@ -523,16 +532,24 @@ def markdown(res: dict) -> str:
             fb = ", ".join(b["soft_double_helpers"] + b["double_libm"]) or "none"
             L.append(f"| {k} | {a['text']} | {fa} | {b['text']} | {fb} |")
     em = res.get("emulated", {})
-    L += ["", "### Instructions per step on an emulated Cortex-M4F (unicorn, -O2, single)", ""]
+    L += ["", "### Instructions per step on emulated Cortex-M (unicorn, -O2)", "",
+          "M4F: hard single-precision FPU (double runs in software); M0+: soft float. Cycles "
+          "are estimated for the M4 only (per-class table of the Technical Reference Manual, "
+          "zero-wait memory); the rate is the largest sample rate at 168 MHz with a 50 % CPU "
+          "budget from the slowest step's high estimate.", ""]
     if "skipped" in em:
         L.append(em["skipped"])
     elif em:
         L += ["| controller | steps | instructions min / median / max | est. cycles median "
-              "(low–high) |", "|---|---|---|---|"]
+              "(low–high) | rate at 168 MHz, 50 % |", "|---|---|---|---|---|"]
         for k, v in em.items():
-            i, c = v["instructions"], v["cycles"]
+            i, c = v["instructions"], v.get("cycles")
+            cyc = (f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']})"
+                   if c else "n/a (no M0+ table)")
+            rate = (f"{v['rate_168mhz_hz'] / 1e3:.4g} kHz" if "rate_168mhz_hz" in v
+                    else "n/a")
             L.append(f"| {k} | {v['steps']} | {i['min']} / {i['median']:g} / {i['max']} | "
-                     f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']}) |")
+                     f"{cyc} | {rate} |")
     return "\n".join(L) + "\n"
 
 
@@ -612,7 +629,7 @@ def main(argv=None) -> int:
     print("footprint ...", flush=True)
     res["footprint"] = bench_footprint(work)
     res["float_printer"] = bench_float_printer(work)
-    print("emulated Cortex-M4F ...", flush=True)
+    print("emulated Cortex-M ...", flush=True)
     res["emulated"] = bench_emulated(work, 20 if smoke else 500,
                                      ["linear_motor"] if smoke else None)
     (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
@@ -656,8 +673,13 @@ What each figure means:
 - **Single precision**: the control law printed by CasADi with `casadi_real=float`
   against dcarc-gen's own printer, compiled for Cortex-M4: CasADi keeps double
   literals and double maths (software double on an M4's single-precision FPU);
-  the printer does not (CASADI text also holds its API helpers). No cycle counts:
-  this machine has no Cortex-M.
+  the printer does not (CASADI text also holds its API helpers).
+- **Emulated Cortex-M**: instructions per `step_k` of every example on a Cortex-M4F
+  (single and double precision) and a Cortex-M0+ (soft float), built with
+  arm-none-eabi-gcc -O2 and run in the unicorn CPU emulator along the reference
+  (`dcarc_gen.codegen.emulate`), with estimated M4 cycles from the Technical
+  Reference Manual's per-class timings and the largest sample rate at 168 MHz with
+  half the CPU. No hardware DWT counts: this machine has no Cortex-M board.
 - **Footprint**: text/data/bss of each generated controller for Cortex-M4
   (`-Os`, hard float), double and single precision, the stack of `step`
   (its frame plus the kernel's and the largest helper's, from

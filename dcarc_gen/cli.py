@@ -232,12 +232,18 @@ def check(spec: str, as_json: bool) -> None:
 @click.option("--table", "table_end", type=float, default=None, metavar="T_END",
               help="Also emit an off-line table of y_d and φ_d for t = 0..T_END and step_k().")
 @click.option("--footprint", is_flag=True,
-              help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc) into the README.")
+              help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc), and the "
+                   "instructions and cycles per step on an emulated Cortex-M4F (unicorn), "
+                   "into the README.")
+@click.option("--clock", type=click.FloatRange(min=0, min_open=True), default=168e6,
+              show_default=True, metavar="HZ",
+              help="With --footprint: core clock for the largest sample rate that fits a "
+                   "50 % CPU budget.")
 @click.option("--force", is_flag=True,
               help="Overwrite generated files edited by hand (and your files of the same "
                    "names); write into a folder dcarc-gen did not generate.")
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
-             footprint: bool, force: bool) -> None:
+             footprint: bool, clock: float, force: bool) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/.
 
     Regenerating replaces only the files dcarc-gen wrote (listed in
@@ -257,7 +263,8 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
             click.echo(f"note: {line}", err=True)
     folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
                                                          table_end=table_end,
-                                                         footprint=footprint), force)
+                                                         footprint=footprint,
+                                                         clock=clock), force)
     click.echo(str(folder))
 
 

@@ -221,3 +221,45 @@ def test_footprint_in_generated_readme(tmp_path):
     assert int(cells[0]) > 0 and int(cells[3]) > 0 and cells[4] == "none"
     assert "float32: a float32 time stamp" in text
     assert "arm-none-eabi.cmake" in text or "CMAKE_TOOLCHAIN_FILE" in text
+    _check_emulated_section(text, 168e6, 1e4)
+
+
+def _check_emulated_section(text, clock, design_rate):
+    """The README's emulated figures are consistent: instructions min ≤ median ≤ max, the
+    cycle bounds bracket the median, and the rate is 50 % of the clock over the slowest
+    step's high cycle estimate, compared with the design's rate."""
+    import re
+
+    pytest.importorskip("unicorn")
+    row = text.split("| instructions per step (min / median / max)")[1].splitlines()[2]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    i_min, i_med, i_max = (float(v) for v in cells[0].split(" / "))
+    assert 50 < i_min <= i_med <= i_max < 10_000
+    mid, low, high = (float(v) for v in re.match(r"(\S+) \((\S+)–(\S+)\)", cells[1]).groups())
+    assert i_med <= low <= mid <= high
+    worst = float(cells[2])
+    assert worst >= high
+    rate_khz = float(re.search(r"largest sample rate is \*\*(\S+) kHz", text).group(1))
+    assert rate_khz == pytest.approx(0.5 * clock / worst / 1e3, rel=1e-3)
+    fits = "it fits" in text
+    assert fits == (rate_khz * 1e3 >= design_rate)
+    assert fits != ("it does NOT fit" in text)
+
+
+def test_footprint_rate_at_a_slow_clock_does_not_fit(tmp_path):
+    """At 1 MHz no controller of this size fits 10 kHz: the README says so."""
+    _need("arm-none-eabi-gcc")
+    pytest.importorskip("unicorn")
+    from click.testing import CliRunner
+
+    from dcarc_gen.cli import main
+
+    res = CliRunner().invoke(main, ["generate", "linear_motor", "-o", str(tmp_path),
+                                    "--precision", "single", "--footprint", "--clock", "1e6"])
+    assert res.exit_code == 0, res.output
+    text = (tmp_path / "linear_motor" / "README.md").read_text()
+    assert "**it does NOT fit**" in text
+    _check_emulated_section(text, 1e6, 1e4)
+    bad = CliRunner().invoke(main, ["generate", "linear_motor", "-o", str(tmp_path / "b"),
+                                    "--footprint", "--clock", "0"])
+    assert bad.exit_code == 2 and "--clock" in bad.output

@@ -76,3 +76,30 @@ def test_emulated_step_and_errors_match_x86(built):
     with pytest.raises(mod.DcarcError) as err:
         host.step(2e-3, [float("nan")] * len(x0), yd)
     assert bad.rc == err.value.code != 0
+
+
+@pytest.mark.parametrize("target,precision,rel", [("m0plus", "single", 1e-6),
+                                                  ("m4f", "double", 1e-12)])
+def test_other_targets_match_x86(tmp_path, target, precision, rel):
+    """Cortex-M0+ (soft float, ARMv6-M) and double precision on the M4F (software double)
+    compute the host's u; the M0+ build has no FPU instruction at all, and both cost far more
+    instructions than the single-precision M4F step."""
+    _, folder = generate_into(SPEC, tmp_path, precision)
+    emu = Emulator(build_elf(folder, tmp_path / "arm", target), precision, target)
+    host = import_wrapper(folder).Controller()
+    rng = np.random.default_rng(16)
+    yd0 = host.reference(0.0)
+    x0 = yd0[: len(yd0) - 1]
+    host.init(x0, yd0)
+    assert emu.init(x0, yd0).rc == 0
+    counts = []
+    for k in range(1, 21):
+        x = host.reference(k * 1e-4)[: len(x0)] + rng.normal(0, 0.01, len(x0))
+        r = emu.step_k(k, x)
+        assert r.rc == 0
+        u = host.step_k(k, x)
+        assert abs(r.u - u) <= rel * max(abs(u), 1e-30), (r.u, u)
+        counts.append(r.instructions)
+        if target == "m0plus":
+            assert r.mix.get("fpu", 0) == 0
+    assert min(counts) > 1500  # the single-precision M4F step is ~700 instructions

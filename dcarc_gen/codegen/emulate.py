@@ -137,9 +137,12 @@ class Emulator:
         From :func:`build_elf`.
     precision : str
         ``"single"`` or ``"double"`` (the size of ``dcarc_real``).
+    target : str
+        ``"m4f"`` or ``"m0plus"``: the CPU model unicorn emulates (the M0+ build is
+        ARMv6-M Thumb, which the Cortex-M0 model runs; no FPU is used).
     """
 
-    def __init__(self, elf: Path, precision: str = "single") -> None:
+    def __init__(self, elf: Path, precision: str = "single", target: str = "m4f") -> None:
         import capstone
         import unicorn
         import unicorn.arm_const as arm
@@ -150,7 +153,8 @@ class Emulator:
         self._fmt = "<f" if precision == "single" else "<d"
         uc: Any = mod.Uc(mod.UC_ARCH_ARM, mod.UC_MODE_THUMB | mod.UC_MODE_MCLASS)
         self._uc: Any = uc
-        uc.ctl_set_cpu_model(arm.UC_CPU_ARM_CORTEX_M4)
+        uc.ctl_set_cpu_model(arm.UC_CPU_ARM_CORTEX_M4 if target == "m4f"
+                             else arm.UC_CPU_ARM_CORTEX_M0)
         self._sym: dict[str, tuple[int, int]] = {}
         with open(elf, "rb") as fh:
             ef = ELFFile(fh)
@@ -172,8 +176,10 @@ class Emulator:
         uc.mem_map(STACK_TOP - STACK_SIZE, STACK_SIZE)
         uc.mem_map(RETURN, 0x1000)
         uc.mem_write(RETURN, b"\x00\xbf" * 8)  # nop; emu_start stops before it runs
-        uc.reg_write(arm.UC_ARM_REG_C1_C0_2, uc.reg_read(arm.UC_ARM_REG_C1_C0_2) | (0xF << 20))
-        uc.reg_write(arm.UC_ARM_REG_FPEXC, 0x4000_0000)
+        if target == "m4f":
+            uc.reg_write(arm.UC_ARM_REG_C1_C0_2,
+                         uc.reg_read(arm.UC_ARM_REG_C1_C0_2) | (0xF << 20))
+            uc.reg_write(arm.UC_ARM_REG_FPEXC, 0x4000_0000)
         self._arm = arm
         self._cs = capstone.Cs(capstone.CS_ARCH_ARM,
                                capstone.CS_MODE_THUMB | capstone.CS_MODE_MCLASS)
@@ -350,7 +356,7 @@ def reference_inputs(folder: Path, precision: str, n_steps: int, offset: float =
     ts = float(next(ln.split()[2].rstrip("fFlL") for ln in header.splitlines()
                     if ln.startswith(f"#define DCARC_{name.upper()}_SAMPLE_TIME ")))
     with tempfile.TemporaryDirectory() as tmp:
-        emu = Emulator(build_elf(folder, Path(tmp), target), precision)
+        emu = Emulator(build_elf(folder, Path(tmp), target), precision, target)
         yd0 = emu.reference(0.0, nyd)
         xs = []
         for k in range(1, n_steps + 1):
@@ -389,7 +395,7 @@ def profile(folder: Path, precision: str, x0: Sequence[float], yd0: Sequence[flo
     """
     with tempfile.TemporaryDirectory() as tmp:
         elf = build_elf(folder, Path(tmp), target)
-        emu = Emulator(elf, precision)
+        emu = Emulator(elf, precision, target)
         init = emu.init(x0, yd0)
         steps = [emu.step_k(k0 + i, x) for i, x in enumerate(xs)]
     counts = [s.instructions for s in steps]
@@ -405,6 +411,36 @@ def profile(folder: Path, precision: str, x0: Sequence[float], yd0: Sequence[flo
                              "max": max(counts)},
             "cycles": {"min": min(mid), "median": statistics.median(mid), "max": max(mid),
                        "median_step_low": cycles[med]["cycles_low"],
-                       "median_step_high": cycles[med]["cycles_high"]},
+                       "median_step_high": cycles[med]["cycles_high"],
+                       "max_high": max(c["cycles_high"] for c in cycles)},
             "mix": mix_summary(total),
             "u": [s.u for s in steps], "rc": [s.rc for s in steps]}
+
+
+DEFAULT_CLOCK = 168e6
+CPU_BUDGET = 0.5
+
+
+def largest_rate(cycles_per_step: float, clock: float = DEFAULT_CLOCK,
+                 budget: float = CPU_BUDGET) -> float:
+    """The largest sample rate [Hz] at which a step of ``cycles_per_step`` cycles uses at
+    most ``budget`` of a core clocked at ``clock`` Hz.
+
+    Parameters
+    ----------
+    cycles_per_step : float
+        Cycles of one step (give the high estimate for a safe figure).
+    clock : float
+        Core clock [Hz] (default 168 MHz).
+    budget : float
+        Share of the CPU the controller may use (default 0.5).
+
+    Returns
+    -------
+    float
+        ``budget · clock / cycles_per_step``.
+    """
+    if not (clock > 0 and 0 < budget <= 1 and cycles_per_step > 0):
+        raise ValueError(f"clock = {clock:g} Hz, budget = {budget:g} and cycles_per_step = "
+                         f"{cycles_per_step:g} must be positive (budget ≤ 1)")
+    return budget * clock / cycles_per_step

@@ -97,12 +97,16 @@ class CConfig:
         Emit an off-line table of y_d and φ_d for t = 0 .. table_end (Remark 2).
     footprint : bool
         Measure text/data/bss and the stack of ``step`` for Cortex-M4 with
-        arm-none-eabi-gcc and write them into the folder's README.
+        arm-none-eabi-gcc, and (with unicorn installed) the instructions and estimated
+        cycles per step on an emulated Cortex-M4F, and write them into the folder's README.
+    clock : float
+        Core clock [Hz] for the largest sample rate that fits a 50 % CPU budget.
     """
 
     precision: str = "double"
     table_end: float | None = None
     footprint: bool = False
+    clock: float = 168e6
 
 
 @dataclass(frozen=True)
@@ -416,6 +420,41 @@ def measure_footprint(files: dict[str, bytes], name: str) -> dict[str, Any]:
                                    if w.startswith(SOFT_DOUBLE_PREFIX)})}
 
 
+EMULATED_STEPS = 200
+EMULATE_HINT = "pip install unicorn capstone pyelftools (or dcarc-gen[emulate])"
+
+
+def measure_emulated(files: dict[str, bytes], name: str, precision: str, clock: float,
+                     sample_time: float) -> dict[str, Any]:
+    """Instructions and estimated cycles per ``step_k`` on an emulated Cortex-M4F (-O2),
+    along the reference with a constant 0.01 offset, and the largest sample rate that fits
+    half of a core at ``clock`` (from the high cycle estimate of the slowest step).
+
+    Returns ``{"missing": hint}`` when unicorn, capstone or pyelftools is not installed.
+    """
+    from dcarc_gen.codegen import emulate
+
+    try:
+        import capstone  # noqa: F401
+        import elftools  # noqa: F401
+        import unicorn  # noqa: F401
+    except ImportError:
+        return {"missing": EMULATE_HINT}
+    with tempfile.TemporaryDirectory() as tmp_name:
+        folder = Path(tmp_name) / name
+        folder.mkdir()
+        for k, v in files.items():
+            if k.endswith((".c", ".h")):
+                (folder / k).write_bytes(v)
+        x0, yd0, xs = emulate.reference_inputs(folder, precision, EMULATED_STEPS)
+        r = emulate.profile(folder, precision, x0, yd0, xs)
+    rate = emulate.largest_rate(r["cycles"]["max_high"], clock)
+    return {"steps": r["steps"], "instructions": r["instructions"], "cycles": r["cycles"],
+            "clock_mhz": clock / 1e6, "budget_percent": round(100 * emulate.CPU_BUDGET),
+            "rate": rate, "design_rate": 1.0 / sample_time, "fits": rate >= 1.0 / sample_time,
+            "failed_steps": sum(1 for rc in r["rc"] if rc != 0), "init_rc": r["init_rc"]}
+
+
 def plausibility_limits(d: Design) -> Limits:
     """Sensor plausibility limits: the domain widened by ``sensor_margin`` widths, and
     |y_d^(k)| ≤ margin·max over the window + 1 (float-representable)."""
@@ -538,7 +577,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
 
     ctx: dict[str, Any] = {
         "margin": f"{d.spec.controller.limits.sensor_margin:g}",
-        "fsuffix": prec.suffix, "footprint": None,
+        "fsuffix": prec.suffix, "footprint": None, "emulated": None,
         "float32_notes": float32_notes(d) if config.precision == "single" else [],
         "x_lo": literals(lim.x_lo), "x_hi": literals(lim.x_hi), "yd_abs": literals(lim.yd_abs),
         "limit_rows": _limit_rows(d, lim), "rate_rows": _rate_rows(d, lim),
@@ -591,6 +630,8 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     if config.footprint:
         first = render(d, spec_bytes, CConfig(config.precision, config.table_end, False))
         ctx["footprint"] = measure_footprint(first, name)
+        ctx["emulated"] = measure_emulated(first, name, config.precision, config.clock,
+                                           d.spec.controller.sample_time)
     env = environment()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
             ("kernel.h.j2", names["kernel_h"], "c"), ("kernel.c.j2", names["kernel_c"], "c"),
