@@ -35,8 +35,9 @@ from dcarc_gen.codegen.cprinter import (
     wrap_list,
 )
 from dcarc_gen.codegen.cprinter import precision as get_precision
+from dcarc_gen.codegen.envelope import envelope_context, flags_of
 from dcarc_gen.codegen.folder import CodegenError, write_folder
-from dcarc_gen.codegen.status import FLAGS, STATUSES, safe_u_setting
+from dcarc_gen.codegen.status import STATUSES, safe_u_setting
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.design.report import design_json
 from dcarc_gen.resources import resource_dir
@@ -211,15 +212,21 @@ def _doc(summary: str, params: list[tuple[str, str]], returns: list[str] | None 
 
 # The API of a controller: C return type and parameters of each function (the header
 # declares them, the .c defines them, the README lists them).
-def _api(name: str) -> dict[str, str]:
+def _api(name: str, envelope: bool = False) -> dict[str, str]:
+    """The signatures; over an envelope (theory §9) step_k takes the caller's yd too and
+    there is no reference function."""
     state = f"dcarc_{name}_state *s"
+    yd = ["const dcarc_real yd[]"] if envelope else []
     api = {"state_size": ("size_t", ["void"]),
            "init": ("int", [state, "const dcarc_real x0[]", "const dcarc_real yd0[]"]),
            "step": ("int", [state, "dcarc_real t", "const dcarc_real x[]",
                             "const dcarc_real yd[]", "dcarc_real *u"]),
            "reference": ("void", ["dcarc_real t", "dcarc_real yd[]"]),
-           "step_k": ("int", [state, "uint64_t k", "const dcarc_real x[]", "dcarc_real *u"]),
+           "step_k": ("int", [state, "uint64_t k", "const dcarc_real x[]", *yd,
+                              "dcarc_real *u"]),
            "out_of_domain": ("int", [f"const dcarc_{name}_state *s"])}
+    if envelope:
+        del api["reference"]
     # one column less than the width: the header adds ";"
     return {fn: "\n".join(wrap_list(f"{ret} dcarc_{name}_{fn}(", args, ")", LINE_WIDTH - 1))
             for fn, (ret, args) in api.items()}
@@ -256,8 +263,10 @@ def kernel_sources(d: Design, with_table: bool) -> list[KernelSource]:
     items = [KernelSource("control", control,
                           f"{law}, theta_hat and x_c after one sample from (t, x, x_c, "
                           "theta_hat, y_d): projection [4], ZOH of [24]"),
-             KernelSource("xc0", d.functions["xc0"], "x_c(0) of [27]"),
-             KernelSource("reference", d.functions["reference"], "y_d(t) and its derivatives")]
+             KernelSource("xc0", d.functions["xc0"], "x_c(0) of [27]")]
+    if d.model.envelope is None:  # over an envelope the caller brings yd
+        items.append(KernelSource("reference", d.functions["reference"],
+                                  "y_d(t) and its derivatives"))
     if with_table:
         items.append(KernelSource("control_tab", d.functions["control_tab"],
                                   "as control, with phi_d read from the table"))
@@ -547,6 +556,9 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         raise CodegenError("--table is not available with input dynamics: the backstepping law "
                            "differentiates φ_d along the reference; use step() with the on-line "
                            "reference")
+    if config.table_end is not None and d.model.envelope is not None:
+        raise CodegenError("--table is not available with a reference envelope: there is no "
+                           "reference to tabulate (the caller brings y_d to step or step_k)")
     table = table_values(d, config.table_end) if config.table_end is not None else None
     rows = 0 if table is None else table.shape[0]
     kernels = kernel_functions(d, prec, table is not None)
@@ -590,7 +602,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "statuses": STATUSES, "safe_u": prec.literal(safe_value), "safe_u_py": repr(safe_value),
         "safe_u_hold": hold, "safe_u_spec": "hold" if hold else f"{safe_value:g}",
         "status_py": [f'{s.value}: "{s.name}"' for s in STATUSES],
-        "flags": FLAGS, "flags_py": [f'"{f.name}": {f.bit}' for f in FLAGS],
+        "flags": flags_of(d), "flags_py": [f'"{f.name}": {f.bit}' for f in flags_of(d)],
         "magic": f"0x{state_magic(sha):08X}",
         "dom_lo": literals(dom_lo), "dom_hi": literals(dom_hi),
         "dx_max": literals(np.asarray(d.sensor_steps, dtype=float)),
@@ -604,7 +616,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "diag": diag, "diag_fields": diag_fields(d),
         "diag_args": [f"dg.{f.name}" if f.size > 1 else f"&dg.{f.name}" for f in diag_fields(d)],
         "diag_py": repr([(f.name, f.size) for f in diag_fields(d)]),
-        "api": _api(name),
+        "api": _api(name, d.model.envelope is not None), **envelope_context(d, prec),
         "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
                     for fn in ("init", "step", "step_k")},
         "zero": prec.literal(0.0), "one": prec.literal(1.0), "theta0": literals(d.theta0),

@@ -52,10 +52,14 @@ FLAGS: tuple[Flag, ...] = (
     Flag("SATURATED", 4, "u at +-u_limit: the certificate assumes the limit is never "
          "reached"),
 )
-FLAG_BITS: dict[str, int] = {f.name: f.bit for f in FLAGS}
+#: only in controllers of a reference envelope (theory §9): the caller's yd left it
+ENVELOPE_FLAG = Flag("OUT_OF_ENVELOPE", 8, "yd outside the reference envelope of the spec: "
+                     "the certificate does not cover this trajectory")
+FLAG_BITS: dict[str, int] = {f.name: f.bit for f in FLAGS + (ENVELOPE_FLAG,)}
 FLAG_OUT_OF_DOMAIN = FLAG_BITS["OUT_OF_DOMAIN"]
 FLAG_OUT_OF_TIME = FLAG_BITS["OUT_OF_TIME"]
 FLAG_SATURATED = FLAG_BITS["SATURATED"]
+FLAG_OUT_OF_ENVELOPE = FLAG_BITS["OUT_OF_ENVELOPE"]
 
 # What *u holds after any call that did not return OK (and what the simulated plant gets),
 # unless the spec's controller.safe_u says otherwise (a number, or "hold").

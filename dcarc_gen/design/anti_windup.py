@@ -92,15 +92,19 @@ def clamp(xc_next: ca.SX, box: FloatArray | None) -> ca.SX:
     return ca.fmin(ca.fmax(xc_next, -b), b)
 
 
-def command_bound(spec: Spec, control: ca.Function, reference: ca.Function,
+def command_bound(spec: Spec, control: ca.Function, reference: ca.Function | None,
                   theta_min: FloatArray, theta_max: FloatArray, box: FloatArray,
-                  param_names: list[str]) -> float:
+                  param_names: list[str],
+                  envelope: tuple[list[tuple[str, ca.SX]], dict[str, tuple[float, float]]]
+                  = ([], {})) -> float:
     """A proved bound of |u| over x in the domain, x_c in its box, θ̂ in Ω_θ and t in the
-    window: the largest command even with the axis jammed anywhere in the domain."""
+    window (and y_d .. y_d^(n) in the envelope, without a reference function): the
+    largest command even with the axis jammed anywhere in the domain."""
     from dcarc_gen.design import proofs
 
     t, x, xc, th = (control.sx_in(i) for i in range(4))
-    u = control.call([t, x, xc, th, reference(t)])[control.name_out().index("u")]
+    yd = reference(t) if reference is not None else ca.vertcat(*[y for _, y in envelope[0]])
+    u = control.call([t, x, xc, th, yd])[control.name_out().index("u")]
     states = list(spec.plant.states or [])[: spec.n]
     symbols = [("t", t)] + [(s, x[i]) for i, s in enumerate(states)] + \
         [(f"xc{j}", xc[j]) for j in range(xc.numel())] + \
@@ -110,6 +114,7 @@ def command_bound(spec: Spec, control: ca.Function, reference: ca.Function,
         **{s: (float(spec.domain[s][0]), float(spec.domain[s][1])) for s in states},
           **{f"xc{j}": (-float(b), float(b)) for j, b in enumerate(box)},
           **{f"theta_hat.{q}": (float(lo), float(hi))
-             for q, lo, hi in zip(param_names, theta_min, theta_max)}}
+             for q, lo, hi in zip(param_names, theta_min, theta_max)}, **envelope[1]}
+    symbols += envelope[0]
     m = proofs.maximum(ca.fabs(u), symbols, bx, rtol=0.1, max_boxes=300)
     return m.upper if math.isfinite(m.upper) else math.inf

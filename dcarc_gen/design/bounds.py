@@ -18,6 +18,7 @@ import casadi as ca
 from dcarc_gen.design.intervals import Box, NotLipschitz, Unsupported
 from dcarc_gen.design.model import SymbolicModel
 from dcarc_gen.design.proofs import SupBound, sup_abs
+from dcarc_gen.spec.envelope import axis_names
 
 if TYPE_CHECKING:
     from dcarc_gen.spec.schema import Spec
@@ -45,6 +46,8 @@ def interval_box(model: SymbolicModel, spec: Spec, theta: bool = True,
     if theta:
         box.update({name: (par.min, par.max) for name, par in spec.plant.parameters.items()})
     box["t"] = spec.time_window()
+    if model.envelope is not None:  # the reference derivatives range over the envelope
+        box.update(dict(zip(axis_names(len(model.envelope)), model.envelope)))
     return box
 
 

@@ -27,6 +27,7 @@ from dcarc_gen.design.intervals import Unsupported
 from dcarc_gen.design.options import GridOptions
 from dcarc_gen.design.sampled_check import eval_on_grid
 from dcarc_gen.design.types import FloatArray, SpecPath
+from dcarc_gen.spec import envelope
 from dcarc_gen.spec.schema import source_map
 
 PEAK_RTOL = 0.01      # a reference peak is enclosed to 1 % (a proved upper bound)
@@ -43,7 +44,10 @@ def _function(exprs: Sequence[ca.SX], model: SymbolicModel) -> ca.Function:
 
 def check_reference_in_domain(spec: Spec, model: SymbolicModel, samples: int) -> list[str]:
     """x_d(t) must stay in the domain box over the time window; returns what could not
-    be proved (each a reason for NOT CERTIFIED)."""
+    be proved (each a reason for NOT CERTIFIED). An envelope inside the domain was checked
+    with the spec (:mod:`dcarc_gen.spec.envelope`): nothing is left to prove."""
+    if model.envelope is not None:
+        return []
     smap = source_map(spec)
     t0, t1 = spec.time_window()
     ts = np.linspace(t0, t1, samples)
@@ -204,7 +208,9 @@ def check_input_dynamics_values(spec: Spec, model: SymbolicModel, grid: GridOpti
 def reference_peaks(spec: Spec, model: SymbolicModel) -> FloatArray:
     """Proved upper bounds of max |y_d^(k)| over the time window for every derivative
     the design uses (the generated C's plausibility limits must dominate the true
-    maxima, not a sample of them)."""
+    maxima, not a sample of them); over an envelope, its bounds."""
+    if model.envelope is not None:
+        return np.array(envelope.peaks(model.envelope), dtype=float)
     syms = [("t", model.t)]
     box = {"t": spec.time_window()}
     out = [proofs.maximum(ca.fabs(e), syms, box, rtol=PEAK_RTOL, max_boxes=PEAK_BOXES).upper

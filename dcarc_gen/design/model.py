@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias, cast
 import casadi as ca
 
 from dcarc_gen.design.types import FloatArray, SpecPath
+from dcarc_gen.spec.envelope import axis_names
 from dcarc_gen.spec.expressions import (
     NONSMOOTH,
     Expr,
@@ -49,7 +50,8 @@ class SymbolicModel:
     phi, f0, delta : casadi.SX
         Regressor φ(x,t) (p×1), known term f_0(x,t), bound δ(x,t).
     yd : list of casadi.SX
-        y_d, y_d', …, y_d^(n_derivs) as expressions of t.
+        y_d, y_d', …, y_d^(n_derivs) as expressions of t, or, for an envelope
+        reference, free symbols ranging over the envelope (``envelope``).
     exprs : dict
         The checked spec expressions by role (for the report and the checks).
     """
@@ -71,6 +73,13 @@ class SymbolicModel:
     fu0: ca.SX | None = None        # f_u0(x, u, t)
     delta_u: ca.SX | None = None    # δ_u(x, u, t) [43]
     input_name: str = "u"
+    envelope: list[tuple[float, float]] | None = None  # bounds of yd[k] (theory §9)
+
+    def envelope_symbols(self) -> list[tuple[str, ca.SX]]:
+        """(axis name, symbol) of the reference derivatives of an envelope (else [])."""
+        if self.envelope is None:
+            return []
+        return list(zip(axis_names(len(self.yd)), self.yd))
 
     def named_symbols(self, theta: bool = True) -> list[tuple[str, ca.SX]]:
         """(spec name, scalar symbol) of x, (θ,) t and, with input dynamics, u: what
@@ -81,7 +90,7 @@ class SymbolicModel:
         out.append(("t", self.t))
         if self.u is not None:
             out.append((self.input_name, self.u))
-        return out
+        return out + self.envelope_symbols()
 
     def at(self, expr: ca.SX, x: ca.SX, t: ca.SX, u: ca.SX | None = None) -> ca.SX:
         """``expr`` (in the model's x, t and u) with x, t (and u) replaced."""
@@ -193,6 +202,13 @@ def build_model(spec: Spec, n_derivs: int | None = None) -> SymbolicModel:
     delta = ca.densify(ca.SX(to_casadi(ed, cas)))
     exprs["delta"] = ed
 
+    if spec.reference_envelope is not None:  # interval variables, not functions of t
+        yd = [ca.SX.sym(f"yd_{k}") for k in range(n_derivs + 1)]
+        return SymbolicModel(
+            n=n, p=len(pnames), state_names=states, param_names=pnames, t=t, x=x,
+            theta=theta, phi=ca.densify(ca.reshape(phi, len(pnames), 1)),
+            f0=ca.densify(ca.SX(f0)), delta=delta, yd=yd, exprs=exprs, input_name=plant.input,
+            envelope=list(spec.reference_envelope), **extra)
     er = _parse(spec, ("reference",), spec.reference, {"t"}, "reference")
     rough = er.functions & NONSMOOTH
     if rough and n_derivs >= 1:

@@ -18,6 +18,7 @@ import numpy as np
 from dcarc_gen.design.adaptation import Adaptation, alpha_a, saturate
 from dcarc_gen.design.anti_windup import clamp, xc_box
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi, transformed
+from dcarc_gen.design.envelope import gain_axes
 from dcarc_gen.design.linear import SampledLoop, SlidingDesign
 from dcarc_gen.design.model import SymbolicModel
 from dcarc_gen.design.options import DesignOptions
@@ -205,7 +206,9 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     ref_t = ca.substitute(ca.vertcat(*model.yd[: n + 1]), model.t, t)
     on_ref = [ca.substitute(ca.substitute(v, pd, phi_d_expr), yd, ref_t)
               for v in (k_s1, k_req, h, k_s1 + g_robust, g_robust)]
-    grid_function = ca.Function("gains_xi", [t, x], on_ref)
+    # over an envelope the reference derivatives the gains use are grid axes too
+    z, axes = gain_axes(model, x, on_ref)
+    grid_function = ca.Function("gains_xi", [t, z], on_ref)
     given = None if c.k_s1 == "auto" else float(c.k_s1)
     return LawStage(
         error="ξ", gain_name="k_s1", condition="[34]", theorem="Theorem 3",
@@ -213,7 +216,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
         gain_given=given,
         functions={"control": control, "control_tab": control_tab,
                    "xc0": _xc0_function(lin, n)},
-        grid_function=grid_function, grid_axes=tuple(model.state_names),
+        grid_function=grid_function, grid_axes=axes,
         terms=(("k_s1", "k_s1 (auto: k_ξ, δ_φ, i.e. the model's smoothness and the domain)"),
                (ROBUST_LABEL[c.robust_term], "epsilon")),
         lambda_V=lambda_V, epsilon_V=float(c.epsilon),

@@ -22,7 +22,14 @@ from typing import Generic, TypeVar, cast
 import casadi as ca
 import numpy as np
 
-from dcarc_gen.design import anti_windup, domain_checks, linear, linear_spec, sampled_check
+from dcarc_gen.design import (
+    anti_windup,
+    domain_checks,
+    envelope,
+    linear,
+    linear_spec,
+    sampled_check,
+)
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
@@ -334,8 +341,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
         stages.append(backstepping_stage(spec, model, lin, adapt, stages[0], bounds, loop,
                                          options))
     last = stages[-1]
-    reference = ca.Function("reference", [model.t], [ca.vertcat(*model.yd)], ["t"], ["yd"])
-    functions = {**last.functions, "reference": reference}
+    reference = envelope.reference_function(model)  # None over an envelope (theory §9)
+    functions = {**last.functions, **({"reference": reference} if reference else {})}
     if len(stages) > 1:
         functions["normal_control"] = stages[0].functions["control"]
 
@@ -344,6 +351,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     for stage in stages:
         stage.gains = sampled_check.gain_report(stage, spec)
     certified, lines = certificate(law, bounds, stages)
+    lines += envelope.certificate_lines(model)
     if unproved:
         certified = False
         lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
@@ -360,7 +368,10 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if c.u_limit is not None:
         lines.append(f"output saturated at ±{c.u_limit:g}: the guarantees assume the "
                      "limit is never reached")
-        lo, hi = sampled_check.feedforward_range(spec, model, adapt, options.feedforward_samples)
+        lo, hi = (envelope.feedforward_range(model, adapt, spec.time_window())
+                  if model.envelope is not None else
+                  sampled_check.feedforward_range(spec, model, adapt,
+                                                  options.feedforward_samples))
         peak = max(abs(lo), abs(hi))
         if peak > c.u_limit:
             warnings.append(f"u_limit = {c.u_limit:g} is below the feed-forward the reference "
@@ -381,7 +392,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
             box=box, xi_bound=anti_windup.xi_bound(spec, lin, box),
             u_bound=anti_windup.command_bound(spec, functions["control"], reference,
                                               adapt.theta_min, adapt.theta_max, box,
-                                              model.param_names))
+                                              model.param_names,
+                                              envelope.envelope_box(model)))
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)

@@ -201,7 +201,11 @@ def design_text(d: Design) -> str:
           f"Γ = {d.adaptation.gamma[d.model.param_names.index(name)]:g}")
     w(f"  f_0 = {f0_text}  ({c.known_term} compensation)")
     w(f"  δ = {d.model.exprs['delta'].text}")
-    w(f"  y_d(t) = {d.model.exprs['reference'].text}")
+    if d.model.envelope is None:
+        w(f"  y_d(t) = {d.model.exprs['reference'].text}")
+    else:
+        w("  y_d: any trajectory inside the envelope " + ", ".join(
+            f"[{lo:g}, {hi:g}]" for lo, hi in d.model.envelope) + " (y_d .. y_d^(n))")
     w("")
     w("Sliding dynamics G_ξ [26] and compensator [24]")
     w(f"  L_ξ = {np.array2string(lin.L_xi, precision=6)}")

@@ -32,6 +32,7 @@ from dcarc_gen.design.proofs import describe
 from dcarc_gen.design.stage import GainReport, LawStage, LoopCheck
 from dcarc_gen.design.types import FloatArray
 from dcarc_gen.design.vector_eval import evaluate_columns
+from dcarc_gen.spec.envelope import axis_bounds
 from dcarc_gen.spec.schema import source_map
 
 if TYPE_CHECKING:
@@ -52,7 +53,7 @@ def domain_grid(spec: Spec, axes: Sequence[str], grid: GridOptions,
                 time_dependent: bool) -> tuple[FloatArray, FloatArray]:
     """Points (t, z) of the grid over ``axes`` (domain names) × the time window."""
     per = grid.per_axis(len(axes))
-    lines = [np.linspace(spec.domain[s][0], spec.domain[s][1], per) for s in axes]
+    lines = [np.linspace(*axis_bounds(spec, s), per) for s in axes]
     mesh = np.meshgrid(*lines, indexing="ij")
     X = np.vstack([g.ravel() for g in mesh])
     t0, t1 = spec.time_window()
@@ -161,8 +162,7 @@ def stage_box(stage: LawStage, spec: Spec) -> tuple[list[tuple[str, ca.SX]], Box
     t, z = f.sx_in(0), f.sx_in(1)
     outs = f.call([t, z])
     symbols = [("t", t)] + [(a, z[i]) for i, a in enumerate(stage.grid_axes)]
-    box: Box = {a: (float(spec.domain[a][0]), float(spec.domain[a][1]))
-                for a in stage.grid_axes}
+    box: Box = {a: axis_bounds(spec, a) for a in stage.grid_axes}
     box["t"] = spec.time_window()
     return symbols, box, outs
 

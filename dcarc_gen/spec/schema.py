@@ -25,6 +25,7 @@ from pydantic import (
     model_validator,
 )
 
+from dcarc_gen.spec.envelope import envelope_problem
 from dcarc_gen.spec.expressions import (
     CONSTANTS,
     FUNCTIONS,
@@ -351,6 +352,16 @@ class Reference(_Model):
                                     "P/T with integer arithmetic, exact for ever")
 
 
+class ReferenceEnvelope(_Model):
+    """A trajectory envelope: ``reference: {envelope: [[low, high], ...]}`` (theory §9)."""
+
+    envelope: list[Interval] = Field(description="[low, high] of y_d, y_d', .., y_d^(n) (n+1 "
+                                     "intervals, n the plant order): the controller follows "
+                                     "any trajectory that stays inside, over the time window "
+                                     "domain.t; the generated step takes y_d and its "
+                                     "derivatives as inputs")
+
+
 class Spec(_Model):
     """A whole dcarc-gen spec."""
 
@@ -360,8 +371,9 @@ class Spec(_Model):
     if TYPE_CHECKING:  # what the stages read: the expression (the period is reference_period)
         reference: str | float
     else:
-        reference: Union[ExprText, Reference] = Field(
-            description="y_d(t), an expression of t, or {expr, period}")
+        reference: Union[ExprText, Reference, ReferenceEnvelope] = Field(
+            description="y_d(t), an expression of t, or {expr, period}, or {envelope: "
+            "[[low, high], ..]}: bounds of y_d .. y_d^(n) for a caller-supplied trajectory")
     domain: dict[str, Interval] = Field(description="operating domain: [low, high] for "
                                         "every state, optionally t")
     controller: Controller
@@ -370,10 +382,13 @@ class Spec(_Model):
     _source_map: Optional[SourceMap] = PrivateAttr(None)
     _reference_period: Optional[float] = PrivateAttr(None)
     _reference_mapping: bool = PrivateAttr(False)  # written as {expr, period}
+    _reference_envelope: Optional[list[tuple[float, float]]] = PrivateAttr(None)
 
     @field_serializer("reference")
     def _dump_reference(self, value: Any) -> Any:
         """The form the user wrote: the period goes back beside the expression."""
+        if self._reference_envelope is not None:
+            return {"envelope": [list(b) for b in self._reference_envelope]}
         if self._reference_period is None:
             return value
         return {"expr": value, "period": self._reference_period}
@@ -382,6 +397,12 @@ class Spec(_Model):
     def reference_period(self) -> float | None:
         """The period P of the reference (``reference: {expr, period}``), or None."""
         return self._reference_period
+
+    @property
+    def reference_envelope(self) -> list[tuple[float, float]] | None:
+        """[low, high] of y_d, y_d', .., y_d^(n) (``reference: {envelope: ..}``), or None
+        for an expression reference."""
+        return self._reference_envelope
 
     @field_validator("name")
     @classmethod
@@ -398,7 +419,10 @@ class Spec(_Model):
             self._reference_period = ref.period
             self._reference_mapping = True
             self.__dict__["reference"] = ref.expr
+        if isinstance(ref, ReferenceEnvelope):  # no expression: the stages read the bounds
+            self._reference_envelope = [(float(lo), float(hi)) for lo, hi in ref.envelope]
         self._check_domain()
+        self._check_envelope()
         for path, text, allowed in self._expressions(plant_side=True):
             _check_expression(self, path, text, allowed)
         self._check_controller()
@@ -435,6 +459,16 @@ class Spec(_Model):
             raise PathError(("domain",), f"no interval for state(s) {', '.join(missing)}; "
                             "the operating domain needs a box for every state (and for the "
                             "input u with input dynamics)")
+
+    def _check_envelope(self) -> None:
+        """An envelope: n+1 ordered intervals, x_d inside the domain, no input dynamics."""
+        if self._reference_envelope is None:
+            return
+        problem = envelope_problem(self._reference_envelope, self.n, self.domain,
+                                   list(self.plant.states or []), self.has_input_dynamics,
+                                   MAX_DOMAIN_MAGNITUDE)
+        if problem is not None:
+            raise PathError(("reference", "envelope") + problem[0], problem[1])
 
     def _check_controller(self) -> None:
         c = self.controller
@@ -507,8 +541,9 @@ class Spec(_Model):
                     yield base + ("regressor", q), txt, xut
                 yield base + ("known",), indyn.known, xut
                 yield base + ("delta",), indyn.delta, xut
-            path = ("reference", "expr") if self._reference_mapping else ("reference",)
-            yield path, self.reference, frozenset({"t"})
+            if self._reference_envelope is None:
+                path = ("reference", "expr") if self._reference_mapping else ("reference",)
+                yield path, self.reference, frozenset({"t"})
             return
         c = self.controller
         if isinstance(c.delta_phi, list):
