@@ -50,6 +50,10 @@ class Scenario(BaseModel):
     substeps: int = Field(10, ge=1, le=200, description="RK4 steps per sample")
     transient: Optional[float] = Field(None, ge=0, description="metrics 'after the transient' "
                                        "start here (default: a fifth of the duration)")
+    reference: Optional[ExprText] = Field(None, description="the trajectory y_d(t) of this run "
+                                          "(an expression of t): required when the spec's "
+                                          "reference is an envelope, and checked to stay "
+                                          "inside it")
 
     @field_validator("name")
     @classmethod
@@ -69,13 +73,15 @@ class ScenarioContext:
     input: str
     new_input: str | None  # v of the input dynamics, None without them
     sample_time: float
+    envelope: bool = False  # the spec's reference is an envelope: runs bring trajectories
 
     @classmethod
     def of(cls, spec) -> ScenarioContext:
         """The context of a validated :class:`~dcarc_gen.spec.schema.Spec`."""
         indyn = spec.plant.input_dynamics
         return cls(tuple(spec.plant.states), tuple(spec.plant.parameters), spec.plant.input,
-                   None if indyn is None else indyn.input, spec.controller.sample_time)
+                   None if indyn is None else indyn.input, spec.controller.sample_time,
+                   spec.reference_envelope is not None)
 
     @property
     def input_dynamics(self) -> bool:
@@ -143,6 +149,19 @@ def _one_problem(sc: Scenario, ctx: ScenarioContext):
     if steps > MAX_SIM_STEPS or steps * sc.substeps > MAX_SIM_STEPS * 10:
         return ("duration",), (f"{steps} samples × {sc.substeps} substeps is more than "
                                f"this tool simulates ({MAX_SIM_STEPS} samples)")
+    if ctx.envelope and sc.reference is None:
+        return ("reference",), ("the spec's reference is an envelope: every scenario brings "
+                                "its own trajectory, reference: <expression of t> (inside the "
+                                "envelope)")
+    if sc.reference is not None:
+        if not ctx.envelope:
+            return ("reference",), ("only a spec whose reference is an envelope takes a "
+                                    "trajectory per scenario (this spec's reference is an "
+                                    "expression: the design is for that one)")
+        try:
+            parse_expression(sc.reference, frozenset({"t"}))
+        except ExpressionError as exc:
+            return ("reference",), misplaced(exc, frozenset({"t"}), ctx.kinds)
     allowed = frozenset(measured) | {"t"}
     fields = [("delta", sc.delta)] + ([("delta_u", sc.delta_u)] if ctx.input_dynamics else [])
     for field, text in fields:

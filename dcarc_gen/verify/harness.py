@@ -26,7 +26,7 @@ from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.names import scenario_name_problem
 from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.spec.schema import Spec
-from dcarc_gen.verify import plots, simulate
+from dcarc_gen.verify import plots, simulate, trajectory
 from dcarc_gen.verify.metrics import V_TOLERANCE, RunResult, evaluate, theorem_of
 from dcarc_gen.verify.scenarios import resolve
 
@@ -38,12 +38,21 @@ SUMMARY_KEYS = ["max_abs_e1", "max_abs_e1_after_transient", "max_abs_e1_first_se
 
 def default_scenarios(d: Design) -> list[Scenario]:
     """A nominal run (random θ and Δ) and a Δ ≡ 0 run, when the spec names none."""
+    no_trajectory(d, "simulate")
     width = np.diff(d.spec.domain[d.model.state_names[0]])[0]
     e0 = 0.02 * float(width)
     return [Scenario(name="nominal", theta="random", delta="random", duration=2.0,
                      initial_error=e0, seed=1),
             Scenario(name="no-delta", theta="random", delta=0.0, duration=10.0,
                      initial_error=e0, seed=2)]
+
+
+def no_trajectory(d: Design, what: str) -> None:
+    """Refuse ``what`` on an envelope design when it would need a trajectory of its own."""
+    if d.model.envelope is not None:
+        raise SpecError(("scenarios",), f"the spec's reference is an envelope: {what} needs "
+                        "scenarios that bring their own trajectories (scenarios: - reference: "
+                        "<expression of t>, inside the envelope), and none is given")
 
 
 @dataclass
@@ -62,6 +71,7 @@ class Outcome:
 
 
 def run_one(d: Design, sc: Scenario, index: int = 0, backend: str = "c", lib=None):
+    d = trajectory.for_scenario(d, sc)  # an envelope design runs the scenario's trajectory
     rs = resolve(sc, d, index)
     log = simulate.run(d, rs, backend, lib)
     return rs, log, evaluate(d, rs, log)
@@ -224,6 +234,7 @@ def _worker_run(args):
 def monte_carlo(d: Design, runs: int, duration: float = 2.0, jobs: int | None = None,
                 seed: int = 0, progress: bool = True, out_dir: Path | None = None) -> Outcome:
     """``runs`` random scenarios (θ uniform in Ω_θ, Δ from the δ-bounded family)."""
+    no_trajectory(d, "monte carlo (--runs)")
     lib = simulate.build_simulator(d, (None, None) if d.backstepping is not None else None)
     width = float(np.diff(d.spec.domain[d.model.state_names[0]])[0])
     rng = np.random.default_rng([seed, 104729])

@@ -15,6 +15,7 @@ import numpy as np
 
 from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.scenario import MAX_SIM_STEPS, Scenario
+from dcarc_gen.verify.trajectory import envelope_violations
 
 N_DELTA_MODES = 3  # sinusoids in the random Δ family
 MODE_PARAMETERS = 3  # each mode is (a_i, ω_i, φ_i)
@@ -133,4 +134,4 @@ def spec_violations(rs: ResolvedScenario, design) -> list[str]:
         if not lo <= v <= hi:
             out.append(f"initial {name} = {v:g} lies outside the operating domain "
                        f"[{lo:g}, {hi:g}]")
-    return out
+    return out + envelope_violations(design, rs.duration)

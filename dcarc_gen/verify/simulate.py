@@ -55,6 +55,7 @@ from dcarc_gen.codegen.status import (
     ERR_RANGE,
     ERR_UNINIT,
     FLAG_OUT_OF_DOMAIN,
+    FLAG_OUT_OF_ENVELOPE,
     FLAG_OUT_OF_TIME,
     FLAG_SATURATED,
     OK,
@@ -193,10 +194,16 @@ def simulator_sources(design: Design, delta_expr: Any = None, precision: str = "
                            scalars=frozenset({"t", "u", "Delta", "delta"}))
     rk4 = print_function(rk4_function(plant_f), prefix + "rk4", DOUBLE,
                          scalars=frozenset({"t", "u", "h"}))
+    traj = None  # over an envelope, the scenario's trajectory (the C has no reference)
+    if design.model.envelope is not None:
+        traj = print_function(design.functions["reference"], prefix + "trajectory", DOUBLE,
+                              scalars=frozenset({"t"}))
+    step_k_args = ["&s", "k0 + (uint64_t)k", "xm", *(["yd"] if traj else []), "&ur"]
     sim = environment().get_template("sim.c.j2").render(
         banner=banner("sim.c.j2", "-", "c"), name=design.name, NAME=design.name.upper(),
         n=design.nx, nyd=design.nyd, np=design.n_p, nc=design.n_c,
-        nc_alloc=max(design.n_c, 1), plant=plant, rk4=rk4)
+        nc_alloc=max(design.n_c, 1), plant=plant, rk4=rk4, traj=traj,
+        step_k_args=step_k_args)
     files[f"dcarc_{design.name}_sim.c"] = sim.encode()
     return {k: v for k, v in files.items() if k.endswith((".c", ".h"))}
 
@@ -328,6 +335,11 @@ class PythonController:
     def __init__(self, design: Design, table_end: float | None = None):
         with_table = table_end is not None
         self._law = {k.suffix: prepare(k.function) for k in kernel_sources(design, with_table)}
+        env = design.model.envelope
+        self._envelope = None if env is None else np.array(env, dtype=float)
+        if "reference" not in self._law and "reference" in design.functions:
+            # an envelope design run with a scenario's trajectory: the caller's reference
+            self._law["reference"] = prepare(design.functions["reference"])
         self._diag_law = prepare(diag_source(design).function)
         lim = plausibility_limits(design)
         self._x_lo, self._x_hi, self._yd_abs = lim.x_lo, lim.x_hi, lim.yd_abs
@@ -373,15 +385,22 @@ class PythonController:
     @property
     def out_of_domain(self) -> bool:
         """As ``dcarc_<name>_out_of_domain``."""
-        return self.initialised and bool(self.flags & (FLAG_OUT_OF_DOMAIN | FLAG_OUT_OF_TIME))
+        mask = FLAG_OUT_OF_DOMAIN | FLAG_OUT_OF_TIME | FLAG_OUT_OF_ENVELOPE
+        return self.initialised and bool(self.flags & mask)
 
     def reference(self, t: float) -> np.ndarray:
         """y_d(t), y_d'(t), … as ``dcarc_<name>_reference``."""
         return _dm(self._law["reference"](t))
 
-    def _domain_flags(self, x: np.ndarray) -> int:
+    def _domain_flags(self, x: np.ndarray, yd: np.ndarray | None = None) -> int:
+        """FLAG_OUT_OF_DOMAIN for x, and over an envelope FLAG_OUT_OF_ENVELOPE for yd."""
         outside = np.any(x < self._dom_lo) or np.any(x > self._dom_hi)
-        return FLAG_OUT_OF_DOMAIN if outside else 0
+        flags = FLAG_OUT_OF_DOMAIN if outside else 0
+        env = self._envelope
+        if env is not None and yd is not None and (np.any(yd < env[:, 0]) or
+                                                   np.any(yd > env[:, 1])):
+            flags |= FLAG_OUT_OF_ENVELOPE
+        return flags
 
     def _error_u(self) -> float:
         return self.u_last if (self._hold and self.initialised) else self._safe_u
@@ -401,7 +420,7 @@ class PythonController:
         self.theta_hat, self.xc, self.steps = self._theta0.copy(), xc0, 0
         self.u_last = self._safe_u
         self.x_last, self.t_last, self.k_last, self.last_api = x0.copy(), 0.0, 0, 0
-        self.flags = self.flags_seen = self._domain_flags(x0)
+        self.flags = self.flags_seen = self._domain_flags(x0, yd0)
         self._diag_args = None
         self.initialised = True
         return OK
@@ -449,20 +468,21 @@ class PythonController:
                 self.last_api == 1 and
                 not self._rate_ok(x, abs(t - self.t_last) / self.sample_time)):
             return ERR_IMPLAUSIBLE, self._error_u()
-        flags = self._domain_flags(x)
+        flags = self._domain_flags(x, yd)
         if not self._time.periodic and (t < self._t_first or t > self._t_last):
             flags |= FLAG_OUT_OF_TIME
         args = (t, x, self.xc, self.theta_hat, yd)
         return self._commit(self._law["control"](*args), flags, args, (x, t, 0, 1))
 
-    def step_k(self, k: int, x: Any) -> tuple[int, float]:
+    def step_k(self, k: int, x: Any, yd: Any = None) -> tuple[int, float]:
         """One sample at t = k·T (k the sample count): the reference from the off-line
         table, or at the phase (k mod N)·T with a period, or at k·T inside the time window
-        (ERR_RANGE outside it): (status, u)."""
+        (ERR_RANGE outside it), or over an envelope the caller's ``yd``: (status, u)."""
         if isinstance(k, bool) or int(k) != k or not 0 <= int(k) <= K_MAX:
             raise ValueError(f"step_k: k must be an integer in [0, 2**64), got {k!r}")
         k = int(k)
-        if x is None:
+        env = self._envelope is not None
+        if x is None or (env and yd is None):
             return ERR_NULL, self._error_u()
         if not self.initialised:
             return ERR_UNINIT, self._error_u()
@@ -473,12 +493,13 @@ class PythonController:
         elif not tm.periodic and not tm.k_first <= k <= tm.k_last:
             return ERR_RANGE, self._error_u()
         x = _vector(x)
-        if not np.all(np.isfinite(x)):
+        yd = _vector(yd) if env else None
+        if not np.all(np.isfinite(x)) or (yd is not None and not np.all(np.isfinite(yd))):
             return ERR_INPUT, self._error_u()
-        if not self._plausible(x, None) or (
+        if not self._plausible(x, yd) or (
                 self.last_api == 2 and not self._rate_ok(x, float(abs(k - self.k_last)))):
             return ERR_IMPLAUSIBLE, self._error_u()
-        flags = self._domain_flags(x)
+        flags = self._domain_flags(x, yd)
         if self._table is not None:
             row = self._table[k]
             t = float(k) * self.sample_time
@@ -486,7 +507,7 @@ class PythonController:
                                                          row[: self.nyd], row[self.nyd:]),
                                 flags, None, (x, t, k, 2))
         t = float(k % tm.period_samples if tm.periodic else k) * self.sample_time
-        args = (t, x, self.xc, self.theta_hat, self.reference(t))
+        args = (t, x, self.xc, self.theta_hat, self.reference(t) if yd is None else yd)
         return self._commit(self._law["control"](*args), flags, args, (x, t, k, 2))
 
 
@@ -497,6 +518,7 @@ def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = 
     plant_f = plant_function(design, *_delta_pair(rs.delta_expr))
     plant, rk4 = prepare(plant_f), prepare(rk4_function(plant_f))
     ctl = PythonController(design)
+    envelope = design.model.envelope is not None  # step_k takes the trajectory's yd
     n, p, nc = design.nx, design.n_p, design.n_c
     N = _steps(design, rs)
     nz = _scenario_noise(design, rs, noise)
@@ -523,7 +545,8 @@ def run_python(design: Design, rs: ResolvedScenario, noise: np.ndarray | None = 
         if k0 is None:
             codes[k], u = ctl.step(t, x + nz[k], ctl.reference(t))
         else:
-            codes[k], u = ctl.step_k(start + k, x + nz[k])
+            codes[k], u = ctl.step_k(start + k, x + nz[k],
+                                     *([ctl.reference(t)] if envelope else []))
         U[k] = u
         for j in range(rs.substeps):
             x = _dm(rk4(t + j * h, x, u, rs.theta, rs.delta_modes, h))
