@@ -9,12 +9,16 @@ import io
 import sys
 from functools import cache
 from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
 
 from ruamel.yaml import YAML
 
 from dcarc_gen.codegen import CConfig, generate
 from dcarc_gen.design import Design, design
 from dcarc_gen.spec import load_spec, load_spec_text
+from dcarc_gen.verify import trajectory
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -69,8 +73,36 @@ def design_of(data: dict):
 
 @cache
 def design_for(spec_path: str) -> Design:
-    """The design of a spec file, computed once per test session."""
-    return design(load_spec(spec_path))
+    """The design of a spec file, computed once per test session (over an envelope: with
+    its first scenario's trajectory as the reference, see :func:`with_trajectory`)."""
+    return with_trajectory(design(load_spec(spec_path)))
+
+
+def with_trajectory(d: Design) -> Design:
+    """An envelope design runs a trajectory of the caller: the example-wide tests give it
+    the spec's first scenario's, as ``functions["reference"]`` (the design otherwise)."""
+    if d.model.envelope is None or not d.spec.scenarios:
+        return d
+    return trajectory.for_scenario(d, d.spec.scenarios[0])
+
+
+def trajectory_of(d: Design):
+    """The trajectory an envelope design's test scenarios bring (its spec's first
+    scenario's), None for an expression reference: ``Scenario(..., reference=...)``."""
+    if d.model.envelope is None or not d.spec.scenarios:
+        return None
+    return d.spec.scenarios[0].reference
+
+
+def api_functions(d: Design) -> tuple[str, ...]:
+    """The documented C API (suffixes of dcarc_<name>_): no ``reference`` over an envelope."""
+    ref = ("reference",) if d.model.envelope is None else ()
+    return ("init", "step", "step_k", *ref, "out_of_domain", "state_size")
+
+
+def table_end_for(d: Design, end: float) -> float | None:
+    """``end`` for ``--table``, None where there is no table (input dynamics, envelope)."""
+    return None if d.backstepping is not None or d.model.envelope is not None else end
 
 
 def generate_into(spec_path, out_dir, precision="double", table_end=None, rate_check=False):
@@ -94,7 +126,7 @@ def _without_rate_check(spec_path: str):
     data = YAML(typ="safe").load(Path(spec_path).read_text())
     data["controller"].setdefault("limits", {})["sensor_rate_margin"] = None
     text = to_yaml(data)
-    return design(load_spec_text(text, Path(spec_path).name)), text.encode()
+    return with_trajectory(design(load_spec_text(text, Path(spec_path).name))), text.encode()
 
 
 def import_wrapper(folder: Path):
@@ -105,4 +137,28 @@ def import_wrapper(folder: Path):
     mod = importlib.util.module_from_spec(spec)
     sys.modules[mod_name] = mod
     spec.loader.exec_module(mod)
+    if not hasattr(mod.Controller, "reference"):
+        _follow_first_scenario(mod, folder)
     return mod
+
+
+def _follow_first_scenario(mod, folder: Path) -> None:
+    """An envelope controller's driver has no ``reference``: give its Controller one, the
+    first scenario's trajectory (as the planner of a firmware would), and let ``step_k``
+    take that trajectory's yd at k·T when the test passes none. Every call still goes
+    through the C signature with yd."""
+    data = YAML(typ="safe").load((folder / "spec.yaml").read_text())
+    f = trajectory.trajectory_function(SimpleNamespace(nyd=mod.NYD),
+                                       data["scenarios"][0]["reference"])
+    base = mod.Controller
+
+    class Controller(base):
+        def reference(self, t):
+            return np.array(f(float(t)), dtype=float).ravel().astype(mod._DTYPE)
+
+        def step_k(self, k, x, yd=None):
+            if yd is None and not isinstance(k, bool) and int(k) == k and 0 <= k < 2 ** 64:
+                yd = self.reference(int(k) * mod.SAMPLE_TIME)
+            return base.step_k(self, k, x, yd)
+
+    mod.Controller = Controller

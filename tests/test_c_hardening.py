@@ -9,7 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper, table_end_for
 
 from dcarc_gen.codegen import build
 from dcarc_gen.spec.scenario import Scenario
@@ -57,14 +57,15 @@ int main(void) {
     for (k = 0; k < N; ++k) { bad += codes[k] != 0; sum += lu[k]; }
     /* direct calls with faulty inputs and NULL pointers */
     for (i = 0; i < nx; ++i) x[i] = x0[i];
-    dcarc_NAME_reference(0.0, yd);
+    REFERENCE0
     rc |= dcarc_NAME_init(&s, x, yd);
+    STEP_K_CHECKS
     yd[0] = NAN;
     if (dcarc_NAME_step(&s, 0.0, x, yd, &u) != DCARC_UNAME_ERR_INPUT) rc |= 64;
     if (dcarc_NAME_step(NULL, 0.0, x, yd, &u) != DCARC_UNAME_ERR_NULL) rc |= 128;
     if (dcarc_NAME_step(&s, 0.0, x, yd, NULL) != DCARC_UNAME_ERR_NULL) rc |= 256;
     x[0] = 1e-310; /* a denormal */
-    dcarc_NAME_reference(0.0, yd);
+    REFERENCE0
     if (dcarc_NAME_step(&s, 0.0, x, yd, &u) != DCARC_UNAME_OK) rc |= 512;
     printf("%d %ld %.6e\n", rc, bad, sum);
     free(noise); free(lx); free(lu); free(lth); free(lxc); free(lD); free(ld); free(codes);
@@ -86,12 +87,41 @@ def _driver_folder(stem, tmp_path):
         x0[d.n] = float(d.functions["alpha"](0.0, x0[: d.n], np.zeros(d.n_c), d.theta0,
                                              np.array(d.functions["reference"](0.0)).ravel()
                                              [: d.n + 1]))
-    src = (DRIVER.replace("UNAME", stem.upper()).replace("NAME", stem).replace("STEPS", "2000")
+    src = (DRIVER.replace("REFERENCE0", _reference0(d)).replace("STEP_K_CHECKS", _step_k_checks(d))
+           .replace("UNAME", stem.upper()).replace("NAME", stem).replace("STEPS", "2000")
            .replace("NCA", str(max(d.n_c, 1)))
            .replace("THETA", ", ".join(repr(float(v)) for v in 0.5 * (d.theta_min + d.theta_max)))
            .replace("X0", ", ".join(repr(float(v)) for v in x0)))
     (folder / "main.c").write_text(src)
     return d, folder
+
+
+def _reference0(d):
+    """C that fills yd at t = 0: the reference function, or over an envelope (no reference in
+    the C) the trajectory of the run, written out."""
+    if d.model.envelope is None:
+        return "dcarc_NAME_reference(0.0, yd);"
+    yd0 = np.array(d.functions["reference"](0.0), dtype=float).ravel()
+    return " ".join(f"yd[{i}] = {float(v)!r};" for i, v in enumerate(yd0))
+
+
+def _step_k_checks(d):
+    """Over an envelope step_k takes yd: NULL, NaN and implausible yd are refused, a yd
+    outside the envelope is accepted with FLAG_OUT_OF_ENVELOPE (rc bits 1024..8192)."""
+    if d.model.envelope is None:
+        return ""
+    far = 100.0 * max(abs(lo) for lo, _ in d.model.envelope) + 1e6
+    return f"""
+    if (dcarc_NAME_step_k(&s, 1, x, NULL, &u) != DCARC_UNAME_ERR_NULL) rc |= 1024;
+    yd[0] = NAN;
+    if (dcarc_NAME_step_k(&s, 1, x, yd, &u) != DCARC_UNAME_ERR_INPUT) rc |= 2048;
+    yd[0] = {far!r};
+    if (dcarc_NAME_step_k(&s, 1, x, yd, &u) != DCARC_UNAME_ERR_IMPLAUSIBLE) rc |= 4096;
+    REFERENCE0
+    yd[DCARC_UNAME_NYD - 1] = {1.01 * d.model.envelope[-1][1]!r};
+    if (dcarc_NAME_step_k(&s, 1, x, yd, &u) != DCARC_UNAME_OK ||
+        !(s.flags & DCARC_UNAME_FLAG_OUT_OF_ENVELOPE)) rc |= 8192;
+    REFERENCE0""".replace("REFERENCE0", _reference0(d))
 
 
 def _run(cmd, env=None):
@@ -133,7 +163,7 @@ def test_cppcheck_and_fanalyzer_clean(stem, prec, tmp_path):
     if shutil.which("cppcheck") is None:
         pytest.fail("cppcheck is not installed (.ci/run installs it)")
     spec = ROOT / "examples" / f"{stem}.yaml"
-    table = None if design_for(str(spec)).backstepping is not None else 0.01
+    table = table_end_for(design_for(str(spec)), 0.01)
     _, folder = generate_into(spec, tmp_path, prec, table_end=table)
     res = _run(["cppcheck", "--enable=warning,portability", "--error-exitcode=1", "--std=c99",
                 "--quiet", "--inline-suppr", f"-I{folder}", *sorted(folder.glob("*.c"))])

@@ -9,7 +9,16 @@ import subprocess
 
 import numpy as np
 import pytest
-from helpers import ROOT, base_spec, design_for, design_of, generate_into, import_wrapper
+from helpers import (
+    ROOT,
+    api_functions,
+    base_spec,
+    design_for,
+    design_of,
+    generate_into,
+    import_wrapper,
+    table_end_for,
+)
 
 from dcarc_gen.codegen import CConfig, build, render
 from dcarc_gen.verify import simulate
@@ -21,7 +30,7 @@ MAX_COLUMNS = 99
 
 
 def _table(d):
-    return None if d.backstepping is not None else 0.003
+    return table_end_for(d, 0.003)
 
 
 @pytest.fixture(scope="module")
@@ -81,9 +90,10 @@ def test_kernel_signature_comments_and_sections(folders, stem):
     nx, nc, np_, nyd = d.nx, d.n_c, d.n_p, d.nyd
     want = {"control": f"control: (t, x[{nx}], xc[{nc}], theta_hat[{np_}], "
                        f"yd[{nyd}]) -> (u, theta_next[{np_}], xc_next[{nc}])",
-            "xc0": f"xc0: (x0[{nx}], yd0[{nyd}]) -> (xc0[{nc}])",
-            "reference": f"reference: (t) -> (yd[{nyd}])"}
-    if d.backstepping is None:
+            "xc0": f"xc0: (x0[{nx}], yd0[{nyd}]) -> (xc0[{nc}])"}
+    if d.model.envelope is None:  # over an envelope the caller brings yd
+        want["reference"] = f"reference: (t) -> (yd[{nyd}])"
+    if table_end_for(d, 1.0) is not None:
         want["control_tab"] = (f"control_tab: (t, x[{nx}], xc[{nc}], "
                                f"theta_hat[{np_}], yd[{nyd}], phi_d[{np_}]) -> "
                                f"(u, theta_next[{np_}], xc_next[{nc}])")
@@ -133,13 +143,12 @@ ARRAY_LENGTH = {"x0": "NX", "yd0": "NYD", "x": "NX", "yd": "NYD"}
 
 @pytest.mark.parametrize("stem", IDS)
 def test_header_docs_give_every_array_length(folders, stem):
-    _, files = folders[f"{stem}/double"]
+    d, files = folders[f"{stem}/double"]
     header = files[f"dcarc_{stem}.h"]
     protos = re.findall(r"(/\*(?:(?!\*/).)*\*/)\n((?:int|void|size_t) dcarc_\w+\([^;]*\));",
                         header, re.DOTALL)
     names = {re.match(r"\w+ (dcarc_\w+)\(", p).group(1) for _, p in protos}
-    assert names == {f"dcarc_{stem}_{f}" for f in ("init", "step", "step_k", "reference",
-                                                     "out_of_domain", "state_size")}
+    assert names == {f"dcarc_{stem}_{f}" for f in api_functions(d)}
     n_arrays = 0
     for doc, proto in protos:
         for arr in re.findall(r"(\w+)\[\]", proto):
@@ -176,8 +185,7 @@ def test_shared_library_exports_only_the_api(stem, tmp_path):
         _, folder = generate_into(spec, tmp_path / str(table), table_end=table)
         lib = build.compile_shared(folder, tmp_path / f"lib{table}.so")
         api = _api_of((folder / f"dcarc_{stem}.h").read_text())
-        documented = {f"dcarc_{stem}_{f}" for f in ("init", "step", "step_k", "reference",
-                                                    "out_of_domain", "state_size")}
+        documented = {f"dcarc_{stem}_{f}" for f in api_functions(d)}
         assert api == documented
         assert set(build.dynamic_symbols(lib)) == api
 

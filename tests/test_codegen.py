@@ -9,7 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper, table_end_for
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -28,7 +28,7 @@ def generated(tmp_path_factory):
     base = tmp_path_factory.mktemp("gen")
     for p in EXAMPLES:
         for prec in ("double", "single"):
-            table = None if design_for(str(p)).backstepping is not None else 0.05
+            table = table_end_for(design_for(str(p)), 0.05)
             d, folder = generate_into(p, base / prec, prec, table_end=table)
             out[(p.stem, prec)] = (d, folder)
     return out

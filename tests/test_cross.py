@@ -7,7 +7,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from helpers import ROOT, design_for, generate_into
+from helpers import ROOT, design_for, generate_into, table_end_for
 
 from dcarc_gen.codegen import build
 from dcarc_gen.spec.scenario import Scenario
@@ -31,7 +31,7 @@ def _need(tool):
 
 def _generated(stem, tmp_path, prec):
     spec = ROOT / "examples" / f"{stem}.yaml"
-    table = None if design_for(str(spec)).backstepping is not None else 0.01
+    table = table_end_for(design_for(str(spec)), 0.01)
     return generate_into(spec, tmp_path / prec, prec, table_end=table)
 
 

@@ -16,7 +16,7 @@ import ctypes
 
 import numpy as np
 import pytest
-from helpers import ROOT, design_for, generate_into, import_wrapper
+from helpers import ROOT, design_for, generate_into, import_wrapper, table_end_for
 
 from dcarc_gen.codegen import status
 from dcarc_gen.spec.scenario import Scenario
@@ -82,6 +82,7 @@ class _C:
 class _Py:
     def __init__(self, d, table_end):
         self.p = simulate.PythonController(d, table_end)
+        self.envelope = d.model.envelope is not None
 
     def init(self, x0, yd0):
         return self.p.init(x0, yd0)
@@ -90,7 +91,9 @@ class _Py:
         return self.p.step(t, x, yd)
 
     def step_k(self, k, x):
-        return self.p.step_k(k, x)
+        # over an envelope the caller brings yd: the trajectory at k·T, as the C side's driver
+        yd = [self.p.reference(k * self.p.sample_time)] if self.envelope else []
+        return self.p.step_k(k, x, *yd)
 
     def step_null(self, t, x, yd, which):
         return self.p.step(t, None if which == "x" else x, None if which == "yd" else yd)
@@ -186,7 +189,7 @@ def _sequence(d, table):
 
 def _tables(stem):
     d = design_for(str(ROOT / "examples" / f"{stem}.yaml"))
-    return [None] if d.backstepping is not None else [None, TABLE_END]
+    return [None] if table_end_for(d, TABLE_END) is None else [None, TABLE_END]
 
 
 @pytest.mark.parametrize("stem,table", [(s, t) for s in IDS for t in _tables(s)])

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from helpers import IDS, ROOT, design_for
+from helpers import IDS, ROOT, design_for, trajectory_of
 from scipy.integrate import solve_ivp
 
 from dcarc_gen.cli import main
@@ -28,7 +28,8 @@ def _width(d):
 # initial position errors that keep each example inside its operating domain (a
 # third-order axis turns a position error e0 into accelerations of order e0·|p|²)
 INITIAL_ERROR = {"first_order": 0.04, "linear_motor": 0.008, "third_order_integral": 0.004,
-                 "linear_motor_force": 0.008, "pendulum_actuator": 0.01}
+                 "linear_motor_force": 0.008, "pendulum_actuator": 0.01,
+                 "linear_motor_envelope": 0.008}
 # the backstepping examples use a k_su far below [55] (not certified): the Theorem 4
 # bound then holds for small initial errors only (see test_uncertified_gain_can_break_bound)
 NOMINAL_ERROR = {**INITIAL_ERROR, "linear_motor_force": 0.002}
@@ -43,7 +44,7 @@ def test_nominal_run_stays_below_the_theorem_bound(stem, delta):
         f"0.8*({d.spec.plant.delta})*sin(7*t)" if isinstance(d.spec.plant.delta, str) else \
         f"0.8*{d.spec.plant.delta}*sin(7*t)"
     sc = Scenario(name="nominal", theta="random", delta=dexpr, duration=2.0,
-                  initial_error=NOMINAL_ERROR[stem], seed=11)
+                  initial_error=NOMINAL_ERROR[stem], seed=11, reference=trajectory_of(d))
     rs, log, r = run_one(d, sc)
     assert r.valid_scenario, r.violations
     assert np.any(log.Delta != 0)
@@ -59,7 +60,7 @@ def test_zero_delta_gives_asymptotic_tracking(stem):
     d = design_for(str(ROOT / "examples" / f"{stem}.yaml"))
     e0 = INITIAL_ERROR[stem]
     sc = Scenario(name="no-delta", theta="random", delta=0.0, duration=10.0,
-                  initial_error=e0, seed=12)
+                  initial_error=e0, seed=12, reference=trajectory_of(d))
     rs, log, r = run_one(d, sc)
     assert abs(r.signals["e"][0, 0]) == pytest.approx(e0)
     assert r.metrics["final_abs_e1"] < 1e-3 * e0

@@ -1,0 +1,316 @@
+/* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04 */
+#include <math.h>
+#ifdef DCARC_DIAG
+#include <string.h>
+#endif
+
+#include "dcarc_linear_motor_envelope.h"
+#include "dcarc_linear_motor_envelope__kernel.h"
+
+/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
+static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_ENVELOPE_NP] = { 1.0, 0.5, 0.0 };
+
+/* The value init writes into s->magic (from the spec's SHA-256: a state of another
+ * controller, or of another version of this one, is not valid here). */
+#define DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC UINT32_C(0xC4BD9C68)
+
+/* Plausibility limits: the operating domain widened by 10 times its width (x), and
+ * 10 times the largest |y_d^(k)| in the envelope plus 1 (yd); beyond them a
+ * measurement is a sensor fault. */
+static const dcarc_real dcarc_x_lo[DCARC_LINEAR_MOTOR_ENVELOPE_NX] = { -4.2, -31.5 };
+static const dcarc_real dcarc_x_hi[DCARC_LINEAR_MOTOR_ENVELOPE_NX] = { 4.2, 31.5 };
+static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_ENVELOPE_NYD] = { 2.5, 13.0, 151.0 };
+
+/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
+static const dcarc_real dcarc_dom_lo[DCARC_LINEAR_MOTOR_ENVELOPE_NX] = { -0.2, -1.5 };
+static const dcarc_real dcarc_dom_hi[DCARC_LINEAR_MOTOR_ENVELOPE_NX] = { 0.2, 1.5 };
+
+/* 1 when x (and yd, unless NULL) lie within the plausibility limits */
+static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
+{
+    int i;
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NX; ++i) {
+        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
+            return 0;
+        }
+    }
+    for (i = 0; yd != NULL && i < DCARC_LINEAR_MOTOR_ENVELOPE_NYD; ++i) {
+        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Rate plausibility: the largest change of each measured state in one sample that the
+ * plant allows (limits.sensor_rate_margin times T times its largest rate over the domain;
+ * 0: not checked). A measurement further than samples * this from the last accepted one
+ * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
+ * the samples elapsed, a real jump of the sensor is accepted after at most
+ * (plausibility window width) / (this) samples. */
+static const dcarc_real dcarc_dx_max[DCARC_LINEAR_MOTOR_ENVELOPE_NX] = { 0.0015, 0.0 };
+
+/* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
+static int dcarc_rate_ok(const dcarc_linear_motor_envelope_state *s, const dcarc_real x[],
+                         dcarc_real samples)
+{
+    int i;
+    if (!(samples >= 1.0)) {
+        samples = 1.0;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NX; ++i) {
+        if (dcarc_dx_max[i] > 0.0 &&
+            fabs(x[i] - s->x_last[i]) > samples * dcarc_dx_max[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
+static uint32_t dcarc_domain_flags(const dcarc_real x[])
+{
+    int i;
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NX; ++i) {
+        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+            return DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_DOMAIN;
+        }
+    }
+    return 0u;
+}
+
+/* The reference envelope of the spec: y_d^(k) in [lo, hi], where the guarantee holds
+ * (FLAG_OUT_OF_ENVELOPE outside: the caller's trajectory left it). */
+static const dcarc_real dcarc_env_lo[DCARC_LINEAR_MOTOR_ENVELOPE_NYD] = { -0.15, -1.2, -15.0 };
+static const dcarc_real dcarc_env_hi[DCARC_LINEAR_MOTOR_ENVELOPE_NYD] = { 0.15, 1.2, 15.0 };
+
+/* FLAG_OUT_OF_ENVELOPE when yd lies outside the envelope, else 0 */
+static uint32_t dcarc_envelope_flags(const dcarc_real yd[])
+{
+    int i;
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NYD; ++i) {
+        if (yd[i] < dcarc_env_lo[i] || yd[i] > dcarc_env_hi[i]) {
+            return DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_ENVELOPE;
+        }
+    }
+    return 0u;
+}
+
+/* 1 when v[0..count-1] are all finite */
+static int dcarc_finite(const dcarc_real *v, int count)
+{
+    int i;
+    for (i = 0; i < count; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+size_t dcarc_linear_motor_envelope_state_size(void)
+{
+    return sizeof(dcarc_linear_motor_envelope_state);
+}
+
+int dcarc_linear_motor_envelope_init(dcarc_linear_motor_envelope_state *s, const dcarc_real x0[],
+                                     const dcarc_real yd0[])
+{
+    dcarc_real xc0[1];
+    int i;
+    if (s == NULL || x0 == NULL || yd0 == NULL) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_NULL;
+    }
+    if (!dcarc_finite(x0, DCARC_LINEAR_MOTOR_ENVELOPE_NX) ||
+        !dcarc_finite(yd0, DCARC_LINEAR_MOTOR_ENVELOPE_NYD)) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_INPUT;
+    }
+    if (!dcarc_plausible(x0, yd0)) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_IMPLAUSIBLE;
+    }
+    xc0[0] = 0.0;
+    dcarc_linear_motor_envelope__k_xc0(x0, yd0, xc0);
+    if (!dcarc_finite(xc0, DCARC_LINEAR_MOTOR_ENVELOPE_NC)) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NP; ++i) {
+        s->theta_hat[i] = dcarc_theta0[i];
+    }
+    for (i = 0; i < 1; ++i) {
+        s->xc[i] = xc0[i];
+    }
+    s->u_last = DCARC_LINEAR_MOTOR_ENVELOPE_SAFE_U;
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NX; ++i) {
+        s->x_last[i] = x0[i];
+    }
+    s->t_last = 0.0;
+    s->k_last = 0u;
+    s->last_api = 0u;
+    s->steps = 0UL;
+    s->flags = dcarc_domain_flags(x0) | dcarc_envelope_flags(yd0);
+    s->flags_seen = s->flags;
+#ifdef DCARC_DIAG
+    memset(&s->diag, 0, sizeof s->diag);
+#endif
+    s->magic = DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC;
+    return DCARC_LINEAR_MOTOR_ENVELOPE_OK;
+}
+
+/* The end of step and step_k: the new values into *s and *u when all are finite. */
+static int dcarc_commit(dcarc_linear_motor_envelope_state *s, dcarc_real u_new,
+                        const dcarc_real th_new[], const dcarc_real xc_new[], uint32_t flags,
+                        const dcarc_real x[], dcarc_real t, uint64_t k, uint32_t api,
+                        dcarc_real *u)
+{
+    int i;
+    if (!isfinite(u_new) ||
+        !dcarc_finite(th_new, DCARC_LINEAR_MOTOR_ENVELOPE_NP) ||
+        !dcarc_finite(xc_new, DCARC_LINEAR_MOTOR_ENVELOPE_NC)) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_ENVELOPE_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = k;
+    s->last_api = api;
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
+    s->steps += 1UL;
+    *u = u_new;
+    return DCARC_LINEAR_MOTOR_ENVELOPE_OK;
+}
+
+int dcarc_linear_motor_envelope_step(dcarc_linear_motor_envelope_state *s, dcarc_real t,
+                                     const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[DCARC_LINEAR_MOTOR_ENVELOPE_NP];
+    dcarc_real xc_new[1];
+    uint32_t flags;
+#ifdef DCARC_DIAG
+    dcarc_linear_motor_envelope_diag dg;
+    int code;
+#endif
+    if (u != NULL) {
+        *u = DCARC_LINEAR_MOTOR_ENVELOPE_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_NULL;
+    }
+    if (s->magic != DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_UNINIT;
+    }
+    if (!isfinite(t) ||
+        !dcarc_finite(x, DCARC_LINEAR_MOTOR_ENVELOPE_NX) ||
+        !dcarc_finite(yd, DCARC_LINEAR_MOTOR_ENVELOPE_NYD)) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_INPUT;
+    }
+    if (!dcarc_plausible(x, yd) ||
+        (s->last_api == 1u &&
+         !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
+                              DCARC_LINEAR_MOTOR_ENVELOPE_SAMPLE_TIME))) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_IMPLAUSIBLE;
+    }
+    flags = dcarc_domain_flags(x) | dcarc_envelope_flags(yd);
+    /* the time window the guarantee covers, half a sample wider on each side */
+    if (t < -5e-05 || t > 10.00005) {
+        flags |= DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_TIME;
+    }
+    xc_new[0] = 0.0;
+#ifdef DCARC_DIAG
+    dcarc_linear_motor_envelope__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
+                                                xc_new, dg.tau, &dg.xi, &dg.x_xi, &dg.alpha_a,
+                                                &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
+                                                &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                                dg.phi_x);
+#else
+    dcarc_linear_motor_envelope__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+#endif
+#ifdef DCARC_DIAG
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
+    if (code == DCARC_LINEAR_MOTOR_ENVELOPE_OK) {
+        s->diag = dg;
+    }
+    return code;
+#else
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
+#endif
+}
+
+int dcarc_linear_motor_envelope_step_k(dcarc_linear_motor_envelope_state *s, uint64_t k,
+                                       const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real t;
+    dcarc_real u_new = 0.0;
+    dcarc_real th_new[DCARC_LINEAR_MOTOR_ENVELOPE_NP];
+    dcarc_real xc_new[1];
+    uint32_t flags;
+#ifdef DCARC_DIAG
+    dcarc_linear_motor_envelope_diag dg;
+    int code;
+#endif
+    if (u != NULL) {
+        *u = DCARC_LINEAR_MOTOR_ENVELOPE_SAFE_U;
+    }
+    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_NULL;
+    }
+    if (s->magic != DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_UNINIT;
+    }
+    /* outside the time window the guarantee covers */
+    if (k > DCARC_LINEAR_MOTOR_ENVELOPE_K_LAST) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_RANGE;
+    }
+    if (!dcarc_finite(x, DCARC_LINEAR_MOTOR_ENVELOPE_NX) ||
+        !dcarc_finite(yd, DCARC_LINEAR_MOTOR_ENVELOPE_NYD)) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_INPUT;
+    }
+    if (!dcarc_plausible(x, yd) ||
+        (s->last_api == 2u &&
+         !dcarc_rate_ok(s, x, (dcarc_real)(k >= s->k_last ? k - s->k_last
+                                                           : s->k_last - k)))) {
+        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_IMPLAUSIBLE;
+    }
+    flags = dcarc_domain_flags(x) | dcarc_envelope_flags(yd);
+    t = (dcarc_real)k * DCARC_LINEAR_MOTOR_ENVELOPE_SAMPLE_TIME;
+    xc_new[0] = 0.0;
+#ifdef DCARC_DIAG
+    dcarc_linear_motor_envelope__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
+                                                xc_new, dg.tau, &dg.xi, &dg.x_xi, &dg.alpha_a,
+                                                &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
+                                                &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                                dg.phi_x);
+#else
+    dcarc_linear_motor_envelope__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+#endif
+#ifdef DCARC_DIAG
+    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
+    if (code == DCARC_LINEAR_MOTOR_ENVELOPE_OK) {
+        s->diag = dg;
+    }
+    return code;
+#else
+    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
+#endif
+}
+
+int dcarc_linear_motor_envelope_out_of_domain(const dcarc_linear_motor_envelope_state *s)
+{
+    uint32_t mask = DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_DOMAIN;
+    mask |= DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_TIME;
+    mask |= DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_ENVELOPE;
+    if (s == NULL || s->magic != DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC) {
+        return 0;
+    }
+    return (s->flags & mask) != 0u;
+}

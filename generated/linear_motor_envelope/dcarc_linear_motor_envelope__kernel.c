@@ -1,0 +1,204 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04 */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
+ * after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_linear_motor_envelope__kernel.h"
+
+/* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
+ * [4], ZOH of [24] (67 CasADi instructions) */
+/* control: (t, x[2], xc[0], theta_hat[3], yd[3]) -> (u, theta_next[3], xc_next[0]) */
+void dcarc_linear_motor_envelope__k_control(const dcarc_real *t, const dcarc_real *x,
+                                            const dcarc_real *xc, const dcarc_real *theta_hat,
+                                            const dcarc_real *yd, dcarc_real *u,
+                                            dcarc_real *theta_next, dcarc_real *xc_next)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (42) */
+    w0 = yd_1 * theta_hat_0;
+    w1 = yd_1 + yd_1;
+    w1 = tanh(w1);
+    w2 = w1 * theta_hat_1;
+    w0 = w0 + w2;
+    w0 = w0 + theta_hat_2;
+    w0 = yd_2 + w0;
+    w2 = x_0 - yd_0;
+    w3 = 40.0 * w2;
+    w4 = x_1 - yd_1;
+    w3 = w3 + w4;
+    w5 = (-61.88854381999832) * w3;
+    w4 = 40.0 * w4;
+    w4 = w5 - w4;
+    w2 = 17.888543819998322 * w2;
+    w2 = w4 - w2;
+    w0 = w0 + w2;
+    w2 = fabs(yd_1);
+    w2 = 1.5 * w2;
+    w4 = fabs(w1);
+    w4 = 0.9 * w4;
+    w2 = w2 + w4;
+    w2 = w2 + 2.0;
+    w2 = w2 + 0.2;
+    w2 = w2 * w2;
+    w2 = w2 * w3;
+    w2 = w2 / 0.04;
+    w0 = w0 - w2;
+    w2 = yd_1 * w3;
+    w2 = 0.05 * w2;
+    w2 = theta_hat_0 - w2;
+    w2 = fmax(w2, 0.5);
+    w2 = fmin(w2, 2.0);
+    w1 = w1 * w3;
+    w1 = 0.05 * w1;
+    w1 = theta_hat_1 - w1;
+    w1 = fmax(w1, 0.1);
+    w1 = fmin(w1, 1.0);
+    w3 = 0.2 * w3;
+    w3 = theta_hat_2 - w3;
+    w3 = fmax(w3, (-1.0));
+    w3 = fmin(w3, 1.0);
+    /* outputs */
+    u[0] = w0;
+    theta_next[0] = w2;
+    theta_next[1] = w1;
+    theta_next[2] = w3;
+    (void)xc_next;
+}
+
+/* x_c(0) of [27] (0 CasADi instructions) */
+/* xc0: (x0[2], yd0[3]) -> (xc0[0]) */
+void dcarc_linear_motor_envelope__k_xc0(const dcarc_real *x0, const dcarc_real *yd0,
+                                        dcarc_real *xc0)
+{
+    /* inputs */
+    (void)x0;
+    (void)yd0;
+    /* intermediate terms (0) */
+    /* outputs */
+    (void)xc0;
+}
+
+#ifdef DCARC_DIAG
+
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (98 CasADi
+ * instructions) */
+/* control_diag: (t, x[2], xc[0], theta_hat[3], yd[3]) -> (u, theta_next[3], xc_next[0], tau[3],
+ * xi, x_xi, alpha_a, alpha_s1, alpha_s2, k_s1, k_s1_required, h, gain_total, phi_d[3],
+ * phi_x[3]) */
+void dcarc_linear_motor_envelope__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                                 const dcarc_real *xc,
+                                                 const dcarc_real *theta_hat,
+                                                 const dcarc_real *yd, dcarc_real *u,
+                                                 dcarc_real *theta_next, dcarc_real *xc_next,
+                                                 dcarc_real *tau, dcarc_real *xi,
+                                                 dcarc_real *x_xi, dcarc_real *alpha_a,
+                                                 dcarc_real *alpha_s1, dcarc_real *alpha_s2,
+                                                 dcarc_real *k_s1, dcarc_real *k_s1_required,
+                                                 dcarc_real *h, dcarc_real *gain_total,
+                                                 dcarc_real *phi_d, dcarc_real *phi_x)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (54) */
+    w0 = yd_1 * theta_hat_0;
+    w1 = yd_1 + yd_1;
+    w1 = tanh(w1);
+    w2 = w1 * theta_hat_1;
+    w0 = w0 + w2;
+    w0 = w0 + theta_hat_2;
+    w0 = yd_2 + w0;
+    w2 = x_0 - yd_0;
+    w3 = 40.0 * w2;
+    w4 = x_1 - yd_1;
+    w3 = w3 + w4;
+    w5 = (-61.88854381999832) * w3;
+    w4 = 40.0 * w4;
+    w4 = w5 - w4;
+    w5 = 17.888543819998322 * w2;
+    w4 = w4 - w5;
+    w5 = w0 + w4;
+    w6 = fabs(yd_1);
+    w6 = 1.5 * w6;
+    w7 = fabs(w1);
+    w7 = 0.9 * w7;
+    w6 = w6 + w7;
+    w6 = w6 + 2.0;
+    w6 = w6 + 0.2;
+    w7 = w6 * w6;
+    w8 = w7 * w3;
+    w8 = w8 / 0.04;
+    w5 = w5 - w8;
+    w9 = yd_1 * w3;
+    w10 = 0.05 * w9;
+    w10 = theta_hat_0 - w10;
+    w10 = fmax(w10, 0.5);
+    w10 = fmin(w10, 2.0);
+    w11 = w1 * w3;
+    w12 = 0.05 * w11;
+    w12 = theta_hat_1 - w12;
+    w12 = fmax(w12, 0.1);
+    w12 = fmin(w12, 1.0);
+    w13 = 0.2 * w3;
+    w13 = theta_hat_2 - w13;
+    w13 = fmax(w13, (-1.0));
+    w13 = fmin(w13, 1.0);
+    w9 = -w9;
+    w11 = -w11;
+    w14 = -w3;
+    w8 = -w8;
+    w7 = w7 / 0.04;
+    w7 = 61.88854381999832 + w7;
+    w15 = -yd_1;
+    w1 = -w1;
+    w16 = -x_1;
+    w17 = x_1 + x_1;
+    w17 = tanh(w17);
+    w17 = -w17;
+    /* outputs */
+    u[0] = w5;
+    theta_next[0] = w10;
+    theta_next[1] = w12;
+    theta_next[2] = w13;
+    (void)xc_next;
+    tau[0] = w9;
+    tau[1] = w11;
+    tau[2] = w14;
+    xi[0] = w3;
+    x_xi[0] = w2;
+    alpha_a[0] = w0;
+    alpha_s1[0] = w4;
+    alpha_s2[0] = w8;
+    k_s1[0] = 61.88854381999832;
+    k_s1_required[0] = 61.88854381999832;
+    h[0] = w6;
+    gain_total[0] = w7;
+    phi_d[0] = w15;
+    phi_d[1] = w1;
+    phi_d[2] = -1.0;
+    phi_x[0] = w16;
+    phi_x[1] = w17;
+    phi_x[2] = -1.0;
+}
+#endif
