@@ -60,6 +60,21 @@ class _C:
         """theta_hat written into the struct directly (the driver's setter refuses NaN)."""
         self.c.state.theta_hat[:] = list(theta)
 
+    def step_k_yd(self, k, x, yd):
+        """step_k of an envelope controller with the caller's yd (None: a NULL pointer),
+        through the raw C function."""
+        mod, c = self.mod, self.c
+        xs = np.ascontiguousarray(x, dtype=mod._DTYPE)
+        ys = None if yd is None else np.ascontiguousarray(yd, dtype=mod._DTYPE)
+        code = c._step_k(ctypes.byref(c.state), ctypes.c_uint64(k), xs.ctypes.data_as(mod._PREAL),
+                         None if ys is None else ys.ctypes.data_as(mod._PREAL),
+                         ctypes.byref(c._u))
+        return code, float(c._u.value)
+
+    def raw(self):
+        """The state struct's bytes (bit-for-bit comparisons)."""
+        return bytes(memoryview(self.c.state))
+
     def step_null(self, t, x, yd, which):
         """step with one NULL pointer (x, yd or u) through the raw C function."""
         mod, c = self.mod, self.c
@@ -94,6 +109,9 @@ class _Py:
         # over an envelope the caller brings yd: the trajectory at k·T, as the C side's driver
         yd = [self.p.reference(k * self.p.sample_time)] if self.envelope else []
         return self.p.step_k(k, x, *yd)
+
+    def step_k_yd(self, k, x, yd):
+        return self.p.step_k(k, x, yd)
 
     def step_null(self, t, x, yd, which):
         return self.p.step(t, None if which == "x" else x, None if which == "yd" else yd)
@@ -184,7 +202,28 @@ def _sequence(d, table):
             ("step_k", (4, x0), status.OK), ("step_k", (last, x0), status.OK),
             ("step_k", (5, outside), None)]
     seq.append(("step", (20 * T, x0, yd(20 * T)), status.OK))
+    if d.model.envelope is not None:  # step_k takes the caller's yd: its own checks
+        env = np.array(d.model.envelope)
+        nan_yd, huge, out_env = yd(21 * T), yd(22 * T), yd(23 * T)
+        nan_yd[0] = np.nan
+        huge[-1] = 100.0 * np.abs(env).max() + 1e6
+        out_env[-1] = env[-1, 1] + 0.01 * (env[-1, 1] - env[-1, 0])  # in the limits
+        seq += [("step_k_yd", (21, x0, None), status.ERR_NULL),
+                ("step_k_yd", (21, x0, nan_yd), status.ERR_INPUT),
+                ("step_k_yd", (22, x0, huge), status.ERR_IMPLAUSIBLE),
+                ("step_k_yd", (23, x0, out_env), status.OK),  # flag 8: outside the envelope
+                ("step", (24 * T, x0, out_env), status.OK),
+                ("step_k_yd", (25, x0, yd(25 * T)), status.OK)]
     return seq
+
+
+def _outside_envelope(d, call, args) -> bool:
+    """Whether the yd of an accepted call lies outside the design's envelope."""
+    if d.model.envelope is None or call not in ("step", "step_k_yd"):
+        return False
+    env = np.array(d.model.envelope)
+    yd = np.asarray(args[2], dtype=float)
+    return bool(np.any(yd < env[:, 0]) or np.any(yd > env[:, 1]))
 
 
 def _tables(stem):
@@ -204,6 +243,7 @@ def test_faulty_sequence_same_in_c_and_python(stem, table, tmp_path):
     seen = set()
     for call, args, want in _sequence(d, table):
         before = {k: s.state() for k, s in sides.items()}
+        raw_before = sides["c"].raw()
         if call == "nan_state":
             theta, xc, _ = before["c"]
             for s in sides.values():
@@ -236,15 +276,20 @@ def test_faulty_sequence_same_in_c_and_python(stem, table, tmp_path):
             b_th, b_xc, b_rest = before["c"]
             assert np.array_equal(th_c, b_th) and np.array_equal(xc_c, b_xc) and \
                 rest_c == b_rest, where  # state unchanged on error
+            assert sides["c"].raw() == raw_before, where  # bit for bit
         if code_c == status.OK and call != "init":
-            x = args[1] if call in ("step", "step_k") else None
+            x = args[1] if call in ("step", "step_k", "step_k_yd") else None
             outside = bool(np.any(x < dom[:, 0]) or np.any(x > dom[:, 1]))
             late = call == "step" and args[0] > t1 + d.sample_time
+            off = _outside_envelope(d, call, args)
             assert rest_c[2] & 1 == outside and bool(rest_c[2] & 2) == late, (where, rest_c)
-            assert rest_c[4] == (outside or late), where
+            assert bool(rest_c[2] & status.FLAG_OUT_OF_ENVELOPE) == off, (where, rest_c)
+            assert rest_c[4] == (outside or late or off), where
     wanted = {status.OK, status.ERR_NULL, status.ERR_INPUT, status.ERR_NUMERIC,
               status.ERR_IMPLAUSIBLE, status.ERR_RANGE, status.ERR_UNINIT}
     assert wanted <= seen
+    if d.model.envelope is not None:  # flags_seen collected the envelope's flag too
+        assert after["c"][2][3] & status.FLAG_OUT_OF_ENVELOPE
     # flags_seen collected both flags
     assert after["c"][2][3] & 3 == 3
     # k outside the uint64_t of step_k: refused before the C is called, on both sides

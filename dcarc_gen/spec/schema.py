@@ -17,8 +17,10 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, Union
 from pydantic import (
     BaseModel,
     ConfigDict,
+    Discriminator,
     Field,
     PrivateAttr,
+    Tag,
     ValidationError,
     field_serializer,
     field_validator,
@@ -362,6 +364,15 @@ class ReferenceEnvelope(_Model):
                                      "derivatives as inputs")
 
 
+def _reference_form(value: Any) -> str:
+    """Which form of ``reference`` a value is (errors are then reported for that form)."""
+    if isinstance(value, ReferenceEnvelope) or (isinstance(value, dict) and "envelope" in value):
+        return "with-envelope"
+    if isinstance(value, (dict, Reference)):
+        return "with-period"
+    return "text"
+
+
 class Spec(_Model):
     """A whole dcarc-gen spec."""
 
@@ -371,7 +382,10 @@ class Spec(_Model):
     if TYPE_CHECKING:  # what the stages read: the expression (the period is reference_period)
         reference: str | float
     else:
-        reference: Union[ExprText, Reference, ReferenceEnvelope] = Field(
+        reference: Annotated[
+            Union[Annotated[ExprText, Tag("text")], Annotated[Reference, Tag("with-period")],
+                  Annotated[ReferenceEnvelope, Tag("with-envelope")]],
+            Discriminator(_reference_form)] = Field(
             description="y_d(t), an expression of t, or {expr, period}, or {envelope: "
             "[[low, high], ..]}: bounds of y_d .. y_d^(n) for a caller-supplied trajectory")
     domain: dict[str, Interval] = Field(description="operating domain: [low, high] for "

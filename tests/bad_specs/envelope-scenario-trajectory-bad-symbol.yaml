@@ -1,0 +1,29 @@
+# expect: 17: scenarios[0].reference: the state 'x1' cannot appear in this expression (allowed: t, pi)
+name: motor
+plant:
+  states: [x1, x2]
+  input: u
+  parameters:
+    b:  {min: 0.5, max: 2.0, initial: 1.0}
+    fc: {min: 0.1, max: 1.0}
+  dynamics: "-b*x2 - fc*tanh(x2/0.5)"
+  delta: 0.2
+reference:
+  envelope:
+    - [-0.1, 0.1]
+    - [-0.5, 0.5]
+    - [-5, 5]
+scenarios:
+  - name: run
+    reference: "0.1*sin(x1*t)"
+    duration: 1.0
+domain:
+  x1: [-0.2, 0.2]
+  x2: [-1.0, 1.0]
+controller:
+  law: dcarc
+  sample_time: 1.0e-4
+  poles: [-40]
+  k_xi: 40
+  epsilon: 0.01
+  gamma: {b: 10, fc: 10}
