@@ -12,7 +12,6 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-
 from ruamel.yaml import YAML
 
 from dcarc_gen.codegen import CConfig, generate

@@ -193,17 +193,17 @@ def test_implausible_trajectory_is_refused_and_the_state_kept_bit_for_bit(d, tmp
     refused = 0
     for k in range(1, 400):
         yd = np.array(f(k * T), dtype=float).ravel()
-        for call in (lambda: c.step_k(k, yd[:2], yd), lambda: c.step(k * T, yd[:2], yd)):
+        for call, arg in ((c.step_k, k), (c.step, k * T)):
             c.state.last_api = 0
             before = bytes(memoryview(c.state))
             if abs(yd[2]) > 151.0:
                 with pytest.raises(mod.DcarcError) as err:
-                    call()
+                    call(arg, yd[:2], yd)
                 assert err.value.code == status.ERR_IMPLAUSIBLE
                 assert bytes(memoryview(c.state)) == before
                 refused += 1
             else:
-                call()
+                call(arg, yd[:2], yd)
     assert refused > 50
     # NULL yd into step_k: ERR_NULL, the safe u written, the state untouched
     before = bytes(memoryview(c.state))
