@@ -179,7 +179,8 @@ def test_two_instances_do_not_interfere(generated, stem):
 def test_step_k_matches_online_reference(generated, stem):
     d, folder, mod = _wrapper(generated, stem, "double")
     if not mod.TABLE_ROWS:
-        pytest.skip("no table with input dynamics (CodegenError tested separately)")
+        pytest.skip("no table with input dynamics or an envelope (CodegenError tested "
+                    "separately)")
     on, tab = mod.Controller(), mod.Controller()
     x0 = np.full(d.n, 0.01)
     for c in (on, tab):

@@ -25,7 +25,7 @@ from dcarc_gen.design.pipeline import design as make_design
 from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.names import scenario_name_problem
 from dcarc_gen.spec.scenario import Scenario
-from dcarc_gen.spec.schema import Spec
+from dcarc_gen.spec.schema import Spec, source_map
 from dcarc_gen.verify import plots, simulate, trajectory
 from dcarc_gen.verify.metrics import V_TOLERANCE, RunResult, evaluate, theorem_of
 from dcarc_gen.verify.scenarios import resolve
@@ -50,9 +50,11 @@ def default_scenarios(d: Design) -> list[Scenario]:
 def no_trajectory(d: Design, what: str) -> None:
     """Refuse ``what`` on an envelope design when it would need a trajectory of its own."""
     if d.model.envelope is not None:
-        raise SpecError(("scenarios",), f"the spec's reference is an envelope: {what} needs "
-                        "scenarios that bring their own trajectories (scenarios: - reference: "
-                        "<expression of t>, inside the envelope), and none is given")
+        raise source_map(d.spec).error(("reference", "envelope"), f"the spec's reference is "
+                                       f"an envelope: {what} needs scenarios that bring "
+                                       "their own trajectories (scenarios: - reference: "
+                                       "<expression of t>, inside the envelope), and none is "
+                                       "given")
 
 
 @dataclass
@@ -501,6 +503,10 @@ def compare(spec: Spec, base: Scenario, gamma_scales=(0.1, 1.0, 10.0),
     Outcome
         ``rows`` has one row per run, ``designs`` the design of each (law, Γ scale).
     """
+    if spec.reference_envelope is not None and base.reference is None:
+        raise source_map(spec).error(("reference", "envelope"), "the spec's reference is an "
+                                     "envelope: compare needs a trajectory, and its runs "
+                                     "bring none (simulate the spec's scenarios instead)")
     if noise is None:
         last = spec.plant.states[-1]
         lo, hi = spec.domain[last]
