@@ -39,7 +39,10 @@ from dcarc_gen.spec.scenario import Scenario  # noqa: E402
 from dcarc_gen.verify import monte_carlo, simulate  # noqa: E402
 from dcarc_gen.verify.scenarios import resolve  # noqa: E402
 
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+# the examples with a reference of their own: an envelope controller's caller brings yd
+# (linear_motor_envelope runs the law of linear_motor, at the same cost)
+EXAMPLES = [p for p in sorted((ROOT / "examples").glob("*.yaml"))
+            if load_spec(p).reference_envelope is None]
 
 BENCH_MAIN = r"""
 #define _POSIX_C_SOURCE 199309L

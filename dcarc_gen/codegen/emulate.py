@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from dcarc_gen.codegen.build import require_tool
+from dcarc_gen.codegen.folder import CodegenError
 
 CORTEX_M4F = ("-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-O2")
 CORTEX_M0PLUS = ("-mcpu=cortex-m0plus", "-mthumb", "-mfloat-abi=soft", "-O2")
@@ -105,6 +106,9 @@ def build_elf(folder: Path, out: Path, target: str = "m4f") -> Path:
     require_tool("arm-none-eabi-gcc", ARM_HINT, "the Cortex-M emulation")
     name = folder.name
     header = (folder / f"dcarc_{name}.h").read_text()
+    if f"dcarc_{name}_reference(" not in header:
+        raise CodegenError("the emulation harness drives the controller along its reference: "
+                           "a reference-envelope controller has none (its caller brings yd)")
     out.mkdir(parents=True, exist_ok=True)
     harness = out / "emu_harness.c"
     harness.write_text(HARNESS.format(n=name, nx=_define(header, f"DCARC_{name.upper()}_NX"),
