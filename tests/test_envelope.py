@@ -23,6 +23,7 @@ from dcarc_gen.codegen import status
 from dcarc_gen.codegen.folder import CodegenError
 from dcarc_gen.codegen.render import CConfig, render
 from dcarc_gen.design import design
+from dcarc_gen.design.report import design_json
 from dcarc_gen.errors import SpecError
 from dcarc_gen.spec import load_spec, load_spec_text
 from dcarc_gen.spec.scenario import Scenario
@@ -116,6 +117,7 @@ def test_bounds_are_taken_over_the_envelope(d):
     np.testing.assert_array_equal(d.reference_peaks, [0.15, 1.2, 15.0])
     assert d.certified
     assert any("envelope" in line for line in d.certificate)
+    assert design_json(d)["reference_envelope"] == [[-0.15, 0.15], [-1.2, 1.2], [-15.0, 15.0]]
     # the expression sibling's bounds are smaller: its reference is slower
     sib = design_for(str(SIBLING))
     assert sib.gains.h_upper < d.gains.h_upper

@@ -107,6 +107,8 @@ def design_json(d: Design) -> dict[str, Any]:
         "u_limit": d.spec.controller.u_limit,
         "nx": d.nx,
         "nyd": d.nyd,
+        "reference_envelope": None if d.model.envelope is None else
+        [[float(lo), float(hi)] for lo, hi in d.model.envelope],
         "epsilon_V": d.epsilon_V,
         "backstepping": _backstepping_json(d),
     }
