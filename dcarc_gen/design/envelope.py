@@ -50,7 +50,7 @@ def envelope_box(model: SymbolicModel) -> tuple[list[tuple[str, ca.SX]], Box]:
     return syms, box
 
 
-def feedforward_range(model: SymbolicModel, adaptation: Adaptation,
+def within_envelope_feedforward(model: SymbolicModel, adaptation: Adaptation,
                       window: tuple[float, float]) -> tuple[float, float]:
     """Proved enclosure of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the envelope × Ω_θ (the
     envelope counterpart of :func:`dcarc_gen.design.sampled_check.feedforward_range`)."""

@@ -22,17 +22,16 @@ from typing import Generic, TypeVar, cast
 import casadi as ca
 import numpy as np
 
-from dcarc_gen.design import (
-    anti_windup,
-    domain_checks,
-    envelope,
-    linear,
-    linear_spec,
-    sampled_check,
-)
+from dcarc_gen.design import anti_windup, domain_checks, linear, linear_spec, sampled_check
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
+from dcarc_gen.design.envelope import (
+    certificate_lines,
+    envelope_box,
+    reference_function,
+    within_envelope_feedforward,
+)
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds
 from dcarc_gen.design.options import DesignOptions
@@ -341,7 +340,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
         stages.append(backstepping_stage(spec, model, lin, adapt, stages[0], bounds, loop,
                                          options))
     last = stages[-1]
-    reference = envelope.reference_function(model)  # None over an envelope (theory §9)
+    reference = reference_function(model)  # None over an envelope (theory §9)
     functions = {**last.functions, **({"reference": reference} if reference else {})}
     if len(stages) > 1:
         functions["normal_control"] = stages[0].functions["control"]
@@ -351,7 +350,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     for stage in stages:
         stage.gains = sampled_check.gain_report(stage, spec)
     certified, lines = certificate(law, bounds, stages)
-    lines += envelope.certificate_lines(model)
+    lines += certificate_lines(model)
     if unproved:
         certified = False
         lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
@@ -368,7 +367,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if c.u_limit is not None:
         lines.append(f"output saturated at ±{c.u_limit:g}: the guarantees assume the "
                      "limit is never reached")
-        lo, hi = (envelope.feedforward_range(model, adapt, spec.time_window())
+        lo, hi = (within_envelope_feedforward(model, adapt, spec.time_window())
                   if model.envelope is not None else
                   sampled_check.feedforward_range(spec, model, adapt,
                                                   options.feedforward_samples))
@@ -393,7 +392,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
             u_bound=anti_windup.command_bound(spec, functions["control"], reference,
                                               adapt.theta_min, adapt.theta_max, box,
                                               model.param_names,
-                                              envelope.envelope_box(model)))
+                                              envelope_box(model)))
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)
