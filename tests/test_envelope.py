@@ -284,3 +284,14 @@ def test_c_and_python_backends_identical_through_step_k_with_yd(d):
     for key in ("x", "u", "theta_hat"):
         A, B = getattr(a, key), getattr(b, key)
         assert np.allclose(A, B, rtol=1e-12, atol=1e-12), key
+
+
+def test_footprint_of_an_envelope_controller_says_why_steps_are_not_emulated(d):
+    import shutil
+
+    if shutil.which("arm-none-eabi-gcc") is None:
+        pytest.skip("arm-none-eabi-gcc not installed")
+    files = render(d, SPEC.read_bytes(), CConfig(precision="single", footprint=True))
+    readme = files["README.md"].decode()
+    assert "not counted: the emulated steps follow the controller's reference" in readme
+    assert "text" in readme  # the footprint itself is measured

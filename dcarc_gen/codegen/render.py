@@ -384,10 +384,14 @@ def float32_notes(d: Design) -> list[str]:
     notes = []
     if rate > 0:
         t_lim = ACCURACY_SHARE * target / FLOAT32_EPS / rate
+        how = ("compute the trajectory's yd from a 64-bit sample counter, not from a float t "
+               "(the reference is an envelope: the caller brings yd)"
+               if d.model.envelope is not None else
+               "call step_k with a 64-bit sample counter (exact for ever with a reference "
+               "period, see reference.period) instead of step with a float t")
         notes.append(f"a float32 time stamp t makes y_d(t) err by |ẏ_d|·ulp(t); that exceeds 1 % "
                      f"of the guaranteed accuracy ({target:.3g}) after t ≈ {t_lim:.4g} s: in "
-                     "firmware, call step_k with a 64-bit sample counter (exact for ever with "
-                     "a reference period, see reference.period) instead of step with a float t")
+                     f"firmware, {how}")
     first = measured_names(d)[0]
     res = max(abs(v) for v in d.spec.domain[first]) * FLOAT32_EPS / 2  # half an ulp
     if res > ACCURACY_SHARE * target:
@@ -443,6 +447,9 @@ def measure_emulated(files: dict[str, bytes], name: str, precision: str, clock: 
     """
     from dcarc_gen.codegen import emulate
 
+    if f"dcarc_{name}_reference(".encode() not in files[f"dcarc_{name}.h"]:
+        return {"missing": "the emulated steps follow the controller's reference, and a "
+                "reference-envelope controller has none (its caller brings yd)"}
     try:
         import capstone  # noqa: F401
         import elftools  # noqa: F401
