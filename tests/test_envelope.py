@@ -249,7 +249,7 @@ def test_three_times_faster_trajectory_tracked_within_the_bound(d):
 def test_trajectory_outside_the_envelope_is_flagged_by_the_scenario_check(d):
     sc = Scenario(name="too-fast", reference=TOO_FAST, theta="initial", delta=0.0,
                   duration=1.0, seed=1)
-    rs, log, r = run_one(d, sc, backend="python")
+    rs, log, r = run_one(d, sc)
     assert not r.valid_scenario and not r.passed
     lines = [v for v in r.violations if "envelope" in v]
     assert any("y_d^(1) = 1.57" in v and "at t = " in v for v in lines), lines
