@@ -3,7 +3,8 @@
 #
 # The firmware's planner produces the trajectory: the controller is certified for
 # any y_d(t) whose position, velocity and acceleration stay inside the envelope
-# below (y_d, y_d', y_d''), over the time window domain.t. The generated step and
+# below (y_d, y_d', y_d''), at every t (the plant does not depend on t: step_k
+# accepts every k; domain.t is the window the scenarios run in). The generated step and
 # step_k take y_d and its derivatives as inputs; a yd outside the envelope raises
 # FLAG_OUT_OF_ENVELOPE, one far outside (sensor_margin times) is refused.
 #

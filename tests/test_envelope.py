@@ -217,15 +217,38 @@ def test_implausible_trajectory_is_refused_and_the_state_kept_bit_for_bit(d, tmp
     assert bytes(memoryview(c.state)) == before
 
 
-def test_step_k_past_the_window_is_err_range(d, tmp_path):
-    mod, c = _c_controller(tmp_path)
+def test_time_invariant_envelope_covers_every_t_and_a_windowed_one_its_window(d, tmp_path):
+    """The example's plant does not depend on t: step_k accepts every k and step raises no
+    FLAG_OUT_OF_TIME. With δ(t) the guarantee covers the window only: ERR_RANGE past it."""
+    mod, c = _c_controller(tmp_path / "a")
+    assert mod.K_RANGE is None
     yd = np.array(trajectory.trajectory_function(d, FAST)(0.0), dtype=float).ravel()
     c.init(yd[:2], yd)
+    c.resync()
+    c.step_k(2 ** 63, yd[:2], yd)
+    c.resync()
+    c.step(1.0e6, yd[:2], yd)
+    assert c.flags == 0 and not c.out_of_domain
+    data = _data()
+    data["plant"]["delta"] = "0.2 + 0.01*sin(t)"
+    path = tmp_path / "windowed.yaml"
+    path.write_text(to_yaml(data))
+    dw = design(load_spec(path))
+    assert any("over the time window" in line for line in dw.certificate)
+    _, folder = generate_into(path, tmp_path / "b", rate_check=True)
+    mod = import_wrapper(folder)
+    c = mod.Controller()
+    c.init(yd[:2], yd)
     k_last = round(d.spec.time_window()[1] / d.sample_time)
+    assert (0, k_last) == mod.K_RANGE
+    c.resync()
     c.step_k(k_last, yd[:2], yd)
     with pytest.raises(mod.DcarcError) as err:
         c.step_k(k_last + 1, yd[:2], yd)
     assert err.value.code == status.ERR_RANGE
+    c.resync()
+    c.step(11.0, yd[:2], yd)
+    assert c.flags & status.FLAG_OUT_OF_TIME
 
 
 # ------------------------------------------------------------------ closed loop

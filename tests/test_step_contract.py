@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ctypes
 
+import casadi as ca
 import numpy as np
 import pytest
 from helpers import ROOT, design_for, generate_into, import_wrapper, table_end_for
@@ -194,8 +195,9 @@ def _sequence(d, table):
         last = rows - 1
     else:  # no table and no period (the examples): k*T in the time window [t0, t1]
         k_last = int(np.floor(t1 / T + 1e-9))
-        seq += [("step_k", (k_last + 1, x0), status.ERR_RANGE),
-                ("step_k", (2 ** 64 - 1, x0), status.ERR_RANGE)]
+        past = status.OK if _every_t(d) else status.ERR_RANGE  # a time-invariant envelope
+        seq += [("step_k", (k_last + 1, x0), past),
+                ("step_k", (2 ** 64 - 1, x0), past)]
         last = k_last
     seq += [("step_k", (2, bad_x), status.ERR_INPUT),
             ("step_k", (3, far), status.ERR_IMPLAUSIBLE),
@@ -215,6 +217,13 @@ def _sequence(d, table):
                 ("step", (24 * T, x0, out_env), status.OK),
                 ("step_k_yd", (25, x0, yd(25 * T)), status.OK)]
     return seq
+
+
+def _every_t(d) -> bool:
+    """The documented time contract of an envelope whose plant (φ, f_0, δ) does not depend
+    on t: every t is covered (no ERR_RANGE past the window, no FLAG_OUT_OF_TIME)."""
+    m = d.model
+    return m.envelope is not None and not ca.depends_on(ca.vertcat(m.phi, m.f0, m.delta), m.t)
 
 
 def _outside_envelope(d, call, args) -> bool:
@@ -280,18 +289,20 @@ def test_faulty_sequence_same_in_c_and_python(stem, table, tmp_path):
         if code_c == status.OK and call != "init":
             x = args[1] if call in ("step", "step_k", "step_k_yd") else None
             outside = bool(np.any(x < dom[:, 0]) or np.any(x > dom[:, 1]))
-            late = call == "step" and args[0] > t1 + d.sample_time
+            late = call == "step" and args[0] > t1 + d.sample_time and not _every_t(d)
             off = _outside_envelope(d, call, args)
             assert rest_c[2] & 1 == outside and bool(rest_c[2] & 2) == late, (where, rest_c)
             assert bool(rest_c[2] & status.FLAG_OUT_OF_ENVELOPE) == off, (where, rest_c)
             assert rest_c[4] == (outside or late or off), where
     wanted = {status.OK, status.ERR_NULL, status.ERR_INPUT, status.ERR_NUMERIC,
               status.ERR_IMPLAUSIBLE, status.ERR_RANGE, status.ERR_UNINIT}
+    if _every_t(d):  # no k is out of range (test_envelope has a windowed one)
+        wanted.discard(status.ERR_RANGE)
     assert wanted <= seen
     if d.model.envelope is not None:  # flags_seen collected the envelope's flag too
         assert after["c"][2][3] & status.FLAG_OUT_OF_ENVELOPE
-    # flags_seen collected both flags
-    assert after["c"][2][3] & 3 == 3
+    # flags_seen collected both flags (no time flag where every t is covered)
+    assert after["c"][2][3] & 3 == (1 if _every_t(d) else 3)
     # k outside the uint64_t of step_k: refused before the C is called, on both sides
     for s in sides.values():
         for k in (-1, 2 ** 64, 1.5):

@@ -126,8 +126,10 @@ class TimeModel:
 
     ``periodic``: the reference declares a period of N samples and the law has no explicit
     time dependence, so y_d is evaluated at the phase (k mod N)·T, exact for every k, and
-    every t is covered. Otherwise the guarantee covers k = k_first .. k_last (the spec's
-    time window) and step_k returns ERR_RANGE outside it.
+    every t is covered. ``all_time``: every t is covered (periodic, or a reference
+    envelope with a law that does not depend on t: theory §9). Otherwise the guarantee
+    covers k = k_first .. k_last (the spec's time window) and step_k returns ERR_RANGE
+    outside it.
     """
 
     periodic: bool
@@ -135,6 +137,7 @@ class TimeModel:
     explicit_time: bool        # the law depends on t besides through y_d
     k_first: int
     k_last: int
+    all_time: bool = False
 
 
 @dataclass(frozen=True)
@@ -316,8 +319,10 @@ def time_model(d: Design) -> TimeModel:
     expl = explicit_time(d)
     k_first = max(0, math.ceil(t0 / T - ROW_ROUNDING))
     k_last = max(k_first, math.floor(t1 / T + ROW_ROUNDING))
-    return TimeModel(periodic=n_period > 0 and not expl, period_samples=n_period,
-                     explicit_time=expl, k_first=k_first, k_last=k_last)
+    periodic = n_period > 0 and not expl
+    return TimeModel(periodic=periodic, period_samples=n_period,
+                     explicit_time=expl, k_first=k_first, k_last=k_last,
+                     all_time=periodic or (d.model.envelope is not None and not expl))
 
 
 def float_t_stall(T: float, mantissa: int = FLOAT32_MANTISSA) -> float:

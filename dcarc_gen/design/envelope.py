@@ -84,5 +84,8 @@ def certificate_lines(model: SymbolicModel) -> list[str]:
         return []
     text = ", ".join(f"{name} in [{lo:g}, {hi:g}]" for name, (lo, hi) in
                      zip(axis_names(len(model.envelope)), model.envelope))
+    plant = ca.vertcat(model.phi, model.f0, model.delta)
+    when = ("over the time window" if ca.depends_on(plant, model.t) else
+            "at every t (the plant does not depend on t)")
     return [f"Reference: an envelope ({text}); every bound is taken over it, so the "
-            "guarantee holds for any trajectory that stays inside it over the time window."]
+            f"guarantee holds for any trajectory that stays inside it {when}."]

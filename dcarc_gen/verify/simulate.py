@@ -469,7 +469,7 @@ class PythonController:
                 not self._rate_ok(x, abs(t - self.t_last) / self.sample_time)):
             return ERR_IMPLAUSIBLE, self._error_u()
         flags = self._domain_flags(x, yd)
-        if not self._time.periodic and (t < self._t_first or t > self._t_last):
+        if not self._time.all_time and (t < self._t_first or t > self._t_last):
             flags |= FLAG_OUT_OF_TIME
         args = (t, x, self.xc, self.theta_hat, yd)
         return self._commit(self._law["control"](*args), flags, args, (x, t, 0, 1))
@@ -490,7 +490,7 @@ class PythonController:
         if self._table is not None:
             if k >= self.table_rows:
                 return ERR_RANGE, self._error_u()
-        elif not tm.periodic and not tm.k_first <= k <= tm.k_last:
+        elif not tm.all_time and not tm.k_first <= k <= tm.k_last:
             return ERR_RANGE, self._error_u()
         x = _vector(x)
         yd = _vector(yd) if env else None

@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_linear_motor_envelope.a and libdcarc_linear_motor_envelope.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_linear_motor_envelope.a

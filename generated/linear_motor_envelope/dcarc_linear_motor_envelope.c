@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04 */
+ * spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -13,7 +13,7 @@ static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_ENVELOPE_NP] = { 1.0, 0.
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC UINT32_C(0xC4BD9C68)
+#define DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC UINT32_C(0x1364D4F2)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| in the envelope plus 1 (yd); beyond them a
@@ -221,10 +221,6 @@ int dcarc_linear_motor_envelope_step(dcarc_linear_motor_envelope_state *s, dcarc
         return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x) | dcarc_envelope_flags(yd);
-    /* the time window the guarantee covers, half a sample wider on each side */
-    if (t < -5e-05 || t > 10.00005) {
-        flags |= DCARC_LINEAR_MOTOR_ENVELOPE_FLAG_OUT_OF_TIME;
-    }
     xc_new[0] = 0.0;
 #ifdef DCARC_DIAG
     dcarc_linear_motor_envelope__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
@@ -266,10 +262,6 @@ int dcarc_linear_motor_envelope_step_k(dcarc_linear_motor_envelope_state *s, uin
     }
     if (s->magic != DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC) {
         return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_UNINIT;
-    }
-    /* outside the time window the guarantee covers */
-    if (k > DCARC_LINEAR_MOTOR_ENVELOPE_K_LAST) {
-        return DCARC_LINEAR_MOTOR_ENVELOPE_ERR_RANGE;
     }
     if (!dcarc_finite(x, DCARC_LINEAR_MOTOR_ENVELOPE_NX) ||
         !dcarc_finite(yd, DCARC_LINEAR_MOTOR_ENVELOPE_NYD)) {

@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04 */
+ * spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e */
 #ifndef DCARC_LINEAR_MOTOR_ENVELOPE_H
 #define DCARC_LINEAR_MOTOR_ENVELOPE_H
 
@@ -43,10 +43,7 @@ typedef double dcarc_real;
 #define DCARC_LINEAR_MOTOR_ENVELOPE_NC 0
 /* the sample time T [s] */
 #define DCARC_LINEAR_MOTOR_ENVELOPE_SAMPLE_TIME 0.0001
-/* the samples step_k accepts, k*T in the time window [0, 10] that the guarantee covers (the
- * reference declares no period) */
-#define DCARC_LINEAR_MOTOR_ENVELOPE_K_FIRST UINT64_C(0)
-#define DCARC_LINEAR_MOTOR_ENVELOPE_K_LAST UINT64_C(100000)
+/* step_k accepts every k: the law does not depend on t, and the caller brings yd */
 
 /* Status codes returned by init, step, step_k. On any error the state is left unchanged (bit
  * for bit) and *u (when u is not NULL) is set to DCARC_LINEAR_MOTOR_ENVELOPE_SAFE_U
@@ -80,7 +77,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_LINEAR_MOTOR_ENVELOPE_SPEC_SHA256 \
-    "c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04"
+    "1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e"
 #define DCARC_LINEAR_MOTOR_ENVELOPE_TOOL_VERSION "dcarc-gen 0.1.0"
 
 #ifdef DCARC_DIAG
@@ -156,12 +153,11 @@ int dcarc_linear_motor_envelope_step(dcarc_linear_motor_envelope_state *s, dcarc
                                      const dcarc_real x[], const dcarc_real yd[], dcarc_real *u);
 
 /* step at sample k, t = k*T computed from the integer k (no rounding accumulates), with the
- * caller's y_d and its derivatives (as step). The guarantee covers the time window [0, 10] and
- * trajectories inside the envelope: past the window, step_k returns
- * DCARC_LINEAR_MOTOR_ENVELOPE_ERR_RANGE; outside the envelope it raises FLAG_OUT_OF_ENVELOPE.
+ * caller's y_d and its derivatives (as step). The law does not depend on t: the guarantee
+ * covers every k, for trajectories inside the envelope; outside it step_k raises
+ * FLAG_OUT_OF_ENVELOPE.
  *   s        in/out: the state, from init
- *   k        the sample count, DCARC_LINEAR_MOTOR_ENVELOPE_K_FIRST ..
- *            DCARC_LINEAR_MOTOR_ENVELOPE_K_LAST
+ *   k        the sample count, t = k*T (every uint64_t)
  *   x[NX]    the measured x
  *   yd[NYD]  y_d and its derivatives at t = k*T
  *   u        out: the control; the safe value on any error

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 c4bd9c6851d346c2d40eefb455961dc097d34727ea9fd0e98d56ac130f374e04 */
+ * spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e */
 #ifndef DCARC_LINEAR_MOTOR_ENVELOPE__KERNEL_H
 #define DCARC_LINEAR_MOTOR_ENVELOPE__KERNEL_H
 
