@@ -352,9 +352,17 @@ def bench_harness(c_duration, py_duration, mc_runs, R) -> dict:
     t0 = time.perf_counter()
     monte_carlo(d, mc_runs, duration=1.0, jobs=os.cpu_count(), progress=False)
     mc = mc_runs / (time.perf_counter() - t0)
+    # what one run of `simulate --runs` costs a worker (one core, the default 2 s runs:
+    # scenario, closed loop through the compiled C, checks): the unit of a cluster campaign
+    serial = max(2, mc_runs // 4)
+    monte_carlo(d, 1, duration=2.0, jobs=1, progress=False)  # warm: design caches, library
+    t0 = time.perf_counter()
+    monte_carlo(d, serial, duration=2.0, jobs=1, progress=False)
+    per_run = (time.perf_counter() - t0) / serial
     return {"c_steps_per_s": stats(c_rates), "python_steps_per_s": stats(py_rates),
             "ratio_c_over_python": statistics.median(c_rates) / statistics.median(py_rates),
-            "monte_carlo_runs_per_s_1s_runs": mc, "cores": os.cpu_count()}
+            "monte_carlo_runs_per_s_1s_runs": mc, "cores": os.cpu_count(),
+            "monte_carlo_s_per_run_2s_1core": per_run}
 
 
 # ------------------------------------------------------------------ 5. footprint
@@ -499,6 +507,10 @@ def markdown(res: dict) -> str:
           f"steps/s; ratio {h['ratio_c_over_python']:.0f}×",
           f"- Monte Carlo: {h['monte_carlo_runs_per_s_1s_runs']:.3g} runs/s (1 s runs, "
           f"{h['cores']} cores)"]
+    if "monte_carlo_s_per_run_2s_1core" in h:
+        L.append(f"- one Monte Carlo run (2 s of plant time at T = 0.1 ms, checks "
+                 f"included) costs {1e3 * h['monte_carlo_s_per_run_2s_1core']:.3g} ms of one "
+                 "core: a 10⁵-run campaign is that × 10⁵ / (cores of the cluster)")
     fp = res["footprint"]
     L += ["", "### Footprint on Cortex-M4 (-Os, hard float)", ""]
     if "skipped" in fp:

@@ -277,7 +277,11 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
               default=None,
               help="Write signals (NPZ), plots (PNG), results.json and report.md here.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
-def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed) -> None:
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="With --runs: run on the Dask distributed cluster whose scheduler is at "
+                   "ADDRESS (tcp://host:8786) instead of a local pool (same results).")
+def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed,
+             scheduler) -> None:
     """Simulate SPEC in closed loop and check it against the theorem that applies
     (Theorem 3; Theorem 2 for n = 1 without compensator, Theorem 4 with input dynamics).
 
@@ -286,6 +290,8 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
     report.md. Exit status 1 when any check fails or a scenario breaks the spec's
     assumptions.
     """
+    if scheduler is not None and runs is None:
+        raise click.UsageError("--scheduler runs a Monte Carlo campaign: give --runs N")
     if runs is not None and backend != "c":
         raise click.UsageError("--runs (Monte Carlo) runs the compiled C controller; "
                                "--backend python is for scenario runs")
@@ -301,7 +307,7 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
     d = _design(spec_obj)
     if runs is not None:
         outcome = monte_carlo(d, runs, duration=duration, jobs=jobs, seed=seed,
-                              progress=True, out_dir=out_dir)
+                              progress=True, out_dir=out_dir, scheduler=scheduler)
     else:
         if scenarios is None:
             scenarios = list(spec_obj.scenarios or default_scenarios(d))
@@ -387,7 +393,10 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
 @click.option("--maxiter", type=click.IntRange(1, 1000), default=25, show_default=True,
               help="Generations of the differential evolution.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Design the candidates on the Dask distributed cluster whose scheduler is "
+                   "at ADDRESS (tcp://host:8786); the search and its result are the same.")
+def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet, scheduler) -> None:
     """Search poles, k_ξ and ε for a design certified to |e_1| ≤ E that the sampled loop bears.
 
     Exit status 1 when no design exists: the binding constraint, the best accuracy
@@ -401,7 +410,7 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
     if out is not None:
         _writable_parent(out, "-o/--out")
     result = run_tune(spec_obj, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
-                      progress=not quiet)
+                      progress=not quiet, scheduler=scheduler)
     click.echo(report_text(result, accuracy, rate, u_max), nl=False)
     if not result.feasible:
         click.echo(f"error: no design reaches |e_1| ≤ {accuracy:g} at T = "

@@ -151,7 +151,7 @@ def evaluate(spec: Spec, x, accuracy, rate, u_max,
     return Candidate(np.array(x), margins, d.e1_final_bound, gain, d.lambda_V)
 
 
-def _search(spec, objective, seed, maxiter, popsize, progress, label):
+def _search(spec, objective, seed, maxiter, popsize, progress, label, workers=1):
     history: list = []
 
     def f(x):
@@ -172,15 +172,15 @@ def _search(spec, objective, seed, maxiter, popsize, progress, label):
 
     res = differential_evolution(f, bounds(spec), seed=seed, maxiter=maxiter, popsize=popsize,
                                  tol=1e-6, polish=False, init="sobol", updating="deferred",
-                                 workers=1, callback=cb)
+                                 workers=workers, callback=cb)
     if bar is not None:
         bar.close()
     return res, history
 
 
 def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | None = None,
-         seed: int = 0, maxiter: int = 25, popsize: int = 8, progress: bool = False
-         ) -> TuneResult:
+         seed: int = 0, maxiter: int = 25, popsize: int = 8, progress: bool = False,
+         scheduler: str | None = None) -> TuneResult:
     """Search for a design meeting every constraint with the largest smallest margin.
 
     Parameters
@@ -192,6 +192,10 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
         R (minimum λ_V) and U (limit on |u| along the reference).
     seed : int
         Seed of the (deterministic) search.
+    scheduler : str, optional
+        A Dask scheduler address: each generation's candidates are designed on that
+        cluster (:class:`dcarc_gen.verify.cluster.TuneMap`), the search itself runs here
+        and takes the same steps as without it.
 
     Returns
     -------
@@ -200,15 +204,47 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
     if not (accuracy > 0 and math.isfinite(accuracy)):
         raise ValueError(f"accuracy must be a positive finite number, got {accuracy!r}")
     cache: dict = {}
+    workers = None
+    if scheduler is not None:
+        from dcarc_gen.verify.cluster import TuneMap
 
+        workers = TuneMap(scheduler, _Evaluate(spec, accuracy, rate, u_max), _key, cache)
+    try:
+        return _tune(spec, accuracy, rate, u_max, seed, maxiter, popsize, progress, cache,
+                     workers or 1)
+    finally:
+        if workers is not None:
+            workers.close()
+
+
+def _key(x) -> tuple:
+    """The cache key of a candidate point."""
+    return tuple(np.round(np.asarray(x, float), 12))
+
+
+@dataclass(frozen=True)
+class _Evaluate:
+    """``evaluate`` with the search's fixed arguments: a picklable one-argument function."""
+
+    spec: Spec
+    accuracy: float
+    rate: float | None
+    u_max: float | None
+
+    def __call__(self, x) -> Candidate:
+        return evaluate(self.spec, x, self.accuracy, self.rate, self.u_max)
+
+
+def _tune(spec, accuracy, rate, u_max, seed, maxiter, popsize, progress, cache, workers
+          ) -> TuneResult:
     def ev(x):
-        key = tuple(np.round(np.asarray(x, float), 12))
+        key = _key(x)
         if key not in cache:
             cache[key] = evaluate(spec, x, accuracy, rate, u_max)
         return cache[key]
 
     res, hist = _search(spec, lambda x: (-ev(x).worst, ev(x)), seed, maxiter, popsize,
-                        progress, "tune")
+                        progress, "tune", workers)
     best = ev(res.x)
     out = TuneResult(feasible=best.worst >= 0, best=best, spec=candidate_spec(spec, res.x),
                      evaluations=len(cache))
@@ -225,7 +261,8 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
             pen = sum(min(v, 0.0) for k, v in c.margins.items() if k != "accuracy")
             return (math.log(c.e1) if math.isfinite(c.e1) else 50.0) - 10 * pen, c
 
-        r2, _ = _search(spec, acc_obj, seed + 1, maxiter, popsize, progress, "accuracy")
+        r2, _ = _search(spec, acc_obj, seed + 1, maxiter, popsize, progress, "accuracy",
+                        workers)
         c2 = ev(r2.x)
         out.best_accuracy = c2.e1 if others_ok(c2, {"accuracy"}) else math.nan
 
@@ -236,7 +273,8 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
                       if k not in ("gain_T", "sampled"))
             return (math.log(c.gain) if math.isfinite(c.gain) else 50.0) - 10 * pen, c
 
-        r3, _ = _search(spec, gain_obj, seed + 2, maxiter, popsize, progress, "sample time")
+        r3, _ = _search(spec, gain_obj, seed + 2, maxiter, popsize, progress, "sample time",
+                        workers)
         c3 = ev(r3.x)
         if others_ok(c3, {"gain_T", "sampled"}) and math.isfinite(c3.gain):
             out.longest_sample_time = GAIN_T_LIMIT / c3.gain * T_SAFETY

@@ -222,8 +222,18 @@ def _worker_run(args):
 
 
 def monte_carlo(d: Design, runs: int, duration: float = 2.0, jobs: int | None = None,
-                seed: int = 0, progress: bool = True, out_dir: Path | None = None) -> Outcome:
-    """``runs`` random scenarios (θ uniform in Ω_θ, Δ from the δ-bounded family)."""
+                seed: int = 0, progress: bool = True, out_dir: Path | None = None,
+                scheduler: str | None = None) -> Outcome:
+    """``runs`` random scenarios (θ uniform in Ω_θ, Δ from the δ-bounded family).
+
+    The runs go to a local process pool of ``jobs`` processes, or with ``scheduler``
+    (a Dask scheduler address) to that cluster (:mod:`dcarc_gen.verify.cluster`); the
+    results are the same, run for run, bit for bit.
+    """
+    if scheduler is not None:
+        from dcarc_gen.verify import cluster
+
+        cluster.require()  # before the simulator's build
     lib = simulate.build_simulator(d, (None, None) if d.backstepping is not None else None)
     width = float(np.diff(d.spec.domain[d.model.state_names[0]])[0])
     rng = np.random.default_rng([seed, 104729])
@@ -233,7 +243,10 @@ def monte_carlo(d: Design, runs: int, duration: float = 2.0, jobs: int | None = 
     jobs = jobs or os.cpu_count() or 1
     results: list = [None] * runs
     bar = _progress(runs, progress)
-    if jobs > 1 and runs > 1:
+    if scheduler is not None:
+        results = cluster.map_runs(scheduler, tasks, d.spec.model_dump_json(), str(lib),
+                                   bar.update)
+    elif jobs > 1 and runs > 1:
         with ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init,
                                  initargs=(d.spec.model_dump_json(), str(lib))) as ex:
             for index, r in ex.map(_worker_run, tasks):
