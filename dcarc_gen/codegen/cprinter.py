@@ -173,7 +173,7 @@ class CFunction:
         """The body, one statement a line, without the outer indentation."""
         real = real or self.ctype
         work = [f"w{r}" for r in range(self.nwork)]
-        decl = wrap_list(f"{real} ", work, ";", LINE_WIDTH - len(INDENT)) if work else []
+        decl = [f"{real} {w};" for w in work]  # one a line (MISRA C:2012 12.3 as cppcheck reads it)
         out = [*decl, "/* inputs */", *self.text_inputs,
                f"/* intermediate terms ({self.n_terms}) */", *self.text_terms,
                "/* outputs */", *self.text_outputs]

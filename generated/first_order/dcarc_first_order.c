@@ -8,60 +8,57 @@
 #include "dcarc_first_order.h"
 #include "dcarc_first_order__kernel.h"
 
-/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
-static const dcarc_real dcarc_theta0[DCARC_FIRST_ORDER_NP] = { 0.5, 0.25, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external.
+ * Each table of constants lives in the one function that reads it (MISRA C:2012 8.9). */
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_FIRST_ORDER__MAGIC UINT32_C(0x48FE2912)
-
-/* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
- * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_FIRST_ORDER_NX] = { -20.0 };
-static const dcarc_real dcarc_x_hi[DCARC_FIRST_ORDER_NX] = { 22.0 };
-static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 18.0, 24.900000000000006 };
-
-/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
-static const dcarc_real dcarc_dom_lo[DCARC_FIRST_ORDER_NX] = { 0.0 };
-static const dcarc_real dcarc_dom_hi[DCARC_FIRST_ORDER_NX] = { 2.0 };
+#define DCARC_FIRST_ORDER__MAGIC 0x48FE2912u
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
+    /* Plausibility limits: the operating domain widened by 10 times its width (x),
+     * and 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond
+     * them a measurement is a sensor fault. */
+    static const dcarc_real dcarc_x_lo[DCARC_FIRST_ORDER_NX] = { -20.0 };
+    static const dcarc_real dcarc_x_hi[DCARC_FIRST_ORDER_NX] = { 22.0 };
+    static const dcarc_real dcarc_yd_abs[DCARC_FIRST_ORDER_NYD] = { 18.0, 24.900000000000006 };
     int i;
     for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
+        if ((x[i] < dcarc_x_lo[i]) || (x[i] > dcarc_x_hi[i])) {
             return 0;
         }
     }
-    for (i = 0; yd != NULL && i < DCARC_FIRST_ORDER_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
-            return 0;
+    if (yd != NULL) {
+        for (i = 0; i < DCARC_FIRST_ORDER_NYD; ++i) {
+            if (fabs(yd[i]) > dcarc_yd_abs[i]) {
+                return 0;
+            }
         }
     }
     return 1;
 }
 
-/* Rate plausibility: the largest change of each measured state in one sample that the
- * plant allows (limits.sensor_rate_margin times T times its largest rate over the domain;
- * 0: not checked). A measurement further than samples * this from the last accepted one
- * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
- * the samples elapsed, a real jump of the sensor is accepted after at most
- * (plausibility window width) / (this) samples. */
-static const dcarc_real dcarc_dx_max[DCARC_FIRST_ORDER_NX] = { 0.0 };
-
 /* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
 static int dcarc_rate_ok(const dcarc_first_order_state *s, const dcarc_real x[],
                          dcarc_real samples)
 {
+    /* Rate plausibility: the largest change of each measured state in one sample that the
+     * plant allows (limits.sensor_rate_margin times T times its largest rate over the
+     * domain; 0: not checked). A measurement further than samples * this from the last
+     * accepted one is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the
+     * allowance grows with the samples elapsed, a real jump of the sensor is accepted after
+     * at most (plausibility window width) / (this) samples. */
+    static const dcarc_real dcarc_dx_max[DCARC_FIRST_ORDER_NX] = { 0.0 };
+    dcarc_real n = samples;
     int i;
-    if (!(samples >= 1.0)) {
-        samples = 1.0;
+    if (!(n >= 1.0)) {
+        n = 1.0;
     }
     for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        if (dcarc_dx_max[i] > 0.0 &&
-            fabs(x[i] - s->x_last[i]) > samples * dcarc_dx_max[i]) {
+        if ((dcarc_dx_max[i] > 0.0) &&
+            (fabs(x[i] - s->x_last[i]) > (n * dcarc_dx_max[i]))) {
             return 0;
         }
     }
@@ -71,9 +68,13 @@ static int dcarc_rate_ok(const dcarc_first_order_state *s, const dcarc_real x[],
 /* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
 static uint32_t dcarc_domain_flags(const dcarc_real x[])
 {
+    /* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN
+     * outside). */
+    static const dcarc_real dcarc_dom_lo[DCARC_FIRST_ORDER_NX] = { 0.0 };
+    static const dcarc_real dcarc_dom_hi[DCARC_FIRST_ORDER_NX] = { 2.0 };
     int i;
     for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+        if ((x[i] < dcarc_dom_lo[i]) || (x[i] > dcarc_dom_hi[i])) {
             return DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
         }
     }
@@ -100,9 +101,10 @@ size_t dcarc_first_order_state_size(void)
 int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
                            const dcarc_real yd0[])
 {
+    static const dcarc_real dcarc_theta0[DCARC_FIRST_ORDER_NP] = { 0.5, 0.25, 0.0 };
     dcarc_real xc0[1];
     int i;
-    if (s == NULL || x0 == NULL || yd0 == NULL) {
+    if ((s == NULL) || (x0 == NULL) || (yd0 == NULL)) {
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
     if (!dcarc_finite(x0, DCARC_FIRST_ORDER_NX) ||
@@ -134,7 +136,7 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
     s->flags = dcarc_domain_flags(x0);
     s->flags_seen = s->flags;
 #ifdef DCARC_DIAG
-    memset(&s->diag, 0, sizeof s->diag);
+    (void)memset(&s->diag, 0, sizeof s->diag);
 #endif
     s->magic = DCARC_FIRST_ORDER__MAGIC;
     return DCARC_FIRST_ORDER_OK;
@@ -185,7 +187,7 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
     if (u != NULL) {
         *u = DCARC_FIRST_ORDER_SAFE_U;
     }
-    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
     if (s->magic != DCARC_FIRST_ORDER__MAGIC) {
@@ -197,14 +199,14 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
     if (!dcarc_plausible(x, yd) ||
-        (s->last_api == 1u &&
+        ((s->last_api == 1u) &&
          !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
                               DCARC_FIRST_ORDER_SAMPLE_TIME))) {
         return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
     /* the time window the guarantee covers, half a sample wider on each side */
-    if (t < -5e-05 || t > 10.00005) {
+    if ((t < -5e-05) || (t > 10.00005)) {
         flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
     }
     xc_new[0] = 0.0;
@@ -243,7 +245,7 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
     if (u != NULL) {
         *u = DCARC_FIRST_ORDER_SAFE_U;
     }
-    if (s == NULL || x == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (u == NULL)) {
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
     if (s->magic != DCARC_FIRST_ORDER__MAGIC) {
@@ -257,9 +259,9 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
     if (!dcarc_plausible(x, NULL) ||
-        (s->last_api == 2u &&
-         !dcarc_rate_ok(s, x, (dcarc_real)(k >= s->k_last ? k - s->k_last
-                                                           : s->k_last - k)))) {
+        ((s->last_api == 2u) &&
+         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                             : (s->k_last - k))))) {
         return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
@@ -296,7 +298,7 @@ int dcarc_first_order_out_of_domain(const dcarc_first_order_state *s)
 {
     uint32_t mask = DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
     mask |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
-    if (s == NULL || s->magic != DCARC_FIRST_ORDER__MAGIC) {
+    if ((s == NULL) || (s->magic != DCARC_FIRST_ORDER__MAGIC)) {
         return 0;
     }
     return (s->flags & mask) != 0u;

@@ -13,7 +13,12 @@ void dcarc_linear_motor__k_control(const dcarc_real *t, const dcarc_real *x, con
                                    const dcarc_real *theta_hat, const dcarc_real *yd,
                                    dcarc_real *u, dcarc_real *theta_next, dcarc_real *xc_next)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];
@@ -92,7 +97,16 @@ void dcarc_linear_motor__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcar
 /* reference: (t) -> (yd[3]) */
 void dcarc_linear_motor__k_reference(const dcarc_real *t, dcarc_real *yd)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
     /* inputs */
     const dcarc_real t_0 = t[0];
     /* intermediate terms (27) */
@@ -147,7 +161,24 @@ void dcarc_linear_motor__k_control_diag(const dcarc_real *t, const dcarc_real *x
                                         dcarc_real *gain_total, dcarc_real *phi_d,
                                         dcarc_real *phi_x)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
+    dcarc_real w10;
+    dcarc_real w11;
+    dcarc_real w12;
+    dcarc_real w13;
+    dcarc_real w14;
+    dcarc_real w15;
+    dcarc_real w16;
+    dcarc_real w17;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];

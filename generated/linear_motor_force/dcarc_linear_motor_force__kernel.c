@@ -14,7 +14,22 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
                                          const dcarc_real *yd, dcarc_real *u,
                                          dcarc_real *theta_next, dcarc_real *xc_next)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
+    dcarc_real w10;
+    dcarc_real w11;
+    dcarc_real w12;
+    dcarc_real w13;
+    dcarc_real w14;
+    dcarc_real w15;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];
@@ -180,7 +195,19 @@ void dcarc_linear_motor_force__k_xc0(const dcarc_real *x0, const dcarc_real *yd0
 /* reference: (t) -> (yd[4]) */
 void dcarc_linear_motor_force__k_reference(const dcarc_real *t, dcarc_real *yd)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
+    dcarc_real w10;
+    dcarc_real w11;
+    dcarc_real w12;
     /* inputs */
     const dcarc_real t_0 = t[0];
     /* intermediate terms (45) */
@@ -260,8 +287,36 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
                                               dcarc_real *v_s3, dcarc_real *phi_alpha,
                                               dcarc_real *phi_d, dcarc_real *phi_ud)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
-               w19, w20, w21, w22, w23, w24, w25, w26, w27, w28, w29;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
+    dcarc_real w10;
+    dcarc_real w11;
+    dcarc_real w12;
+    dcarc_real w13;
+    dcarc_real w14;
+    dcarc_real w15;
+    dcarc_real w16;
+    dcarc_real w17;
+    dcarc_real w18;
+    dcarc_real w19;
+    dcarc_real w20;
+    dcarc_real w21;
+    dcarc_real w22;
+    dcarc_real w23;
+    dcarc_real w24;
+    dcarc_real w25;
+    dcarc_real w26;
+    dcarc_real w27;
+    dcarc_real w28;
+    dcarc_real w29;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];

@@ -8,62 +8,59 @@
 #include "dcarc_pendulum_actuator.h"
 #include "dcarc_pendulum_actuator__kernel.h"
 
-/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
-static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 25.0, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external.
+ * Each table of constants lives in the one function that reads it (MISRA C:2012 8.9). */
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_PENDULUM_ACTUATOR__MAGIC UINT32_C(0xF7C5C179)
-
-/* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
- * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -420.0 };
-static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 420.0 };
-static const dcarc_real dcarc_yd_abs[DCARC_PENDULUM_ACTUATOR_NYD] = { 5.000000000000001,
-    6.300000000000002, 9.290000000000001, 16.167 };
-
-/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
-static const dcarc_real dcarc_dom_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -0.6, -0.8, -20.0 };
-static const dcarc_real dcarc_dom_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 0.6, 0.8, 20.0 };
+#define DCARC_PENDULUM_ACTUATOR__MAGIC 0xF7C5C179u
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
+    /* Plausibility limits: the operating domain widened by 10 times its width (x),
+     * and 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond
+     * them a measurement is a sensor fault. */
+    static const dcarc_real dcarc_x_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -12.6, -16.8, -420.0 };
+    static const dcarc_real dcarc_x_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 12.6, 16.8, 420.0 };
+    static const dcarc_real dcarc_yd_abs[DCARC_PENDULUM_ACTUATOR_NYD] = { 5.000000000000001,
+        6.300000000000002, 9.290000000000001, 16.167 };
     int i;
     for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NX; ++i) {
-        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
+        if ((x[i] < dcarc_x_lo[i]) || (x[i] > dcarc_x_hi[i])) {
             return 0;
         }
     }
-    for (i = 0; yd != NULL && i < DCARC_PENDULUM_ACTUATOR_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
-            return 0;
+    if (yd != NULL) {
+        for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NYD; ++i) {
+            if (fabs(yd[i]) > dcarc_yd_abs[i]) {
+                return 0;
+            }
         }
     }
     return 1;
 }
 
-/* Rate plausibility: the largest change of each measured state in one sample that the
- * plant allows (limits.sensor_rate_margin times T times its largest rate over the domain;
- * 0: not checked). A measurement further than samples * this from the last accepted one
- * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
- * the samples elapsed, a real jump of the sensor is accepted after at most
- * (plausibility window width) / (this) samples. */
-static const dcarc_real dcarc_dx_max[DCARC_PENDULUM_ACTUATOR_NX] = { 0.0008, 0.028969637100925538,
-    0.0 };
-
 /* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
 static int dcarc_rate_ok(const dcarc_pendulum_actuator_state *s, const dcarc_real x[],
                          dcarc_real samples)
 {
+    /* Rate plausibility: the largest change of each measured state in one sample that the
+     * plant allows (limits.sensor_rate_margin times T times its largest rate over the
+     * domain; 0: not checked). A measurement further than samples * this from the last
+     * accepted one is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the
+     * allowance grows with the samples elapsed, a real jump of the sensor is accepted after
+     * at most (plausibility window width) / (this) samples. */
+    static const dcarc_real dcarc_dx_max[DCARC_PENDULUM_ACTUATOR_NX] = { 0.0008,
+        0.028969637100925538, 0.0 };
+    dcarc_real n = samples;
     int i;
-    if (!(samples >= 1.0)) {
-        samples = 1.0;
+    if (!(n >= 1.0)) {
+        n = 1.0;
     }
     for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NX; ++i) {
-        if (dcarc_dx_max[i] > 0.0 &&
-            fabs(x[i] - s->x_last[i]) > samples * dcarc_dx_max[i]) {
+        if ((dcarc_dx_max[i] > 0.0) &&
+            (fabs(x[i] - s->x_last[i]) > (n * dcarc_dx_max[i]))) {
             return 0;
         }
     }
@@ -73,9 +70,13 @@ static int dcarc_rate_ok(const dcarc_pendulum_actuator_state *s, const dcarc_rea
 /* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
 static uint32_t dcarc_domain_flags(const dcarc_real x[])
 {
+    /* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN
+     * outside). */
+    static const dcarc_real dcarc_dom_lo[DCARC_PENDULUM_ACTUATOR_NX] = { -0.6, -0.8, -20.0 };
+    static const dcarc_real dcarc_dom_hi[DCARC_PENDULUM_ACTUATOR_NX] = { 0.6, 0.8, 20.0 };
     int i;
     for (i = 0; i < DCARC_PENDULUM_ACTUATOR_NX; ++i) {
-        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+        if ((x[i] < dcarc_dom_lo[i]) || (x[i] > dcarc_dom_hi[i])) {
             return DCARC_PENDULUM_ACTUATOR_FLAG_OUT_OF_DOMAIN;
         }
     }
@@ -102,9 +103,10 @@ size_t dcarc_pendulum_actuator_state_size(void)
 int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_real x0[],
                                  const dcarc_real yd0[])
 {
+    static const dcarc_real dcarc_theta0[DCARC_PENDULUM_ACTUATOR_NP] = { 10.0, 0.3, 25.0, 0.0 };
     dcarc_real xc0[1];
     int i;
-    if (s == NULL || x0 == NULL || yd0 == NULL) {
+    if ((s == NULL) || (x0 == NULL) || (yd0 == NULL)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
     }
     if (!dcarc_finite(x0, DCARC_PENDULUM_ACTUATOR_NX) ||
@@ -136,7 +138,7 @@ int dcarc_pendulum_actuator_init(dcarc_pendulum_actuator_state *s, const dcarc_r
     s->flags = dcarc_domain_flags(x0);
     s->flags_seen = s->flags;
 #ifdef DCARC_DIAG
-    memset(&s->diag, 0, sizeof s->diag);
+    (void)memset(&s->diag, 0, sizeof s->diag);
 #endif
     s->magic = DCARC_PENDULUM_ACTUATOR__MAGIC;
     return DCARC_PENDULUM_ACTUATOR_OK;
@@ -188,7 +190,7 @@ int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t,
     if (u != NULL) {
         *u = DCARC_PENDULUM_ACTUATOR_SAFE_U;
     }
-    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
     }
     if (s->magic != DCARC_PENDULUM_ACTUATOR__MAGIC) {
@@ -200,14 +202,14 @@ int dcarc_pendulum_actuator_step(dcarc_pendulum_actuator_state *s, dcarc_real t,
         return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
     }
     if (!dcarc_plausible(x, yd) ||
-        (s->last_api == 1u &&
+        ((s->last_api == 1u) &&
          !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
                               DCARC_PENDULUM_ACTUATOR_SAMPLE_TIME))) {
         return DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
     /* the time window the guarantee covers, half a sample wider on each side */
-    if (t < -5e-05 || t > 10.00005) {
+    if ((t < -5e-05) || (t > 10.00005)) {
         flags |= DCARC_PENDULUM_ACTUATOR_FLAG_OUT_OF_TIME;
     }
     xc_new[0] = 0.0;
@@ -249,7 +251,7 @@ int dcarc_pendulum_actuator_step_k(dcarc_pendulum_actuator_state *s, uint64_t k,
     if (u != NULL) {
         *u = DCARC_PENDULUM_ACTUATOR_SAFE_U;
     }
-    if (s == NULL || x == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (u == NULL)) {
         return DCARC_PENDULUM_ACTUATOR_ERR_NULL;
     }
     if (s->magic != DCARC_PENDULUM_ACTUATOR__MAGIC) {
@@ -263,9 +265,9 @@ int dcarc_pendulum_actuator_step_k(dcarc_pendulum_actuator_state *s, uint64_t k,
         return DCARC_PENDULUM_ACTUATOR_ERR_INPUT;
     }
     if (!dcarc_plausible(x, NULL) ||
-        (s->last_api == 2u &&
-         !dcarc_rate_ok(s, x, (dcarc_real)(k >= s->k_last ? k - s->k_last
-                                                           : s->k_last - k)))) {
+        ((s->last_api == 2u) &&
+         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                             : (s->k_last - k))))) {
         return DCARC_PENDULUM_ACTUATOR_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
@@ -305,7 +307,7 @@ int dcarc_pendulum_actuator_out_of_domain(const dcarc_pendulum_actuator_state *s
 {
     uint32_t mask = DCARC_PENDULUM_ACTUATOR_FLAG_OUT_OF_DOMAIN;
     mask |= DCARC_PENDULUM_ACTUATOR_FLAG_OUT_OF_TIME;
-    if (s == NULL || s->magic != DCARC_PENDULUM_ACTUATOR__MAGIC) {
+    if ((s == NULL) || (s->magic != DCARC_PENDULUM_ACTUATOR__MAGIC)) {
         return 0;
     }
     return (s->flags & mask) != 0u;

@@ -8,61 +8,58 @@
 #include "dcarc_third_order_integral.h"
 #include "dcarc_third_order_integral__kernel.h"
 
-/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
-static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external.
+ * Each table of constants lives in the one function that reads it (MISRA C:2012 8.9). */
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_THIRD_ORDER_INTEGRAL__MAGIC UINT32_C(0x609525D4)
-
-/* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
- * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -84.0 };
-static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 84.0 };
-static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 8.000000000000002,
-    8.932531045552736, 14.000000000000004, 20.815719084938046 };
-
-/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
-static const dcarc_real dcarc_dom_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -1.0, -1.5, -4.0 };
-static const dcarc_real dcarc_dom_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 1.0, 1.5, 4.0 };
+#define DCARC_THIRD_ORDER_INTEGRAL__MAGIC 0x609525D4u
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
+    /* Plausibility limits: the operating domain widened by 10 times its width (x),
+     * and 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond
+     * them a measurement is a sensor fault. */
+    static const dcarc_real dcarc_x_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -21.0, -31.5, -84.0 };
+    static const dcarc_real dcarc_x_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 21.0, 31.5, 84.0 };
+    static const dcarc_real dcarc_yd_abs[DCARC_THIRD_ORDER_INTEGRAL_NYD] = { 8.000000000000002,
+        8.932531045552736, 14.000000000000004, 20.815719084938046 };
     int i;
     for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NX; ++i) {
-        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
+        if ((x[i] < dcarc_x_lo[i]) || (x[i] > dcarc_x_hi[i])) {
             return 0;
         }
     }
-    for (i = 0; yd != NULL && i < DCARC_THIRD_ORDER_INTEGRAL_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
-            return 0;
+    if (yd != NULL) {
+        for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NYD; ++i) {
+            if (fabs(yd[i]) > dcarc_yd_abs[i]) {
+                return 0;
+            }
         }
     }
     return 1;
 }
 
-/* Rate plausibility: the largest change of each measured state in one sample that the
- * plant allows (limits.sensor_rate_margin times T times its largest rate over the domain;
- * 0: not checked). A measurement further than samples * this from the last accepted one
- * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
- * the samples elapsed, a real jump of the sensor is accepted after at most
- * (plausibility window width) / (this) samples. */
-static const dcarc_real dcarc_dx_max[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 0.0015, 0.004, 0.0 };
-
 /* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
 static int dcarc_rate_ok(const dcarc_third_order_integral_state *s, const dcarc_real x[],
                          dcarc_real samples)
 {
+    /* Rate plausibility: the largest change of each measured state in one sample that the
+     * plant allows (limits.sensor_rate_margin times T times its largest rate over the
+     * domain; 0: not checked). A measurement further than samples * this from the last
+     * accepted one is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the
+     * allowance grows with the samples elapsed, a real jump of the sensor is accepted after
+     * at most (plausibility window width) / (this) samples. */
+    static const dcarc_real dcarc_dx_max[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 0.0015, 0.004, 0.0 };
+    dcarc_real n = samples;
     int i;
-    if (!(samples >= 1.0)) {
-        samples = 1.0;
+    if (!(n >= 1.0)) {
+        n = 1.0;
     }
     for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NX; ++i) {
-        if (dcarc_dx_max[i] > 0.0 &&
-            fabs(x[i] - s->x_last[i]) > samples * dcarc_dx_max[i]) {
+        if ((dcarc_dx_max[i] > 0.0) &&
+            (fabs(x[i] - s->x_last[i]) > (n * dcarc_dx_max[i]))) {
             return 0;
         }
     }
@@ -72,9 +69,13 @@ static int dcarc_rate_ok(const dcarc_third_order_integral_state *s, const dcarc_
 /* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
 static uint32_t dcarc_domain_flags(const dcarc_real x[])
 {
+    /* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN
+     * outside). */
+    static const dcarc_real dcarc_dom_lo[DCARC_THIRD_ORDER_INTEGRAL_NX] = { -1.0, -1.5, -4.0 };
+    static const dcarc_real dcarc_dom_hi[DCARC_THIRD_ORDER_INTEGRAL_NX] = { 1.0, 1.5, 4.0 };
     int i;
     for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NX; ++i) {
-        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+        if ((x[i] < dcarc_dom_lo[i]) || (x[i] > dcarc_dom_hi[i])) {
             return DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_DOMAIN;
         }
     }
@@ -101,9 +102,10 @@ size_t dcarc_third_order_integral_state_size(void)
 int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const dcarc_real x0[],
                                     const dcarc_real yd0[])
 {
+    static const dcarc_real dcarc_theta0[DCARC_THIRD_ORDER_INTEGRAL_NP] = { 2.0, 1.0, 0.0 };
     dcarc_real xc0[1];
     int i;
-    if (s == NULL || x0 == NULL || yd0 == NULL) {
+    if ((s == NULL) || (x0 == NULL) || (yd0 == NULL)) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
     }
     if (!dcarc_finite(x0, DCARC_THIRD_ORDER_INTEGRAL_NX) ||
@@ -135,7 +137,7 @@ int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const d
     s->flags = dcarc_domain_flags(x0);
     s->flags_seen = s->flags;
 #ifdef DCARC_DIAG
-    memset(&s->diag, 0, sizeof s->diag);
+    (void)memset(&s->diag, 0, sizeof s->diag);
 #endif
     s->magic = DCARC_THIRD_ORDER_INTEGRAL__MAGIC;
     return DCARC_THIRD_ORDER_INTEGRAL_OK;
@@ -187,7 +189,7 @@ int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_r
     if (u != NULL) {
         *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
     }
-    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
     }
     if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
@@ -199,14 +201,14 @@ int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_r
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
     }
     if (!dcarc_plausible(x, yd) ||
-        (s->last_api == 1u &&
+        ((s->last_api == 1u) &&
          !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
                               DCARC_THIRD_ORDER_INTEGRAL_SAMPLE_TIME))) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
     /* the time window the guarantee covers, half a sample wider on each side */
-    if (t < -5e-05 || t > 20.00005) {
+    if ((t < -5e-05) || (t > 20.00005)) {
         flags |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_TIME;
     }
     xc_new[0] = 0.0;
@@ -246,7 +248,7 @@ int dcarc_third_order_integral_step_k(dcarc_third_order_integral_state *s, uint6
     if (u != NULL) {
         *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
     }
-    if (s == NULL || x == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (u == NULL)) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
     }
     if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
@@ -260,9 +262,9 @@ int dcarc_third_order_integral_step_k(dcarc_third_order_integral_state *s, uint6
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
     }
     if (!dcarc_plausible(x, NULL) ||
-        (s->last_api == 2u &&
-         !dcarc_rate_ok(s, x, (dcarc_real)(k >= s->k_last ? k - s->k_last
-                                                           : s->k_last - k)))) {
+        ((s->last_api == 2u) &&
+         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                             : (s->k_last - k))))) {
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
@@ -300,7 +302,7 @@ int dcarc_third_order_integral_out_of_domain(const dcarc_third_order_integral_st
 {
     uint32_t mask = DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_DOMAIN;
     mask |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_TIME;
-    if (s == NULL || s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
+    if ((s == NULL) || (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC)) {
         return 0;
     }
     return (s->flags & mask) != 0u;

@@ -14,7 +14,14 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
                                            const dcarc_real *yd, dcarc_real *u,
                                            dcarc_real *theta_next, dcarc_real *xc_next)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];
@@ -104,7 +111,8 @@ void dcarc_third_order_integral__k_control(const dcarc_real *t, const dcarc_real
 void dcarc_third_order_integral__k_xc0(const dcarc_real *x0, const dcarc_real *yd0,
                                        dcarc_real *xc0)
 {
-    dcarc_real w0, w1;
+    dcarc_real w0;
+    dcarc_real w1;
     /* inputs */
     const dcarc_real x0_0 = x0[0];
     const dcarc_real x0_1 = x0[1];
@@ -129,7 +137,12 @@ void dcarc_third_order_integral__k_xc0(const dcarc_real *x0, const dcarc_real *y
 /* reference: (t) -> (yd[4]) */
 void dcarc_third_order_integral__k_reference(const dcarc_real *t, dcarc_real *yd)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
     /* inputs */
     const dcarc_real t_0 = t[0];
     /* intermediate terms (16) */
@@ -174,8 +187,28 @@ void dcarc_third_order_integral__k_control_diag(const dcarc_real *t, const dcarc
                                                 dcarc_real *gain_total, dcarc_real *phi_d,
                                                 dcarc_real *phi_x)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
-               w19, w20, w21;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
+    dcarc_real w10;
+    dcarc_real w11;
+    dcarc_real w12;
+    dcarc_real w13;
+    dcarc_real w14;
+    dcarc_real w15;
+    dcarc_real w16;
+    dcarc_real w17;
+    dcarc_real w18;
+    dcarc_real w19;
+    dcarc_real w20;
+    dcarc_real w21;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];
