@@ -236,8 +236,13 @@ def check(spec: str, as_json: bool) -> None:
 @click.option("--force", is_flag=True,
               help="Overwrite generated files edited by hand (and your files of the same "
                    "names); write into a folder dcarc-gen did not generate.")
+@click.option("--fmu", is_flag=True,
+              help="Also write <name>.fmu: an FMI 2.0 co-simulation FMU with C sources.")
+@click.option("--misra", is_flag=True,
+              help="Check the C with cppcheck's MISRA C:2012 addon; the report goes into the "
+                   "README.")
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
-             footprint: bool, force: bool) -> None:
+             footprint: bool, force: bool, fmu: bool = False, misra: bool = False) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/.
 
     Regenerating replaces only the files dcarc-gen wrote (listed in
@@ -257,7 +262,12 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
             click.echo(f"note: {line}", err=True)
     folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
                                                          table_end=table_end,
-                                                         footprint=footprint), force)
+                                                         footprint=footprint, fmu=fmu,
+                                                         misra=misra), force)
+    if misra:
+        from dcarc_gen.codegen.misra import report_line
+
+        click.echo(report_line(folder), err=True)
     click.echo(str(folder))
 
 

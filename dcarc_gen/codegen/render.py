@@ -98,11 +98,19 @@ class CConfig:
     footprint : bool
         Measure text/data/bss and the stack of ``step`` for Cortex-M4 with
         arm-none-eabi-gcc and write them into the folder's README.
+    fmu : bool
+        Also write ``<name>.fmu``, an FMI 2.0 co-simulation FMU with C sources
+        (:mod:`dcarc_gen.codegen.fmu`).
+    misra : bool
+        Check the C with cppcheck's MISRA C:2012 addon and write the report into the
+        folder's README (:mod:`dcarc_gen.codegen.misra`).
     """
 
     precision: str = "double"
     table_end: float | None = None
     footprint: bool = False
+    fmu: bool = False
+    misra: bool = False
 
 
 @dataclass(frozen=True)
@@ -591,6 +599,12 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     if config.footprint:
         first = render(d, spec_bytes, CConfig(config.precision, config.table_end, False))
         ctx["footprint"] = measure_footprint(first, name)
+    ctx["misra"] = None
+    if config.misra:
+        from dcarc_gen.codegen import misra
+
+        ctx["misra"] = misra.check(render(d, spec_bytes, CConfig(config.precision,
+                                                                 config.table_end)))
     env = environment()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
             ("kernel.h.j2", names["kernel_h"], "c"), ("kernel.c.j2", names["kernel_c"], "c"),
@@ -604,6 +618,13 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         files[target] = text.encode("utf-8")
     files["spec.yaml"] = spec_bytes
     files["spec.sha256"] = f"{sha}  spec.yaml\n".encode()
+    if config.fmu:
+        from dcarc_gen.codegen import fmu
+
+        entries = fmu.fmu_files(d, files, ctx, env,
+                                lambda template, style: banner(template, sha, style),
+                                names_x, [0.5 * (lo + hi) for lo, hi in zip(dom_lo, dom_hi)])
+        files[f"{name}.fmu"] = fmu.zip_bytes(entries)
     return dict(sorted(files.items()))
 
 
