@@ -2,7 +2,8 @@
 
 ``dcarc-gen tune SPEC --accuracy E`` searches the poles of G_ξ (a magnitude ω
 and a spread r: distinct real poles −ω, −ωr, −ωr², …), k_ξ and ε with scipy's
-differential evolution (seeded, deterministic, no parallel workers) over a
+differential evolution (seeded, deterministic; with ``scheduler`` each generation's
+candidates are designed on a Dask cluster, the same steps) over a
 bounded log-space box, for a design that meets all at once:
 
 * ``accuracy``: the guaranteed final |e_1| of Theorem 3 (Theorem 4 with input
