@@ -119,9 +119,9 @@ def test_the_fmu_is_valid_and_deterministic(motor):
         float(md.defaultExperiment.stepSize) == d.sample_time
     kinds = {v.name: (v.causality, v.type) for v in md.modelVariables}
     assert kinds["x1"] == kinds["x2"] == ("input", "Real")
-    assert kinds["yd0"] == kinds["yd2"] == ("input", "Real")
-    assert kinds["u"] == ("output", "Real") and kinds["status"] == ("output", "Integer")
-    assert kinds["internal_reference"] == ("parameter", "Boolean")
+    assert kinds["yd.0"] == kinds["yd.2"] == ("input", "Real")
+    assert kinds["u"] == ("output", "Real") and kinds["dcarc.status"] == ("output", "Integer")
+    assert kinds["dcarc.internal_reference"] == ("parameter", "Boolean")
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=IDS)
@@ -159,7 +159,7 @@ def test_closed_loop_matches_the_ctypes_driver(motor, internal):
     xs_c, us_c = _closed_loop(driver, x0, steps, T)
     s, vr, _ = _slave(unzipped, internal=internal)
     xvr = [vr["x1"], vr["x2"]]
-    ydvr = [vr[f"yd{j}"] for j in range(d.nyd)]
+    ydvr = [vr[f"yd.{j}"] for j in range(d.nyd)]
 
     def fmu_ctrl(k, x):
         s.setReal(xvr, list(x))
@@ -185,14 +185,14 @@ def test_fmpy_simulates_it(motor):
     """fmpy's own master (inputs at their start values) against the ctypes driver."""
     folder, _, unzipped = motor
     d = design_for(str(MOTOR))
-    res = fmpy.simulate_fmu(str(unzipped), stop_time=0.05, output=["u", "status"])
+    res = fmpy.simulate_fmu(str(unzipped), stop_time=0.05, output=["u", "dcarc.status"])
     c = import_wrapper(folder).Controller()
     x0 = [0.0, 0.0]                         # the start values: the domain's midpoints
     c.init(x0, c.reference(0.0))
     want = [c.step_k(k, x0) for k in range(len(res))]
     assert np.allclose(res["time"], np.arange(len(res)) * d.sample_time, atol=1e-12)
     assert np.max(np.abs(res["u"] - np.array(want))) <= 1e-12
-    assert set(res["status"]) == {0}
+    assert set(res["dcarc.status"]) == {0}
 
 
 def test_status_codes_become_fmi_statuses(motor):
@@ -223,13 +223,19 @@ def test_status_codes_become_fmi_statuses(motor):
     s.freeInstance()
 
 
-def test_colliding_variable_names_are_refused():
+def test_the_fmu_names_cannot_clash_with_the_specs():
     from dcarc_gen.codegen.fmu import variables
     from dcarc_gen.errors import DcarcError
 
     d = design_for(str(MOTOR))
-    with pytest.raises(DcarcError, match="status"):
-        variables(d, ["x1", "status"], "u", [0.0] * d.nyd, [0.0, 0.0])
+    # a state called like the FMU's own variables without their dot: no clash
+    names = [v.name for v in variables(d, ["status", "yd0"], "flags", [0.0] * d.nyd,
+                                       [0.0, 0.0])]
+    assert len(set(names)) == len(names)
+    assert "dcarc.status" in names and "yd.0" in names
+    # the check behind it (only a name with a dot, which no spec name has, could clash)
+    with pytest.raises(DcarcError, match="yd.0"):
+        variables(d, ["x1", "yd.0"], "u", [0.0] * d.nyd, [0.0, 0.0])
 
 
 def test_zip_is_independent_of_entry_order():

@@ -5,10 +5,12 @@ files as the folder), the FMI wrapper ``dcarc_<name>_fmi2.c`` (``templates/fmi2.
 and the FMI 2.0 headers (BSD-2-Clause, ``templates/fmi2/``, their licence in
 ``documentation/licenses/``). No binary: the importing tool compiles the sources.
 
-Variables: the measured states x and the reference derivatives yd as inputs (yd is read
-only with the parameter ``internal_reference = false``), u, theta_hat, ``status`` and
-``flags`` as outputs. One communication step is one sample T. The zip is deterministic:
-sorted entries, fixed timestamps and permissions.
+Variables: the measured states x (by their names) and the reference derivatives
+``yd.0``, ``yd.1``, … as inputs (yd is read only with the parameter
+``dcarc.internal_reference = false``), u, ``theta_hat.<p>``, ``dcarc.status`` and
+``dcarc.flags`` as outputs: the tool's own names have a dot, which no state, input or
+parameter name (an identifier) has, so they cannot clash. One communication step is one
+sample T. The zip is deterministic: sorted entries, fixed timestamps and permissions.
 """
 
 from __future__ import annotations
@@ -94,18 +96,18 @@ def variables(d: Design, names_x: list[str], output: str, yd0: list[float],
         out.append(Variable(s, 1 + i, "Real", "input", "continuous", None, repr(x0[i]),
                             f"measured {s}"))
     for j in range(d.nyd):
-        out.append(Variable(f"yd{j}", 1 + d.nx + j, "Real", "input", "continuous", None,
+        out.append(Variable(f"yd.{j}", 1 + d.nx + j, "Real", "input", "continuous", None,
                             repr(yd0[j]), f"y_d derivative {j} (read with "
-                            "internal_reference = false)"))
+                            "dcarc.internal_reference = false)"))
     for p, name in enumerate(d.model.param_names):
         out.append(Variable(f"theta_hat.{name}", 1 + d.nx + d.nyd + p, "Real", "output",
                             "discrete", "calculated", None,
                             f"the estimate of {name} the current sample uses"))
-    out.append(Variable("status", 0, "Integer", "output", "discrete", "calculated", None,
+    out.append(Variable("dcarc.status", 0, "Integer", "output", "discrete", "calculated", None,
                         "status code of the current sample (0 = OK)"))
-    out.append(Variable("flags", 1, "Integer", "output", "discrete", "calculated", None,
+    out.append(Variable("dcarc.flags", 1, "Integer", "output", "discrete", "calculated", None,
                         "FLAG_* bits of the current sample"))
-    out.append(Variable("internal_reference", 0, "Boolean", "parameter", "fixed", "exact",
+    out.append(Variable("dcarc.internal_reference", 0, "Boolean", "parameter", "fixed", "exact",
                         "true", "true: step_k with the compiled reference; false: step "
                         "with the yd inputs"))
     names = [v.name for v in out]
