@@ -14,9 +14,10 @@ from helpers import ROOT, design_for
 
 from dcarc_gen.cli import main
 from dcarc_gen.spec import load_spec
+from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.tune import _Evaluate, tune
 from dcarc_gen.verify import cluster
-from dcarc_gen.verify.harness import monte_carlo
+from dcarc_gen.verify.harness import monte_carlo, run_one
 
 distributed = pytest.importorskip("distributed")
 
@@ -59,6 +60,37 @@ def test_monte_carlo_on_a_cluster_is_bit_identical_to_the_local_run(scheduler, m
     # a different seed gives different runs (the comparison can fail)
     other = monte_carlo(d, 5, duration=0.2, jobs=1, seed=4, progress=False)
     assert other.results[0].metrics["V_0"] != local.results[0].metrics["V_0"]
+
+
+@pytest.mark.slow
+def test_process_workers_give_the_same_runs_and_candidates():
+    """Workers in their own processes: everything they get is pickled, they design the
+    spec themselves (and would compile the simulator where the client's path is absent)."""
+    d = design_for(str(MOTOR))
+    spec = load_spec(FIRST)
+    acc = 0.5 * design_for(str(FIRST)).e1_final_bound
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as lc:
+        remote = monte_carlo(d, 3, duration=0.2, seed=8, progress=False,
+                             scheduler=lc.scheduler_address)
+        b = tune(spec, acc, maxiter=1, popsize=2, seed=2, scheduler=lc.scheduler_address)
+    local = monte_carlo(d, 3, duration=0.2, jobs=1, seed=8, progress=False)
+    _runs_equal(local.results, remote.results)
+    a = tune(spec, acc, maxiter=1, popsize=2, seed=2)
+    assert np.array_equal(a.best.x, b.best.x) and a.best.margins == b.best.margins
+
+
+def test_a_worker_without_the_clients_library_builds_its_own(tmp_path):
+    d = design_for(str(MOTOR))
+    tasks = [(Scenario(name="mc", theta="random", delta="random", duration=0.1,
+                       initial_error=0.0, seed=6).model_dump_json(), i) for i in range(2)]
+    lib = tmp_path / "elsewhere" / "libsim.so"          # not on this "worker"
+    out = cluster.run_chunk(tasks, d.spec.model_dump_json(), str(lib))
+    assert [i for i, _ in out] == [0, 1]
+    assert cluster._LIBS[(d.spec.model_dump_json(), str(lib))].is_file()
+    # the same scenario through the client's library gives the same run
+    _, _, r = run_one(d, Scenario.model_validate_json(tasks[1][0]), 1)
+    _runs_equal([out[1][1]], [r])
 
 
 def test_simulate_cli_runs_on_the_scheduler(scheduler, tmp_path):

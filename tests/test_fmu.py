@@ -195,6 +195,35 @@ def test_fmpy_simulates_it(motor):
     assert set(res["dcarc.status"]) == {0}
 
 
+@pytest.mark.slow
+def test_input_dynamics_in_single_precision(tmp_path):
+    """pendulum_actuator (backstepping, the plant input measured), float: fmpy's master
+    against the ctypes driver of the same folder."""
+    _needs_build_tools()
+    from fmpy.build import build_platform_binary
+
+    path = ROOT / "examples" / "pendulum_actuator.yaml"
+    d = design_for(str(path))
+    res = CliRunner().invoke(main, ["generate", str(path), "-o", str(tmp_path), "--fmu",
+                                    "--precision", "single"])
+    assert res.exit_code == 0, res.output
+    folder = tmp_path / d.name
+    unzipped = tmp_path / "unzipped"
+    with zipfile.ZipFile(folder / f"{d.name}.fmu") as zf:
+        zf.extractall(unzipped)
+    (tmp_path / "build").mkdir()
+    build_platform_binary(str(unzipped), str(tmp_path / "build"))
+    md = read_model_description(str(unzipped))
+    inputs = {v.name: float(v.start) for v in md.modelVariables if v.causality == "input"}
+    x0 = [inputs[s] for s in import_wrapper(folder).STATES]
+    out = fmpy.simulate_fmu(str(unzipped), stop_time=0.02, output=["v", "dcarc.status"])
+    c = import_wrapper(folder).Controller()
+    c.init(x0, c.reference(0.0))
+    want = [c.step_k(k, x0) for k in range(len(out))]
+    assert np.max(np.abs(out["v"] - np.array(want))) <= 1e-12
+    assert set(out["dcarc.status"]) == {0}
+
+
 def test_status_codes_become_fmi_statuses(motor):
     _, _, unzipped = motor
     d = design_for(str(MOTOR))
