@@ -136,6 +136,32 @@ def test_every_example_gives_a_valid_fmu(path, tmp_path):
     assert len(inputs) == d.nx + d.nyd
 
 
+@pytest.mark.parametrize("example, precision", [("linear_motor", "double"),
+                                               ("pendulum_actuator", "single")])
+def test_the_sources_compile_without_warnings(example, precision, tmp_path):
+    """The FMU's sources alone (its own FMI headers) build a shared library exporting the
+    FMI 2.0 co-simulation functions, warning-free under strict flags."""
+    import subprocess
+
+    if shutil.which("gcc") is None:
+        pytest.skip("needs gcc")
+    path = ROOT / "examples" / f"{example}.yaml"
+    d = design_for(str(path))
+    data = render(d, path.read_bytes(), CConfig(precision=precision, fmu=True))
+    with zipfile.ZipFile(io.BytesIO(data[f"{d.name}.fmu"])) as zf:
+        zf.extractall(tmp_path)
+    src = sorted(str(p) for p in (tmp_path / "sources").glob("*.c"))
+    lib = tmp_path / "fmu.so"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion",
+                    "-Wshadow", "-Werror", "-shared", "-fPIC", "-I", str(tmp_path / "sources"),
+                    *src, "-lm", "-o", str(lib)], check=True, capture_output=True)
+    syms = subprocess.run(["nm", "-D", "--defined-only", str(lib)], check=True,
+                          capture_output=True, text=True).stdout
+    for fn in ("fmi2Instantiate", "fmi2DoStep", "fmi2GetReal", "fmi2SetReal",
+               "fmi2GetBooleanStatus", "fmi2FreeInstance"):
+        assert f" {fn}\n" in syms, fn
+
+
 def test_every_status_code_has_an_fmi_status():
     assert {s.name for s in STATUSES} == set(FMI_STATUS)
     assert FMI_STATUS["OK"][0] == "fmi2OK"
