@@ -46,7 +46,7 @@ def envelope_context(d: Design, prec: CPrecision) -> dict[str, Any]:
         "env_hi": [prec.literal(hi) for _, hi in env or []],
         "flags_expr": flags_expr,
         "out_mask": [f.name for f in flags_of(d) if f.name.startswith("OUT_OF_")][1:],
-        "step_k_null": " || ".join(f"{p} == NULL" for p in k_ptrs),
+        "step_k_null": " || ".join(f"({p} == NULL)" for p in k_ptrs),
         "step_k_finite": [f.format(N=N) for f in finite],
         "step_k_yd": "yd" if env is not None else "NULL",
         "yd_doc": ("y_d and its derivatives at t, from the caller's trajectory (inside the "

@@ -102,12 +102,20 @@ class CConfig:
         cycles per step on an emulated Cortex-M4F, and write them into the folder's README.
     clock : float
         Core clock [Hz] for the largest sample rate that fits a 50 % CPU budget.
+    fmu : bool
+        Also write ``<name>.fmu``, an FMI 2.0 co-simulation FMU with C sources
+        (:mod:`dcarc_gen.codegen.fmu`).
+    misra : bool
+        Check the C with cppcheck's MISRA C:2012 addon and write the report into the
+        folder's README (:mod:`dcarc_gen.codegen.misra`).
     """
 
     precision: str = "double"
     table_end: float | None = None
     footprint: bool = False
     clock: float = 168e6
+    fmu: bool = False
+    misra: bool = False
 
 
 @dataclass(frozen=True)
@@ -568,6 +576,10 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         raise CodegenError("--table is not available with input dynamics: the backstepping law "
                            "differentiates φ_d along the reference; use step() with the on-line "
                            "reference")
+    if config.fmu and d.model.envelope is not None:
+        raise CodegenError("--fmu is not available with a reference envelope yet: the FMU "
+                           "runs the compiled reference (dcarc.internal_reference), and an "
+                           "envelope controller has none; use the C API with yd")
     if config.table_end is not None and d.model.envelope is not None:
         raise CodegenError("--table is not available with a reference envelope: there is no "
                            "reference to tabulate (the caller brings y_d to step or step_k)")
@@ -656,6 +668,12 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         ctx["footprint"] = measure_footprint(first, name)
         ctx["emulated"] = measure_emulated(first, name, config.precision, config.clock,
                                            d.spec.controller.sample_time)
+    ctx["misra"] = None
+    if config.misra:
+        from dcarc_gen.codegen import misra
+
+        ctx["misra"] = misra.check(render(d, spec_bytes, CConfig(config.precision,
+                                                                 config.table_end)))
     env = environment()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
             ("kernel.h.j2", names["kernel_h"], "c"), ("kernel.c.j2", names["kernel_c"], "c"),
@@ -669,6 +687,13 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         files[target] = text.encode("utf-8")
     files["spec.yaml"] = spec_bytes
     files["spec.sha256"] = f"{sha}  spec.yaml\n".encode()
+    if config.fmu:
+        from dcarc_gen.codegen import fmu
+
+        entries = fmu.fmu_files(d, files, ctx, env,
+                                lambda template, style: banner(template, sha, style),
+                                names_x, [0.5 * (lo + hi) for lo, hi in zip(dom_lo, dom_hi)])
+        files[f"{name}.fmu"] = fmu.zip_bytes(entries)
     return dict(sorted(files.items()))
 
 
