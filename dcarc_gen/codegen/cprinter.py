@@ -13,6 +13,9 @@ elimination (:func:`prepare`) and prints one C99 function with
   variables, and the outputs written;
 * literals and math functions of the chosen precision (``1.5f``, ``sinf``),
   constants written in place;
+* ``fmax``/``fmin`` against a constant (the projection [4]) as plain comparisons,
+  ``((v >= c) ? v : c)``: the value C's ``fmax(v, c)`` gives (c for a NaN v) without the
+  library call (newlib's ``fmaxf`` calls ``__fpclassifyf`` twice on a Cortex-M);
 * every line shorter than :data:`LINE_WIDTH` columns, ASCII only.
 
 The values computed are those of CasADi's own evaluation of the prepared
@@ -80,6 +83,9 @@ _UNARY_FN = {ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan", ca.OP_EXP: "e
 _BINARY_FN = {ca.OP_POW: "pow", ca.OP_CONSTPOW: "pow", ca.OP_FMIN: "fmin", ca.OP_FMAX: "fmax",
               ca.OP_ATAN2: "atan2", ca.OP_HYPOT: "hypot", ca.OP_FMOD: "fmod",
               ca.OP_COPYSIGN: "copysign"}
+# fmax / fmin of a value and a constant, printed as a comparison (op of _CLAMP_OPS)
+_CLAMP_MAX, _CLAMP_MIN = -1, -2
+_CLAMP = {_CLAMP_MAX: ">=", _CLAMP_MIN: "<="}
 _BINARY_OP = {ca.OP_ADD: "+", ca.OP_SUB: "-", ca.OP_MUL: "*", ca.OP_DIV: "/"}
 _COMPARE = {ca.OP_LT: "<", ca.OP_LE: "<=", ca.OP_EQ: "==", ca.OP_NE: "!=",
             ca.OP_AND: "&&", ca.OP_OR: "||"}
@@ -88,6 +94,8 @@ _BINARY_OTHER = {ca.OP_IF_ELSE_ZERO}
 
 
 def _arity(op: int) -> int:
+    if op in _CLAMP:
+        return 2
     if op in _UNARY_FN or op in _UNARY_OTHER:
         return 1
     if op in _BINARY_FN or op in _BINARY_OP or op in _COMPARE or op in _BINARY_OTHER:
@@ -103,6 +111,8 @@ def _expression(op: int, a: list[str], prec: CPrecision, real: str) -> str:
         return f"{prec.fn(_UNARY_FN[op])}({a[0]})"
     if op in _BINARY_FN:
         return f"{prec.fn(_BINARY_FN[op])}({a[0]}, {a[1]})"
+    if op in _CLAMP:  # against the constant a[1] (see _clamp_terms)
+        return f"(({a[0]} {_CLAMP[op]} {a[1]}) ? {a[0]} : {a[1]})"
     if op in _COMPARE:
         return f"({real})({a[0]} {_COMPARE[op]} {a[1]})"
     one, zero = prec.literal(1.0), prec.literal(0.0)
@@ -147,6 +157,7 @@ class CFunction:
     text_inputs: tuple[str, ...]          # the sections, _REAL standing for the type
     text_terms: tuple[str, ...]
     text_outputs: tuple[str, ...]
+    finite_outputs: frozenset[tuple[str, int]] = frozenset()  # finite whatever the inputs
 
     @property
     def n_terms(self) -> int:
@@ -258,6 +269,7 @@ def print_function(f: ca.Function, cname: str, prec: CPrecision, doc: str = "",
     in_sizes = [int(g.nnz_in(i)) for i in range(g.n_in())]
     out_sizes = [int(g.nnz_out(i)) for i in range(g.n_out())]
     terms, written, reads = _lower(g, prec, in_names)
+    terms, bounded = _clamp_terms(terms, set(reads.values()))
     clash = (set(in_names) | set(out_names)) & set(reads.values())
     if clash:
         raise ValueError(f"{cname}: input alias {min(clash)} collides with an argument")
@@ -290,7 +302,44 @@ def print_function(f: ca.Function, cname: str, prec: CPrecision, doc: str = "",
                                                           in_sizes + out_sizes) if k == 1)
                               if scalars is None else scalars),
                      nwork=nwork, text_inputs=tuple(text_inputs), text_terms=tuple(text_terms),
-                     text_outputs=tuple(text_outputs))
+                     text_outputs=tuple(text_outputs),
+                     finite_outputs=frozenset(
+                         (out_names[j], e) for (j, e), a in written.items()
+                         if isinstance(a, int) and bounded[a] == (True, True)))
+
+
+def _clamp_terms(terms: list[_Term], aliases: set[str]
+                 ) -> tuple[list[_Term], list[tuple[bool, bool]]]:
+    """fmax/fmin of a term or input and a literal as a clamp (:data:`_CLAMP`), the value
+    first; and for every term whether it is bounded (below, above) whatever its inputs.
+
+    ``((v >= c) ? v : c)`` is ``fmax(v, c)`` for every v (NaN and ±Inf included: a NaN
+    gives c) when c is a finite constant; a clamp to [lo, hi] of either order is
+    therefore finite, which lets the caller skip the output's finiteness check.
+    """
+    out: list[_Term] = []
+    bounded: list[tuple[bool, bool]] = []
+
+    def lit(a: _Operand) -> bool:
+        return isinstance(a, str) and a not in aliases
+
+    def bound(a: _Operand) -> tuple[bool, bool]:
+        return bounded[a] if isinstance(a, int) else (lit(a), lit(a))
+
+    for t in terms:
+        if t.op in (ca.OP_FMAX, ca.OP_FMIN) and (lit(t.args[0]) or lit(t.args[1])):
+            v, c = (t.args[1], t.args[0]) if lit(t.args[0]) else t.args
+            lo, hi = bound(v)
+            if t.op == ca.OP_FMAX:
+                out.append(_Term(_CLAMP_MAX, (v, c)))
+                bounded.append((True, hi))
+            else:
+                out.append(_Term(_CLAMP_MIN, (v, c)))
+                bounded.append((lo, True))
+        else:
+            out.append(t)
+            bounded.append((False, False))
+    return out, bounded
 
 
 def _lower(g: ca.Function, prec: CPrecision, in_names: list[str]

@@ -347,12 +347,16 @@ def mix_summary(mix: Counter[str]) -> dict[str, int]:
     return {c: int(mix[c]) for c in CLASSES if mix.get(c)}
 
 
-def reference_inputs(folder: Path, precision: str, n_steps: int, offset: float = 0.01,
-                     target: str = "m4f") -> tuple[list[float], list[float],
-                                                  list[list[float]]]:
-    """(x0, yd0, xs): the reference trajectory ``x = x_d(k T) + offset`` (a constant
-    tracking error, so the rate plausibility check sees only the reference's own
-    motion), from the emulated ``dcarc_<name>_reference`` (x_d leads yd)."""
+def reference_samples(folder: Path, precision: str, n_steps: int, offset: float = 0.01,
+                      target: str = "m4f") -> dict[str, Any]:
+    """The reference trajectory of :func:`reference_inputs` with its time stamps and yd.
+
+    Returns
+    -------
+    dict
+        ``x0``, ``yd0`` (for init), and per step k = 1 … n_steps: ``t`` (k T), ``x``
+        (x_d(k T) + offset) and ``yd`` (the reference at k T, what ``step`` takes).
+    """
     name = folder.name
     header = (folder / f"dcarc_{name}.h").read_text()
     nx = _define(header, f"DCARC_{name.upper()}_NX")
@@ -362,18 +366,34 @@ def reference_inputs(folder: Path, precision: str, n_steps: int, offset: float =
     with tempfile.TemporaryDirectory() as tmp:
         emu = Emulator(build_elf(folder, Path(tmp), target), precision, target)
         yd0 = emu.reference(0.0, nyd)
-        xs = []
+        times, xs, yds = [], [], []
         for k in range(1, n_steps + 1):
             yd = emu.reference(k * ts, nyd)
+            times.append(k * ts)
+            yds.append(yd)
             xs.append([(yd[i] if i < nyd else 0.0) + offset for i in range(nx)])
     x0 = [(yd0[i] if i < nyd else 0.0) + offset for i in range(nx)]
-    return x0, yd0, xs
+    return {"x0": x0, "yd0": yd0, "t": times, "x": xs, "yd": yds}
+
+
+def reference_inputs(folder: Path, precision: str, n_steps: int, offset: float = 0.01,
+                     target: str = "m4f") -> tuple[list[float], list[float],
+                                                  list[list[float]]]:
+    """(x0, yd0, xs): the reference trajectory ``x = x_d(k T) + offset`` (a constant
+    tracking error, so the rate plausibility check sees only the reference's own
+    motion), from the emulated ``dcarc_<name>_reference`` (x_d leads yd)."""
+    r = reference_samples(folder, precision, n_steps, offset, target)
+    return r["x0"], r["yd0"], r["x"]
 
 
 def profile(folder: Path, precision: str, x0: Sequence[float], yd0: Sequence[float],
             xs: Sequence[Sequence[float]], target: str = "m4f",
-            k0: int = 1) -> dict[str, Any]:
+            k0: int = 1, ts: Sequence[float] | None = None,
+            yds: Sequence[Sequence[float]] | None = None) -> dict[str, Any]:
     """Build, init and run ``step_k(k0 + i, xs[i])``: instructions and cycles per step.
+
+    With ``ts`` and ``yds`` (from :func:`reference_samples`) it runs
+    ``step(ts[i], xs[i], yds[i])`` instead: the law without the reference's evaluation.
 
     Parameters
     ----------
@@ -389,6 +409,8 @@ def profile(folder: Path, precision: str, x0: Sequence[float], yd0: Sequence[flo
         See :func:`build_elf`.
     k0 : int
         The sample index of the first step.
+    ts, yds : sequence, optional
+        Time stamps and references: run ``step`` instead of ``step_k``.
 
     Returns
     -------
@@ -401,7 +423,12 @@ def profile(folder: Path, precision: str, x0: Sequence[float], yd0: Sequence[flo
         elf = build_elf(folder, Path(tmp), target)
         emu = Emulator(elf, precision, target)
         init = emu.init(x0, yd0)
-        steps = [emu.step_k(k0 + i, x) for i, x in enumerate(xs)]
+        if yds is None:
+            steps = [emu.step_k(k0 + i, x) for i, x in enumerate(xs)]
+        else:
+            if ts is None or len(ts) != len(xs) or len(yds) != len(xs):
+                raise ValueError("profile: ts, xs and yds must have one entry per step")
+            steps = [emu.step(t, x, yd) for t, x, yd in zip(ts, xs, yds)]
     counts = [s.instructions for s in steps]
     cycles = [estimate_cycles(s.mix) for s in steps]
     mid = [c["cycles"] for c in cycles]

@@ -25,6 +25,7 @@ import numpy as np
 
 from dcarc_gen import __version__
 from dcarc_gen.codegen.build import require_tool
+from dcarc_gen.codegen.checks import check_context
 from dcarc_gen.codegen.cprinter import (
     INDENT,
     LINE_WIDTH,
@@ -641,6 +642,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "diag_args": [f"dg.{f.name}" if f.size > 1 else f"&dg.{f.name}" for f in diag_fields(d)],
         "diag_py": repr([(f.name, f.size) for f in diag_fields(d)]),
         "api": _api(name, d.model.envelope is not None), **envelope_context(d, prec),
+        **check_context(d, prec, lim, kernels, dom_lo, dom_hi),
         "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
                     for fn in ("init", "step", "step_k")},
         "zero": prec.literal(0.0), "one": prec.literal(1.0), "theta0": literals(d.theta0),

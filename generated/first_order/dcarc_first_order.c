@@ -40,30 +40,6 @@ static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
     return 1;
 }
 
-/* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
-static int dcarc_rate_ok(const dcarc_first_order_state *s, const dcarc_real x[],
-                         dcarc_real samples)
-{
-    /* Rate plausibility: the largest change of each measured state in one sample that the
-     * plant allows (limits.sensor_rate_margin times T times its largest rate over the
-     * domain; 0: not checked). A measurement further than samples * this from the last
-     * accepted one is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the
-     * allowance grows with the samples elapsed, a real jump of the sensor is accepted after
-     * at most (plausibility window width) / (this) samples. */
-    static const dcarc_real dcarc_dx_max[DCARC_FIRST_ORDER_NX] = { 0.0 };
-    dcarc_real n = samples;
-    int i;
-    if (!(n >= 1.0)) {
-        n = 1.0;
-    }
-    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        if ((dcarc_dx_max[i] > 0.0) &&
-            (fabs(x[i] - s->x_last[i]) > (n * dcarc_dx_max[i]))) {
-            return 0;
-        }
-    }
-    return 1;
-}
 
 /* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
 static uint32_t dcarc_domain_flags(const dcarc_real x[])
@@ -142,74 +118,71 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
     return DCARC_FIRST_ORDER_OK;
 }
 
-/* The end of step and step_k: the new values into *s and *u when all are finite. */
-static int dcarc_commit(dcarc_first_order_state *s, dcarc_real u_new, const dcarc_real th_new[],
-                        const dcarc_real xc_new[], uint32_t flags, const dcarc_real x[],
-                        dcarc_real t, uint64_t k, uint32_t api, dcarc_real *u)
+/* The status of inputs that failed a range check of step or step_k: ERR_INPUT when one of
+ * them is not finite (t and yd unless NULL), else ERR_IMPLAUSIBLE (the failure path only) */
+static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const dcarc_real yd[])
 {
-    int i;
-    if (!isfinite(u_new) ||
-        !dcarc_finite(th_new, DCARC_FIRST_ORDER_NP) ||
-        !dcarc_finite(xc_new, DCARC_FIRST_ORDER_NC)) {
-        return DCARC_FIRST_ORDER_ERR_NUMERIC;
+    if ((t != NULL) && !isfinite(*t)) {
+        return DCARC_FIRST_ORDER_ERR_INPUT;
     }
-    for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
-        s->theta_hat[i] = th_new[i];
+    if (!dcarc_finite(x, DCARC_FIRST_ORDER_NX)) {
+        return DCARC_FIRST_ORDER_ERR_INPUT;
     }
-    for (i = 0; i < DCARC_FIRST_ORDER_NC; ++i) {
-        s->xc[i] = xc_new[i];
+    if ((yd != NULL) && !dcarc_finite(yd, DCARC_FIRST_ORDER_NYD)) {
+        return DCARC_FIRST_ORDER_ERR_INPUT;
     }
-    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        s->x_last[i] = x[i];
-    }
-    s->t_last = t;
-    s->k_last = k;
-    s->last_api = api;
-    s->u_last = u_new;
-    s->flags = flags;
-    s->flags_seen |= flags;
-    s->steps += 1UL;
-    *u = u_new;
-    return DCARC_FIRST_ORDER_OK;
+    return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
 }
 
+/* On every error, *u holds the safe command and *s is unchanged (the documented contract);
+ * the checks are ordered by status: ERR_NULL, ERR_UNINIT, ERR_RANGE, ERR_INPUT before
+ * ERR_IMPLAUSIBLE, ERR_NUMERIC. */
 int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc_real x[],
                            const dcarc_real yd[], dcarc_real *u)
 {
-    dcarc_real u_new = 0.0;
+    dcarc_real u_new;
     dcarc_real th_new[DCARC_FIRST_ORDER_NP];
     dcarc_real xc_new[1];
     uint32_t flags;
+    int i;
 #ifdef DCARC_DIAG
     dcarc_first_order_diag dg;
-    int code;
 #endif
-    if (u != NULL) {
-        *u = DCARC_FIRST_ORDER_SAFE_U;
-    }
     if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
+        if (u != NULL) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+        }
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
     if (s->magic != DCARC_FIRST_ORDER__MAGIC) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
         return DCARC_FIRST_ORDER_ERR_UNINIT;
     }
-    if (!isfinite(t) ||
-        !dcarc_finite(x, DCARC_FIRST_ORDER_NX) ||
-        !dcarc_finite(yd, DCARC_FIRST_ORDER_NYD)) {
-        return DCARC_FIRST_ORDER_ERR_INPUT;
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((0.0 <= x[0]) && (x[0] <= 2.0))) {
+        if (!(((-20.0) <= x[0]) && (x[0] <= 22.0))) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+            return dcarc_input_status(&t, x, yd);
+        }
+        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
     }
-    if (!dcarc_plausible(x, yd) ||
-        ((s->last_api == 1u) &&
-         !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
-                              DCARC_FIRST_ORDER_SAMPLE_TIME))) {
-        return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
+    if (!((fabs(yd[0]) <= 18.0) &&
+          (fabs(yd[1]) <= 24.900000000000006))) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
+        return dcarc_input_status(&t, x, yd);
     }
-    flags = dcarc_domain_flags(x);
-    /* the time window the guarantee covers, half a sample wider on each side */
-    if ((t < -5e-05) || (t > 10.00005)) {
+    /* the time window the guarantee covers, half a sample wider on each side (outside
+     * it, or not finite) */
+    if (!((-5e-05 <= t) && (t <= 10.00005))) {
+        if (!isfinite(t)) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+            return DCARC_FIRST_ORDER_ERR_INPUT;
+        }
         flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
     }
-    xc_new[0] = 0.0;
 #ifdef DCARC_DIAG
     dcarc_first_order__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
                                       dg.tau, &dg.xi, &dg.alpha_a, &dg.alpha_s1, &dg.alpha_s2,
@@ -218,15 +191,30 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
 #else
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-#ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
-    if (code == DCARC_FIRST_ORDER_OK) {
-        s->diag = dg;
+    /* the new values into *s and *u when all are finite
+     * (theta_hat_next is: the projection clamps it) */
+    if (!isfinite(u_new)) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
+        return DCARC_FIRST_ORDER_ERR_NUMERIC;
     }
-    return code;
-#else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
+    for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = 0u;
+    s->last_api = 1u;
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
+    s->steps += 1UL;
+#ifdef DCARC_DIAG
+    s->diag = dg;
 #endif
+    *u = u_new;
+    return DCARC_FIRST_ORDER_OK;
 }
 
 int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc_real x[],
@@ -234,40 +222,42 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
 {
     dcarc_real t;
     dcarc_real yd[DCARC_FIRST_ORDER_NYD];
-    dcarc_real u_new = 0.0;
+    dcarc_real u_new;
     dcarc_real th_new[DCARC_FIRST_ORDER_NP];
     dcarc_real xc_new[1];
     uint32_t flags;
+    int i;
 #ifdef DCARC_DIAG
     dcarc_first_order_diag dg;
-    int code;
 #endif
-    if (u != NULL) {
-        *u = DCARC_FIRST_ORDER_SAFE_U;
-    }
     if ((s == NULL) || (x == NULL) || (u == NULL)) {
+        if (u != NULL) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+        }
         return DCARC_FIRST_ORDER_ERR_NULL;
     }
     if (s->magic != DCARC_FIRST_ORDER__MAGIC) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
         return DCARC_FIRST_ORDER_ERR_UNINIT;
     }
     /* outside the time window the guarantee covers */
     if (k > DCARC_FIRST_ORDER_K_LAST) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
         return DCARC_FIRST_ORDER_ERR_RANGE;
     }
-    if (!dcarc_finite(x, DCARC_FIRST_ORDER_NX)) {
-        return DCARC_FIRST_ORDER_ERR_INPUT;
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((0.0 <= x[0]) && (x[0] <= 2.0))) {
+        if (!(((-20.0) <= x[0]) && (x[0] <= 22.0))) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+            return dcarc_input_status(NULL, x, NULL);
+        }
+        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
     }
-    if (!dcarc_plausible(x, NULL) ||
-        ((s->last_api == 2u) &&
-         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
-                                                             : (s->k_last - k))))) {
-        return DCARC_FIRST_ORDER_ERR_IMPLAUSIBLE;
-    }
-    flags = dcarc_domain_flags(x);
     t = (dcarc_real)k * DCARC_FIRST_ORDER_SAMPLE_TIME;
     dcarc_first_order__k_reference(&t, yd);
-    xc_new[0] = 0.0;
 #ifdef DCARC_DIAG
     dcarc_first_order__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
                                       dg.tau, &dg.xi, &dg.alpha_a, &dg.alpha_s1, &dg.alpha_s2,
@@ -276,15 +266,30 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
 #else
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-#ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
-    if (code == DCARC_FIRST_ORDER_OK) {
-        s->diag = dg;
+    /* the new values into *s and *u when all are finite
+     * (theta_hat_next is: the projection clamps it) */
+    if (!isfinite(u_new)) {
+        *u = DCARC_FIRST_ORDER_SAFE_U;
+        return DCARC_FIRST_ORDER_ERR_NUMERIC;
     }
-    return code;
-#else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
+    for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = k;
+    s->last_api = 2u;
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
+    s->steps += 1UL;
+#ifdef DCARC_DIAG
+    s->diag = dg;
 #endif
+    *u = u_new;
+    return DCARC_FIRST_ORDER_OK;
 }
 
 void dcarc_first_order_reference(dcarc_real t, dcarc_real yd[])

@@ -144,75 +144,87 @@ int dcarc_linear_motor_force_init(dcarc_linear_motor_force_state *s, const dcarc
     return DCARC_LINEAR_MOTOR_FORCE_OK;
 }
 
-/* The end of step and step_k: the new values into *s and *u when all are finite. */
-static int dcarc_commit(dcarc_linear_motor_force_state *s, dcarc_real u_new,
-                        const dcarc_real th_new[], const dcarc_real xc_new[], uint32_t flags,
-                        const dcarc_real x[], dcarc_real t, uint64_t k, uint32_t api,
-                        dcarc_real *u)
+/* The status of inputs that failed a range check of step or step_k: ERR_INPUT when one of
+ * them is not finite (t and yd unless NULL), else ERR_IMPLAUSIBLE (the failure path only) */
+static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const dcarc_real yd[])
 {
-    int i;
-    if (!isfinite(u_new) ||
-        !dcarc_finite(th_new, DCARC_LINEAR_MOTOR_FORCE_NP) ||
-        !dcarc_finite(xc_new, DCARC_LINEAR_MOTOR_FORCE_NC)) {
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
+    if ((t != NULL) && !isfinite(*t)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
     }
-    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
-        s->theta_hat[i] = th_new[i];
+    if (!dcarc_finite(x, DCARC_LINEAR_MOTOR_FORCE_NX)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
     }
-    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NC; ++i) {
-        s->xc[i] = xc_new[i];
+    if ((yd != NULL) && !dcarc_finite(yd, DCARC_LINEAR_MOTOR_FORCE_NYD)) {
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
     }
-    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
-        s->x_last[i] = x[i];
-    }
-    s->t_last = t;
-    s->k_last = k;
-    s->last_api = api;
-    s->u_last = u_new;
-    s->flags = flags;
-    s->flags_seen |= flags;
-    s->steps += 1UL;
-    *u = u_new;
-    return DCARC_LINEAR_MOTOR_FORCE_OK;
+    return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
 }
 
+/* On every error, *u holds the safe command and *s is unchanged (the documented contract);
+ * the checks are ordered by status: ERR_NULL, ERR_UNINIT, ERR_RANGE, ERR_INPUT before
+ * ERR_IMPLAUSIBLE, ERR_NUMERIC. */
 int dcarc_linear_motor_force_step(dcarc_linear_motor_force_state *s, dcarc_real t,
                                   const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
 {
-    dcarc_real u_new = 0.0;
+    dcarc_real u_new;
     dcarc_real th_new[DCARC_LINEAR_MOTOR_FORCE_NP];
     dcarc_real xc_new[1];
     uint32_t flags;
+    int i;
 #ifdef DCARC_DIAG
     dcarc_linear_motor_force_diag dg;
-    int code;
 #endif
-    if (u != NULL) {
-        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-    }
     if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
+        if (u != NULL) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        }
         return DCARC_LINEAR_MOTOR_FORCE_ERR_NULL;
     }
     if (s->magic != DCARC_LINEAR_MOTOR_FORCE__MAGIC) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
         return DCARC_LINEAR_MOTOR_FORCE_ERR_UNINIT;
     }
-    if (!isfinite(t) ||
-        !dcarc_finite(x, DCARC_LINEAR_MOTOR_FORCE_NX) ||
-        !dcarc_finite(yd, DCARC_LINEAR_MOTOR_FORCE_NYD)) {
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((fabs(x[0]) <= 0.2) &&
+          (fabs(x[1]) <= 1.0) &&
+          (fabs(x[2]) <= 40.0))) {
+        if (!((fabs(x[0]) <= 4.2) &&
+              (fabs(x[1]) <= 21.0) &&
+              (fabs(x[2]) <= 840.0))) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+            return dcarc_input_status(&t, x, yd);
+        }
+        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_DOMAIN;
     }
-    if (!dcarc_plausible(x, yd) ||
-        ((s->last_api == 1u) &&
-         !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
-                              DCARC_LINEAR_MOTOR_FORCE_SAMPLE_TIME))) {
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
+    if (!((fabs(yd[0]) <= 2.0000000000000004) &&
+          (fabs(yd[1]) <= 4.152613979234501) &&
+          (fabs(yd[2]) <= 14.187168925745283) &&
+          (fabs(yd[3]) <= 79.61788696663427))) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        return dcarc_input_status(&t, x, yd);
     }
-    flags = dcarc_domain_flags(x);
-    /* the time window the guarantee covers, half a sample wider on each side */
-    if ((t < -5e-05) || (t > 10.00005)) {
+    /* the time window the guarantee covers, half a sample wider on each side (outside
+     * it, or not finite) */
+    if (!((-5e-05 <= t) && (t <= 10.00005))) {
+        if (!isfinite(t)) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+            return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
+        }
         flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_TIME;
     }
-    xc_new[0] = 0.0;
+    /* rate plausibility: within one sample's allowance, else the full check over the
+     * samples elapsed (at least one) */
+    if ((s->last_api == 1u) &&
+        !((fabs(x[0] - s->x_last[0]) <= 0.001) &&
+                  (fabs(x[1] - s->x_last[1]) <= 0.04366402758007582)) &&
+        !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
+                             DCARC_LINEAR_MOTOR_FORCE_SAMPLE_TIME)) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
+    }
 #ifdef DCARC_DIAG
     dcarc_linear_motor_force__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
                                              xc_new, dg.tau, &dg.xi, &dg.x_xi, &dg.z_u, &dg.alpha,
@@ -224,15 +236,30 @@ int dcarc_linear_motor_force_step(dcarc_linear_motor_force_state *s, dcarc_real 
 #else
     dcarc_linear_motor_force__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-#ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
-    if (code == DCARC_LINEAR_MOTOR_FORCE_OK) {
-        s->diag = dg;
+    /* the new values into *s and *u when all are finite
+     * (theta_hat_next is: the projection clamps it) */
+    if (!isfinite(u_new)) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
     }
-    return code;
-#else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = 0u;
+    s->last_api = 1u;
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
+    s->steps += 1UL;
+#ifdef DCARC_DIAG
+    s->diag = dg;
 #endif
+    *u = u_new;
+    return DCARC_LINEAR_MOTOR_FORCE_OK;
 }
 
 int dcarc_linear_motor_force_step_k(dcarc_linear_motor_force_state *s, uint64_t k,
@@ -240,40 +267,56 @@ int dcarc_linear_motor_force_step_k(dcarc_linear_motor_force_state *s, uint64_t 
 {
     dcarc_real t;
     dcarc_real yd[DCARC_LINEAR_MOTOR_FORCE_NYD];
-    dcarc_real u_new = 0.0;
+    dcarc_real u_new;
     dcarc_real th_new[DCARC_LINEAR_MOTOR_FORCE_NP];
     dcarc_real xc_new[1];
     uint32_t flags;
+    int i;
 #ifdef DCARC_DIAG
     dcarc_linear_motor_force_diag dg;
-    int code;
 #endif
-    if (u != NULL) {
-        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-    }
     if ((s == NULL) || (x == NULL) || (u == NULL)) {
+        if (u != NULL) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        }
         return DCARC_LINEAR_MOTOR_FORCE_ERR_NULL;
     }
     if (s->magic != DCARC_LINEAR_MOTOR_FORCE__MAGIC) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
         return DCARC_LINEAR_MOTOR_FORCE_ERR_UNINIT;
     }
     /* outside the time window the guarantee covers */
     if (k > DCARC_LINEAR_MOTOR_FORCE_K_LAST) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
         return DCARC_LINEAR_MOTOR_FORCE_ERR_RANGE;
     }
-    if (!dcarc_finite(x, DCARC_LINEAR_MOTOR_FORCE_NX)) {
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((fabs(x[0]) <= 0.2) &&
+          (fabs(x[1]) <= 1.0) &&
+          (fabs(x[2]) <= 40.0))) {
+        if (!((fabs(x[0]) <= 4.2) &&
+              (fabs(x[1]) <= 21.0) &&
+              (fabs(x[2]) <= 840.0))) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+            return dcarc_input_status(NULL, x, NULL);
+        }
+        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_DOMAIN;
     }
-    if (!dcarc_plausible(x, NULL) ||
-        ((s->last_api == 2u) &&
-         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
-                                                             : (s->k_last - k))))) {
+    /* rate plausibility: within one sample's allowance, else the full check over the
+     * samples elapsed (at least one) */
+    if ((s->last_api == 2u) &&
+        !((fabs(x[0] - s->x_last[0]) <= 0.001) &&
+                  (fabs(x[1] - s->x_last[1]) <= 0.04366402758007582)) &&
+        !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                       : (s->k_last - k)))) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
         return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
     }
-    flags = dcarc_domain_flags(x);
     t = (dcarc_real)k * DCARC_LINEAR_MOTOR_FORCE_SAMPLE_TIME;
     dcarc_linear_motor_force__k_reference(&t, yd);
-    xc_new[0] = 0.0;
 #ifdef DCARC_DIAG
     dcarc_linear_motor_force__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
                                              xc_new, dg.tau, &dg.xi, &dg.x_xi, &dg.z_u, &dg.alpha,
@@ -285,15 +328,30 @@ int dcarc_linear_motor_force_step_k(dcarc_linear_motor_force_state *s, uint64_t 
 #else
     dcarc_linear_motor_force__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-#ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
-    if (code == DCARC_LINEAR_MOTOR_FORCE_OK) {
-        s->diag = dg;
+    /* the new values into *s and *u when all are finite
+     * (theta_hat_next is: the projection clamps it) */
+    if (!isfinite(u_new)) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
     }
-    return code;
-#else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = k;
+    s->last_api = 2u;
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
+    s->steps += 1UL;
+#ifdef DCARC_DIAG
+    s->diag = dg;
 #endif
+    *u = u_new;
+    return DCARC_LINEAR_MOTOR_FORCE_OK;
 }
 
 void dcarc_linear_motor_force_reference(dcarc_real t, dcarc_real yd[])

@@ -141,8 +141,8 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w3 = w3 - w5;
     w3 = 2.5e-05 * w3;
     w3 = theta_hat_0 + w3;
-    w3 = fmax(w3, 0.5);
-    w3 = fmin(w3, 2.0);
+    w3 = ((w3 >= 0.5) ? w3 : 0.5);
+    w3 = ((w3 <= 2.0) ? w3 : 2.0);
     w5 = w3 - theta_hat_0;
     w5 = yd_1 * w5;
     w6 = w6 * w7;
@@ -150,8 +150,8 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w6 = w6 - w9;
     w6 = 2.5e-05 * w6;
     w6 = theta_hat_1 + w6;
-    w6 = fmax(w6, 0.1);
-    w6 = fmin(w6, 1.0);
+    w6 = ((w6 >= 0.1) ? w6 : 0.1);
+    w6 = ((w6 <= 1.0) ? w6 : 1.0);
     w9 = w6 - theta_hat_1;
     w0 = w0 * w9;
     w0 = w5 + w0;
@@ -159,8 +159,8 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w2 = w2 - w8;
     w2 = 0.000125 * w2;
     w2 = theta_hat_2 + w2;
-    w2 = fmax(w2, (-0.5));
-    w2 = fmin(w2, 0.5);
+    w2 = ((w2 >= (-0.5)) ? w2 : (-0.5));
+    w2 = ((w2 <= 0.5) ? w2 : 0.5);
     w5 = w2 - theta_hat_2;
     w0 = w0 + w5;
     w0 = w0 / 0.0001;
@@ -168,8 +168,8 @@ void dcarc_linear_motor_force__k_control(const dcarc_real *t, const dcarc_real *
     w1 = w4 * w7;
     w1 = 5e-06 * w1;
     w1 = theta_hat_3 - w1;
-    w1 = fmax(w1, 50.0);
-    w1 = fmin(w1, 70.0);
+    w1 = ((w1 >= 50.0) ? w1 : 50.0);
+    w1 = ((w1 <= 70.0) ? w1 : 70.0);
     /* outputs */
     u[0] = w0;
     theta_next[0] = w3;
@@ -428,8 +428,8 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w20 = w20 - w21;
     w21 = 2.5e-05 * w20;
     w21 = theta_hat_0 + w21;
-    w21 = fmax(w21, 0.5);
-    w21 = fmin(w21, 2.0);
+    w21 = ((w21 >= 0.5) ? w21 : 0.5);
+    w21 = ((w21 <= 2.0) ? w21 : 2.0);
     w22 = w21 - theta_hat_0;
     w22 = yd_1 * w22;
     w23 = w16 * w15;
@@ -437,8 +437,8 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w23 = w23 - w24;
     w24 = 2.5e-05 * w23;
     w24 = theta_hat_1 + w24;
-    w24 = fmax(w24, 0.1);
-    w24 = fmin(w24, 1.0);
+    w24 = ((w24 >= 0.1) ? w24 : 0.1);
+    w24 = ((w24 <= 1.0) ? w24 : 1.0);
     w25 = w24 - theta_hat_1;
     w25 = w0 * w25;
     w22 = w22 + w25;
@@ -446,8 +446,8 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w25 = w25 - w8;
     w26 = 0.000125 * w25;
     w26 = theta_hat_2 + w26;
-    w26 = fmax(w26, (-0.5));
-    w26 = fmin(w26, 0.5);
+    w26 = ((w26 >= (-0.5)) ? w26 : (-0.5));
+    w26 = ((w26 <= 0.5) ? w26 : 0.5);
     w27 = w26 - theta_hat_2;
     w22 = w22 + w27;
     w22 = w22 / 0.0001;
@@ -455,8 +455,8 @@ void dcarc_linear_motor_force__k_control_diag(const dcarc_real *t, const dcarc_r
     w27 = w4 * w15;
     w28 = 5e-06 * w27;
     w28 = theta_hat_3 - w28;
-    w28 = fmax(w28, 50.0);
-    w28 = fmin(w28, 70.0);
+    w28 = ((w28 >= 50.0) ? w28 : 50.0);
+    w28 = ((w28 <= 70.0) ? w28 : 70.0);
     w27 = -w27;
     w13 = -w13;
     w12 = w12 / 0.04;

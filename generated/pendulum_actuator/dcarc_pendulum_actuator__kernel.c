@@ -144,8 +144,8 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w1 = w1 - w4;
     w1 = 0.002 * w1;
     w1 = theta_hat_0 + w1;
-    w1 = fmax(w1, 5.0);
-    w1 = fmin(w1, 15.0);
+    w1 = ((w1 >= 5.0) ? w1 : 5.0);
+    w1 = ((w1 <= 15.0) ? w1 : 15.0);
     w4 = w1 - theta_hat_0;
     w2 = w2 * w4;
     w4 = w8 * w6;
@@ -153,8 +153,8 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w4 = w4 - w5;
     w4 = 0.002 * w4;
     w4 = theta_hat_1 + w4;
-    w4 = fmax(w4, 0.1);
-    w4 = fmin(w4, 0.5);
+    w4 = ((w4 >= 0.1) ? w4 : 0.1);
+    w4 = ((w4 <= 0.5) ? w4 : 0.5);
     w5 = w4 - theta_hat_1;
     w5 = yd_1 * w5;
     w2 = w2 + w5;
@@ -163,12 +163,12 @@ void dcarc_pendulum_actuator__k_control(const dcarc_real *t, const dcarc_real *x
     w2 = w3 * w6;
     w2 = 0.02 * w2;
     w2 = theta_hat_2 - w2;
-    w2 = fmax(w2, 20.0);
-    w2 = fmin(w2, 30.0);
+    w2 = ((w2 >= 20.0) ? w2 : 20.0);
+    w2 = ((w2 <= 30.0) ? w2 : 30.0);
     w3 = 0.1 * w6;
     w3 = theta_hat_3 + w3;
-    w3 = fmax(w3, (-1.0));
-    w3 = fmin(w3, 1.0);
+    w3 = ((w3 >= (-1.0)) ? w3 : (-1.0));
+    w3 = ((w3 <= 1.0) ? w3 : 1.0);
     /* outputs */
     u[0] = w0;
     theta_next[0] = w1;
@@ -394,8 +394,8 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w20 = w20 - w21;
     w21 = 0.002 * w20;
     w21 = theta_hat_0 + w21;
-    w21 = fmax(w21, 5.0);
-    w21 = fmin(w21, 15.0);
+    w21 = ((w21 >= 5.0) ? w21 : 5.0);
+    w21 = ((w21 <= 15.0) ? w21 : 15.0);
     w22 = w21 - theta_hat_0;
     w22 = w2 * w22;
     w23 = w16 * w15;
@@ -403,8 +403,8 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w23 = w23 - w24;
     w24 = 0.002 * w23;
     w24 = theta_hat_1 + w24;
-    w24 = fmax(w24, 0.1);
-    w24 = fmin(w24, 0.5);
+    w24 = ((w24 >= 0.1) ? w24 : 0.1);
+    w24 = ((w24 <= 0.5) ? w24 : 0.5);
     w25 = w24 - theta_hat_1;
     w25 = yd_1 * w25;
     w22 = w22 + w25;
@@ -413,12 +413,12 @@ void dcarc_pendulum_actuator__k_control_diag(const dcarc_real *t, const dcarc_re
     w25 = w3 * w15;
     w26 = 0.02 * w25;
     w26 = theta_hat_2 - w26;
-    w26 = fmax(w26, 20.0);
-    w26 = fmin(w26, 30.0);
+    w26 = ((w26 >= 20.0) ? w26 : 20.0);
+    w26 = ((w26 <= 30.0) ? w26 : 30.0);
     w27 = 0.1 * w15;
     w27 = theta_hat_3 + w27;
-    w27 = fmax(w27, (-1.0));
-    w27 = fmin(w27, 1.0);
+    w27 = ((w27 >= (-1.0)) ? w27 : (-1.0));
+    w27 = ((w27 <= 1.0) ? w27 : 1.0);
     w25 = -w25;
     w13 = -w13;
     w12 = w12 / 0.8;

@@ -143,16 +143,195 @@ int dcarc_third_order_integral_init(dcarc_third_order_integral_state *s, const d
     return DCARC_THIRD_ORDER_INTEGRAL_OK;
 }
 
-/* The end of step and step_k: the new values into *s and *u when all are finite. */
-static int dcarc_commit(dcarc_third_order_integral_state *s, dcarc_real u_new,
-                        const dcarc_real th_new[], const dcarc_real xc_new[], uint32_t flags,
-                        const dcarc_real x[], dcarc_real t, uint64_t k, uint32_t api,
-                        dcarc_real *u)
+/* The status of inputs that failed a range check of step or step_k: ERR_INPUT when one of
+ * them is not finite (t and yd unless NULL), else ERR_IMPLAUSIBLE (the failure path only) */
+static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const dcarc_real yd[])
 {
+    if ((t != NULL) && !isfinite(*t)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    if (!dcarc_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    if ((yd != NULL) && !dcarc_finite(yd, DCARC_THIRD_ORDER_INTEGRAL_NYD)) {
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+    }
+    return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
+}
+
+/* On every error, *u holds the safe command and *s is unchanged (the documented contract);
+ * the checks are ordered by status: ERR_NULL, ERR_UNINIT, ERR_RANGE, ERR_INPUT before
+ * ERR_IMPLAUSIBLE, ERR_NUMERIC. */
+int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_real t,
+                                    const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
+{
+    dcarc_real u_new;
+    dcarc_real th_new[DCARC_THIRD_ORDER_INTEGRAL_NP];
+    dcarc_real xc_new[1];
+    uint32_t flags;
     int i;
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral_diag dg;
+#endif
+    if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
+        if (u != NULL) {
+            *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        }
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
+    }
+    if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_UNINIT;
+    }
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((fabs(x[0]) <= 1.0) &&
+          (fabs(x[1]) <= 1.5) &&
+          (fabs(x[2]) <= 4.0))) {
+        if (!((fabs(x[0]) <= 21.0) &&
+              (fabs(x[1]) <= 31.5) &&
+              (fabs(x[2]) <= 84.0))) {
+            *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+            return dcarc_input_status(&t, x, yd);
+        }
+        flags |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_DOMAIN;
+    }
+    if (!((fabs(yd[0]) <= 8.000000000000002) &&
+          (fabs(yd[1]) <= 8.932531045552736) &&
+          (fabs(yd[2]) <= 14.000000000000004) &&
+          (fabs(yd[3]) <= 20.815719084938046))) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return dcarc_input_status(&t, x, yd);
+    }
+    /* the time window the guarantee covers, half a sample wider on each side (outside
+     * it, or not finite) */
+    if (!((-5e-05 <= t) && (t <= 20.00005))) {
+        if (!isfinite(t)) {
+            *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+            return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
+        }
+        flags |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_TIME;
+    }
+    /* rate plausibility: within one sample's allowance, else the full check over the
+     * samples elapsed (at least one) */
+    if ((s->last_api == 1u) &&
+        !((fabs(x[0] - s->x_last[0]) <= 0.0015) &&
+                  (fabs(x[1] - s->x_last[1]) <= 0.004)) &&
+        !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
+                             DCARC_THIRD_ORDER_INTEGRAL_SAMPLE_TIME)) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
+    }
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
+                                               xc_new, dg.tau, &dg.xi, dg.x_xi, &dg.alpha_a,
+                                               &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
+                                               &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                               dg.phi_x);
+#else
+    dcarc_third_order_integral__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+#endif
+    /* the new values into *s and *u when all are finite
+     * (theta_hat_next is: the projection clamps it) */
     if (!isfinite(u_new) ||
-        !dcarc_finite(th_new, DCARC_THIRD_ORDER_INTEGRAL_NP) ||
         !dcarc_finite(xc_new, DCARC_THIRD_ORDER_INTEGRAL_NC)) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NUMERIC;
+    }
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NP; ++i) {
+        s->theta_hat[i] = th_new[i];
+    }
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NC; ++i) {
+        s->xc[i] = xc_new[i];
+    }
+    for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NX; ++i) {
+        s->x_last[i] = x[i];
+    }
+    s->t_last = t;
+    s->k_last = 0u;
+    s->last_api = 1u;
+    s->u_last = u_new;
+    s->flags = flags;
+    s->flags_seen |= flags;
+    s->steps += 1UL;
+#ifdef DCARC_DIAG
+    s->diag = dg;
+#endif
+    *u = u_new;
+    return DCARC_THIRD_ORDER_INTEGRAL_OK;
+}
+
+int dcarc_third_order_integral_step_k(dcarc_third_order_integral_state *s, uint64_t k,
+                                      const dcarc_real x[], dcarc_real *u)
+{
+    dcarc_real t;
+    dcarc_real yd[DCARC_THIRD_ORDER_INTEGRAL_NYD];
+    dcarc_real u_new;
+    dcarc_real th_new[DCARC_THIRD_ORDER_INTEGRAL_NP];
+    dcarc_real xc_new[1];
+    uint32_t flags;
+    int i;
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral_diag dg;
+#endif
+    if ((s == NULL) || (x == NULL) || (u == NULL)) {
+        if (u != NULL) {
+            *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        }
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
+    }
+    if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_UNINIT;
+    }
+    /* outside the time window the guarantee covers */
+    if (k > DCARC_THIRD_ORDER_INTEGRAL_K_LAST) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_RANGE;
+    }
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((fabs(x[0]) <= 1.0) &&
+          (fabs(x[1]) <= 1.5) &&
+          (fabs(x[2]) <= 4.0))) {
+        if (!((fabs(x[0]) <= 21.0) &&
+              (fabs(x[1]) <= 31.5) &&
+              (fabs(x[2]) <= 84.0))) {
+            *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+            return dcarc_input_status(NULL, x, NULL);
+        }
+        flags |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_DOMAIN;
+    }
+    /* rate plausibility: within one sample's allowance, else the full check over the
+     * samples elapsed (at least one) */
+    if ((s->last_api == 2u) &&
+        !((fabs(x[0] - s->x_last[0]) <= 0.0015) &&
+                  (fabs(x[1] - s->x_last[1]) <= 0.004)) &&
+        !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                       : (s->k_last - k)))) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
+        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
+    }
+    t = (dcarc_real)k * DCARC_THIRD_ORDER_INTEGRAL_SAMPLE_TIME;
+    dcarc_third_order_integral__k_reference(&t, yd);
+#ifdef DCARC_DIAG
+    dcarc_third_order_integral__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
+                                               xc_new, dg.tau, &dg.xi, dg.x_xi, &dg.alpha_a,
+                                               &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
+                                               &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
+                                               dg.phi_x);
+#else
+    dcarc_third_order_integral__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
+#endif
+    /* the new values into *s and *u when all are finite
+     * (theta_hat_next is: the projection clamps it) */
+    if (!isfinite(u_new) ||
+        !dcarc_finite(xc_new, DCARC_THIRD_ORDER_INTEGRAL_NC)) {
+        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
         return DCARC_THIRD_ORDER_INTEGRAL_ERR_NUMERIC;
     }
     for (i = 0; i < DCARC_THIRD_ORDER_INTEGRAL_NP; ++i) {
@@ -166,129 +345,16 @@ static int dcarc_commit(dcarc_third_order_integral_state *s, dcarc_real u_new,
     }
     s->t_last = t;
     s->k_last = k;
-    s->last_api = api;
+    s->last_api = 2u;
     s->u_last = u_new;
     s->flags = flags;
     s->flags_seen |= flags;
     s->steps += 1UL;
+#ifdef DCARC_DIAG
+    s->diag = dg;
+#endif
     *u = u_new;
     return DCARC_THIRD_ORDER_INTEGRAL_OK;
-}
-
-int dcarc_third_order_integral_step(dcarc_third_order_integral_state *s, dcarc_real t,
-                                    const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
-{
-    dcarc_real u_new = 0.0;
-    dcarc_real th_new[DCARC_THIRD_ORDER_INTEGRAL_NP];
-    dcarc_real xc_new[1];
-    uint32_t flags;
-#ifdef DCARC_DIAG
-    dcarc_third_order_integral_diag dg;
-    int code;
-#endif
-    if (u != NULL) {
-        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
-    }
-    if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
-    }
-    if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_UNINIT;
-    }
-    if (!isfinite(t) ||
-        !dcarc_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX) ||
-        !dcarc_finite(yd, DCARC_THIRD_ORDER_INTEGRAL_NYD)) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
-    }
-    if (!dcarc_plausible(x, yd) ||
-        ((s->last_api == 1u) &&
-         !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
-                              DCARC_THIRD_ORDER_INTEGRAL_SAMPLE_TIME))) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
-    }
-    flags = dcarc_domain_flags(x);
-    /* the time window the guarantee covers, half a sample wider on each side */
-    if ((t < -5e-05) || (t > 20.00005)) {
-        flags |= DCARC_THIRD_ORDER_INTEGRAL_FLAG_OUT_OF_TIME;
-    }
-    xc_new[0] = 0.0;
-#ifdef DCARC_DIAG
-    dcarc_third_order_integral__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
-                                               xc_new, dg.tau, &dg.xi, dg.x_xi, &dg.alpha_a,
-                                               &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
-                                               &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
-                                               dg.phi_x);
-#else
-    dcarc_third_order_integral__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-#endif
-#ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
-    if (code == DCARC_THIRD_ORDER_INTEGRAL_OK) {
-        s->diag = dg;
-    }
-    return code;
-#else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, 0u, 1u, u);
-#endif
-}
-
-int dcarc_third_order_integral_step_k(dcarc_third_order_integral_state *s, uint64_t k,
-                                      const dcarc_real x[], dcarc_real *u)
-{
-    dcarc_real t;
-    dcarc_real yd[DCARC_THIRD_ORDER_INTEGRAL_NYD];
-    dcarc_real u_new = 0.0;
-    dcarc_real th_new[DCARC_THIRD_ORDER_INTEGRAL_NP];
-    dcarc_real xc_new[1];
-    uint32_t flags;
-#ifdef DCARC_DIAG
-    dcarc_third_order_integral_diag dg;
-    int code;
-#endif
-    if (u != NULL) {
-        *u = DCARC_THIRD_ORDER_INTEGRAL_SAFE_U;
-    }
-    if ((s == NULL) || (x == NULL) || (u == NULL)) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_NULL;
-    }
-    if (s->magic != DCARC_THIRD_ORDER_INTEGRAL__MAGIC) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_UNINIT;
-    }
-    /* outside the time window the guarantee covers */
-    if (k > DCARC_THIRD_ORDER_INTEGRAL_K_LAST) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_RANGE;
-    }
-    if (!dcarc_finite(x, DCARC_THIRD_ORDER_INTEGRAL_NX)) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_INPUT;
-    }
-    if (!dcarc_plausible(x, NULL) ||
-        ((s->last_api == 2u) &&
-         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
-                                                             : (s->k_last - k))))) {
-        return DCARC_THIRD_ORDER_INTEGRAL_ERR_IMPLAUSIBLE;
-    }
-    flags = dcarc_domain_flags(x);
-    t = (dcarc_real)k * DCARC_THIRD_ORDER_INTEGRAL_SAMPLE_TIME;
-    dcarc_third_order_integral__k_reference(&t, yd);
-    xc_new[0] = 0.0;
-#ifdef DCARC_DIAG
-    dcarc_third_order_integral__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
-                                               xc_new, dg.tau, &dg.xi, dg.x_xi, &dg.alpha_a,
-                                               &dg.alpha_s1, &dg.alpha_s2, &dg.k_s1,
-                                               &dg.k_s1_required, &dg.h, &dg.gain_total, dg.phi_d,
-                                               dg.phi_x);
-#else
-    dcarc_third_order_integral__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
-#endif
-#ifdef DCARC_DIAG
-    code = dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
-    if (code == DCARC_THIRD_ORDER_INTEGRAL_OK) {
-        s->diag = dg;
-    }
-    return code;
-#else
-    return dcarc_commit(s, u_new, th_new, xc_new, flags, x, t, k, 2u, u);
-#endif
 }
 
 void dcarc_third_order_integral_reference(dcarc_real t, dcarc_real yd[])
