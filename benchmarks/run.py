@@ -75,37 +75,6 @@ int main(int argc, char **argv) {
 }
 """
 
-HAND_MAIN = r"""
-#define _POSIX_C_SOURCE 199309L
-#include <stdio.h>
-#include <stdlib.h>
-#include <time.h>
-typedef struct { double theta_hat[3]; } hm_state;
-double hm_step(hm_state *s, const double x[2], const double yd[3]);
-static double now(void) { struct timespec ts; clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec; }
-int main(int argc, char **argv) {
-  long N = atol(argv[1]), k; int R = atoi(argv[2]), r;
-  hm_state s; double x[2] = {0, 0}, yd[3] = {0.0, 0.05, 0.1}, u = 0, acc = 0;
-  if (argc > 3) { /* check mode: print u for fixed inputs */
-    s.theta_hat[0] = TH0B; s.theta_hat[1] = TH0FC; s.theta_hat[2] = TH0D;
-    for (k = 0; k < 100; ++k) { x[0] = 1e-3 * (double)(k % 7); x[1] = -2e-3 * (double)(k % 5);
-      u = hm_step(&s, x, yd); printf("%.17g\n", u); }
-    return 0;
-  }
-  for (r = 0; r < R; ++r) {
-    double t0;
-    s.theta_hat[0] = TH0B; s.theta_hat[1] = TH0FC; s.theta_hat[2] = TH0D;
-    t0 = now();
-    for (k = 0; k < N; ++k) { x[0] = 1e-6 * (double)(k & 1023); u = hm_step(&s, x, yd); acc += u; }
-    printf("%.3f\n", 1e9 * (now() - t0) / (double)N);
-  }
-  fprintf(stderr, "%g\n", acc);
-  return 0;
-}
-"""
-
-
 def stats(values) -> dict:
     v = sorted(float(x) for x in values)
     return {"median": statistics.median(v), "min": v[0], "max": v[-1], "n": len(v)}
@@ -156,21 +125,6 @@ def python_call_us(fn, args, N, R) -> dict:
     return stats(times)
 
 
-def hand_constants(d) -> list:
-    lin, c = d.lin, d.spec.controller
-    k_s1 = d.gains.gain[1]
-    tm = d.theta_max - d.theta_min
-    tg = c.sample_time * d.adaptation.gamma
-    vals = {"HM_L1": lin.l[0], "HM_KS1": k_s1, "HM_BTP": (lin.B_xi.T @ lin.P_xi).item(),
-            "HM_THB": tm[0], "HM_THFC": tm[1], "HM_THD": tm[2],
-            "HM_DELTA": float(d.spec.plant.delta), "HM_EPS": c.epsilon,
-            "HM_TGB": tg[0], "HM_TGFC": tg[1], "HM_TGD": tg[2],
-            "HM_BMIN": d.theta_min[0], "HM_FCMIN": d.theta_min[1], "HM_DMIN": d.theta_min[2],
-            "HM_BMAX": d.theta_max[0], "HM_FCMAX": d.theta_max[1], "HM_DMAX": d.theta_max[2],
-            "TH0B": d.theta0[0], "TH0FC": d.theta0[1], "TH0D": d.theta0[2]}
-    return [f"-D{k}={float(v)!r}" for k, v in vals.items()]
-
-
 def bench_step_cost(work, N, R, NP) -> dict:
     from numpy_law import NumpyLaw
 
@@ -199,24 +153,6 @@ def bench_step_cost(work, N, R, NP) -> dict:
         row["ratio_casadi_over_c"] = row["casadi_python_us"]["median"] * 1e3 / row["c_ns"]["median"]
         if row["numpy_us"]:
             row["ratio_numpy_over_c"] = row["numpy_us"]["median"] * 1e3 / row["c_ns"]["median"]
-        if p.stem == "linear_motor":
-            hand = work / "hand"
-            hand.mkdir(exist_ok=True)
-            (hand / "main.c").write_text(HAND_MAIN)
-            exe = hand / "hand"
-            build.run(["gcc", "-O2", "-std=c99", *hand_constants(d), hand / "main.c",
-                       HERE / "hand_linear_motor.c", "-lm", "-o", exe])
-            # the hand-written law computes the same u as the generated one
-            check = [float(v) for v in run([exe, 1, 1, "check"]).stdout.split()]
-            mod = _wrapper(folder)
-            cc = mod.Controller()
-            cc.init([0.0, 0.0], [0.0, 0.05, 0.1])
-            for k, want in enumerate(check):
-                cc.resync()  # unrelated inputs one after the other: no rate check here
-                got = cc.step(0.0, [1e-3 * (k % 7), -2e-3 * (k % 5)], [0.0, 0.05, 0.1])
-                assert abs(got - want) <= 1e-9 * max(1.0, abs(got)), (k, got, want)
-            row["hand_c_ns"] = stats(run([exe, N, R]).stdout.split())
-            row["ratio_generated_over_hand"] = row["c_ns"]["median"] / row["hand_c_ns"]["median"]
         out[p.stem] = row
     return out
 
@@ -362,10 +298,97 @@ def bench_harness(c_duration, py_duration, mc_runs, R) -> dict:
     t0 = time.perf_counter()
     monte_carlo(d, serial, duration=2.0, jobs=1, progress=False)
     per_run = (time.perf_counter() - t0) / serial
-    return {"c_steps_per_s": stats(c_rates), "python_steps_per_s": stats(py_rates),
+    # the same run with the 10 substeps every sample took before the integration budget
+    rs10 = resolve(sc.model_copy(update={"substeps": 10}), d)
+    c10 = []
+    for _ in range(R):
+        t0 = time.perf_counter()
+        simulate.run_c(d, rs10, lib)
+        c10.append(rs10.duration / d.sample_time / (time.perf_counter() - t0))
+    return {"c_steps_per_s": stats(c_rates), "substeps": rs.substeps,
+            "c_steps_per_s_10_substeps": stats(c10),
+            "python_steps_per_s": stats(py_rates),
             "ratio_c_over_python": statistics.median(c_rates) / statistics.median(py_rates),
             "monte_carlo_runs_per_s_1s_runs": mc, "cores": os.cpu_count(),
             "monte_carlo_s_per_run_2s_1core": per_run}
+
+
+def bench_driver(work, N, R) -> dict:
+    """µs per call of the generated Python driver (ctypes), and ns per step of its batch
+    call, on linear_motor (double) along the reference."""
+    d = design(load_spec(ROOT / "examples" / "linear_motor.yaml"))
+    folder = generate(d, (ROOT / "examples" / "linear_motor.yaml").read_bytes(),
+                      work / "driver", CConfig(), force=True)
+    mod = _wrapper(folder)
+    c = mod.Controller()
+    T = d.sample_time
+    ks = np.arange(1, N + 1)
+    yds = np.array([c.reference(k * T) for k in ks])
+    xs = yds[:, : d.nx] + 0.01
+    x0 = np.array(c.reference(0.0))
+    out = {}
+    for label, conv in (("step_list", lambda a: a.tolist()), ("step_numpy", lambda a: a)):
+        xl, ydl = conv(xs), conv(yds)
+        times = []
+        for _ in range(R):
+            c.init(x0[: d.nx] + 0.01, x0)
+            t0 = time.perf_counter()
+            for i in range(N):
+                c.step(ks[i] * T, xl[i], ydl[i])
+            times.append(1e6 * (time.perf_counter() - t0) / N)
+        out[label + "_us"] = stats(times)
+    times = []
+    xl = xs.tolist()
+    for _ in range(R):
+        c.init(x0[: d.nx] + 0.01, x0)
+        t0 = time.perf_counter()
+        for i in range(N):
+            c.step_k(i + 1, xl[i])
+        times.append(1e6 * (time.perf_counter() - t0) / N)
+    out["step_k_list_us"] = stats(times)
+    for label, call in (("step_batch", lambda: c.step_batch(ks * T, xs, yds)),
+                        ("step_k_batch", lambda: c.step_k_batch(ks, xs))):
+        times = []
+        for _ in range(R):
+            c.init(x0[: d.nx] + 0.01, x0)
+            t0 = time.perf_counter()
+            u = call()
+            times.append(1e9 * (time.perf_counter() - t0) / N)
+        out[label + "_ns_per_step"] = stats(times)
+    # the batch computes what the calls do
+    c.init(x0[: d.nx] + 0.01, x0)
+    u1 = c.step_batch(ks * T, xs, yds)
+    c.init(x0[: d.nx] + 0.01, x0)
+    u2 = np.array([c.step(ks[i] * T, xs[i], yds[i]) for i in range(N)])
+    assert np.array_equal(u1, u2)
+    del u
+    return out
+
+
+def bench_side_by_side(work, N, R, n_steps) -> dict:
+    """Issue 15: the generated step against hand-written laws (benchmarks/side_by_side.py)."""
+    import side_by_side
+
+    return side_by_side.run(work, N, R, n_steps, shutil.which("arm-none-eabi-gcc") is not None)
+
+
+def bench_x86_step_k(work, N, R) -> dict:
+    """ns per step_k (double, gcc -O2) of every example with a reference: the x86 figure
+    beside the emulated instruction counts."""
+    out = {}
+    for p, d in designed_examples():
+        folder = generate(d, p.read_bytes(), work / "x86k", CConfig(), force=True)
+        name = d.name
+        src = BENCH_MAIN.replace(
+            "STEPCALL", "dcarc_NAME_step_k(&s, (uint64_t)(k % 1000) + 1u, x, &u);").replace(
+            "UNAME", name.upper()).replace("NAME", name)
+        main = work / f"x86k_{name}.c"
+        main.write_text(src)
+        exe = main.with_suffix("")
+        build.run(["gcc", "-O2", "-std=c99", f"-I{folder}", main, *build.sources(folder), "-lm",
+                   "-o", exe])
+        out[p.stem] = stats(run([exe, N, R]).stdout.split())
+    return out
 
 
 # ------------------------------------------------------------------ 5. footprint
@@ -476,7 +499,11 @@ def bench_emulated(work, n_steps, examples=None) -> dict:
 def markdown(res: dict) -> str:
     m = res["machine"]
     L = [f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, {m['gcc']}; "
-         f"{m['date']}; mode {res['mode']}.", ""]
+         f"{m['date']}; mode {res['mode']}."
+         + (f" Load average {m['load_before']:.2f} before, {m['load_after']:.2f} after the "
+            "run: the cores were shared with other work, so timings are noisy (medians, "
+            "with min–max); instruction counts are deterministic."
+            if "load_before" in m else ""), ""]
     L += ["### Controller step cost", "",
           "| example | generated C [ns] | CasADi from Python [µs] | numpy [µs] | hand C [ns] | "
           "CasADi/C | numpy/C | generated/hand |", "|---|---|---|---|---|---|---|---|"]
@@ -488,6 +515,7 @@ def markdown(res: dict) -> str:
         L.append(f"| {k} | {f(r['c_ns'])} | {f(r['casadi_python_us'])} | {f(r['numpy_us'])} | "
                  f"{f(r.get('hand_c_ns'))} | {r['ratio_casadi_over_c']:.0f}× | "
                  f"{f'{rn:.0f}×' if rn else 'n/a'} | {f'{rh:.2f}' if rh else 'n/a'} |")
+    L += side_by_side_md(res.get("side_by_side", {}))
     cg = res["callgrind"]
     L += ["", "### Instructions per step (callgrind), expensive regressor", ""]
     if "skipped" in cg:
@@ -514,7 +542,12 @@ def markdown(res: dict) -> str:
     h = res["harness"]
     L += ["", "### Harness throughput", "",
           f"- closed loop, C backend: {h['c_steps_per_s']['median']:.3g} steps/s "
-          f"(min {h['c_steps_per_s']['min']:.3g}, max {h['c_steps_per_s']['max']:.3g})",
+          f"(min {h['c_steps_per_s']['min']:.3g}, max {h['c_steps_per_s']['max']:.3g}) on "
+          f"one core, {h.get('substeps', '?')} RK4 substep(s) per sample by the integration "
+          "budget (target ≥ 1e6)"
+          + (f"; with the former fixed 10 substeps "
+             f"{h['c_steps_per_s_10_substeps']['median']:.3g} steps/s"
+             if "c_steps_per_s_10_substeps" in h else ""),
           f"- plain Python loop calling the CasADi law: {h['python_steps_per_s']['median']:.3g} "
           f"steps/s; ratio {h['ratio_c_over_python']:.0f}×",
           f"- Monte Carlo: {h['monte_carlo_runs_per_s_1s_runs']:.3g} runs/s (1 s runs, "
@@ -523,6 +556,16 @@ def markdown(res: dict) -> str:
         L.append(f"- one Monte Carlo run (2 s of plant time at T = 0.1 ms, checks "
                  f"included) costs {1e3 * h['monte_carlo_s_per_run_2s_1core']:.3g} ms of one "
                  "core: a 10⁵-run campaign is that × 10⁵ / (cores of the cluster)")
+    dr = res.get("driver")
+    if dr:
+        g = lambda key: f"{dr[key]['median']:.3g} ({dr[key]['min']:.3g}–{dr[key]['max']:.3g})"
+        L += ["", "### Python driver (ctypes), linear_motor, double", "",
+              "| call | cost, median (min–max) | target |", "|---|---|---|",
+              f"| `step(t, x, yd)`, lists | {g('step_list_us')} µs | ≤ 2 µs |",
+              f"| `step(t, x, yd)`, numpy rows | {g('step_numpy_us')} µs | ≤ 2 µs |",
+              f"| `step_k(k, x)`, list | {g('step_k_list_us')} µs | ≤ 2 µs |",
+              f"| `step_batch(t, x, yd)` | {g('step_batch_ns_per_step')} ns per step | — |",
+              f"| `step_k_batch(k, x)` | {g('step_k_batch_ns_per_step')} ns per step | — |"]
     fp = res["footprint"]
     L += ["", "### Footprint on Cortex-M4 (-Os, hard float)", ""]
     if "skipped" in fp:
@@ -555,17 +598,53 @@ def markdown(res: dict) -> str:
     if "skipped" in em:
         L.append(em["skipped"])
     elif em:
+        x86 = res.get("x86_step_k", {})
         L += ["| controller | steps | instructions min / median / max | est. cycles median "
-              "(low–high) | rate at 168 MHz, 50 % |", "|---|---|---|---|---|"]
+              "(low–high) | rate at 168 MHz, 50 % | x86-64 step_k [ns], double |",
+              "|---|---|---|---|---|---|"]
         for k, v in em.items():
+            xs_ = x86.get(k.split("/")[0])
+            x86_txt = f"{xs_['median']:.3g} ({xs_['min']:.3g}–{xs_['max']:.3g})" if xs_ else "n/a"
             i, c = v["instructions"], v.get("cycles")
             cyc = (f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']})"
                    if c else "n/a (no M0+ table)")
             rate = (f"{v['rate_168mhz_hz'] / 1e3:.4g} kHz" if "rate_168mhz_hz" in v
                     else "n/a")
             L.append(f"| {k} | {v['steps']} | {i['min']} / {i['median']:g} / {i['max']} | "
-                     f"{cyc} | {rate} |")
+                     f"{cyc} | {rate} | {x86_txt} |")
     return "\n".join(L) + "\n"
+
+
+def side_by_side_md(sbs: dict) -> list:
+    """The table of benchmarks/side_by_side.py: generated step vs hand-written law."""
+    if not sbs:
+        return []
+    L = ["", "### Generated step vs hand-written law (same maths, no checks)", "",
+         "x86-64: ns per call (gcc -O2, double), the two interleaved in one process, "
+         "median (min–max) over the repetitions; the ratio is the median of the per-"
+         "repetition ratios. Cortex-M4F: instructions per `step` (emulated, gcc -O2, single "
+         "precision), median over the steps along the reference (deterministic).", "",
+         "| law | x86 generated [ns] | x86 hand [ns] | x86 ratio (target) | M4F generated "
+         "[instr] | M4F hand [instr] | M4F ratio (target) |", "|---|---|---|---|---|---|---|"]
+    for k, v in sbs.items():
+        x = v["x86"]
+        f = lambda s: f"{s['median']:.3g} ({s['min']:.3g}–{s['max']:.3g})"
+        ok = lambda r, t: f"{r:.2f} (≤ {t}: {'met' if r <= t else 'NOT met'})"
+        m4 = v.get("m4_single")
+        m4_txt = (f"{m4['generated']['median']:g} | {m4['hand']['median']:g} | "
+                  f"{ok(m4['ratio'], v['target_m4'])}" if m4 else "n/a | n/a | n/a")
+        L.append(f"| {k} | {f(x['generated_ns'])} | {f(x['hand_ns'])} | "
+                 f"{ok(x['ratio']['median'], v['target_x86'])} | {m4_txt} |")
+    parts = [(k, v["m4_single"]["by_function"]) for k, v in sbs.items()
+             if "by_function" in v.get("m4_single", {})]
+    if parts:
+        L += ["", "Where the generated step's M4F instructions go (median step):", "",
+              "| law | API function (checks, state) | kernel (the law) | libm | hand law "
+              "(law + libm) |", "|---|---|---|---|---|"]
+        for k, bf in parts:
+            L.append(f"| {k} | {bf['api']:g} | {bf['kernel']:g} | {bf['libm']:g} | "
+                     f"{bf['hand_law']:g} + {bf['hand_libm']:g} |")
+    return L
 
 
 def plots(res: dict, out: Path) -> list:
@@ -630,9 +709,16 @@ def main(argv=None) -> int:
     os.environ.setdefault("DCARC_GEN_CACHE", str(out / "cache"))
     work = Path(tempfile.mkdtemp(prefix="dcarc-bench-"))
     res = {"mode": "smoke" if smoke else "full", "machine": machine()}
+    res["machine"]["load_before"] = os.getloadavg()[0]
     print("step cost ...", flush=True)
     res["step_cost"] = bench_step_cost(work, 20_000 if smoke else 1_000_000, 3 if smoke else 7,
                                        200 if smoke else 3000)
+    print("generated vs hand-written, side by side ...", flush=True)
+    res["side_by_side"] = bench_side_by_side(work, 20_000 if smoke else 1_000_000,
+                                             3 if smoke else 9, 20 if smoke else 500)
+    sbs = res["side_by_side"]["linear_motor"]["x86"]
+    res["step_cost"]["linear_motor"]["hand_c_ns"] = sbs["hand_ns"]
+    res["step_cost"]["linear_motor"]["ratio_generated_over_hand"] = sbs["ratio"]["median"]
     print("callgrind ...", flush=True)
     res["callgrind"] = bench_callgrind(work, 200 if smoke else 5000)
     print("scaling ...", flush=True)
@@ -641,12 +727,17 @@ def main(argv=None) -> int:
     print("harness ...", flush=True)
     res["harness"] = bench_harness(0.2 if smoke else 5.0, 0.01 if smoke else 0.2,
                                    2 if smoke else 20, 2 if smoke else 5)
+    print("driver ...", flush=True)
+    res["driver"] = bench_driver(work, 2_000 if smoke else 20_000, 3 if smoke else 7)
     print("footprint ...", flush=True)
     res["footprint"] = bench_footprint(work)
     res["float_printer"] = bench_float_printer(work)
     print("emulated Cortex-M ...", flush=True)
     res["emulated"] = bench_emulated(work, 20 if smoke else 500,
                                      ["linear_motor"] if smoke else None)
+    res["x86_step_k"] = bench_x86_step_k(work, 20_000 if smoke else 1_000_000,
+                                         3 if smoke else 7)
+    res["machine"]["load_after"] = os.getloadavg()[0]
     (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
     md = markdown(res)
     (out / "results.md").write_text(md)
@@ -669,12 +760,25 @@ What each figure means:
 
 - **Controller step cost**: median ns per `step` over 10⁶ calls in a C loop
   (`-O2`), with min–max over 7 repetitions, against the same law called as a
-  CasADi `Function` from Python, a straightforward numpy implementation
-  (`benchmarks/numpy_law.py`, checked against the generated code first), and
-  for the linear motor a hand-written C law (`benchmarks/hand_linear_motor.c`,
-  also checked to give the same u). The generated step also checks every
-  input for NaN/Inf and plausibility and every output for finiteness, which
-  the hand-written one does not.
+  CasADi `Function` from Python and a straightforward numpy implementation
+  (`benchmarks/numpy_law.py`, checked against the generated code first). The
+  "hand C" column of the linear motor is the side-by-side figure below.
+- **Generated step vs hand-written law** (issue 15, `benchmarks/side_by_side.py`):
+  hand-written C laws of the same maths (`benchmarks/hand_linear_motor.c`, and
+  `benchmarks/hand_expensive.c` for the trigonometric law of
+  `benchmarks/expensive_regressor.yaml`; `hand_law.h`: double, or float with
+  `-DHM_SINGLE`), with none of the generated step's checks (NULL, state magic,
+  NaN/Inf, plausibility, rate, time window, output finiteness) and none of its
+  bookkeeping (flags, last sample, step count), checked to give the generated u
+  first. x86-64: ns per call over the same 2048 inputs along the reference, the
+  two interleaved in one process (the ratio is the median of the per-repetition
+  ratios); Cortex-M4F: instructions per `step` in the emulator, single precision,
+  split by where they run (the API function with its checks, the kernel, libm).
+  Targets: ×1.15 on x86-64, ×1.3 on the M4F.
+- **Python driver**: µs per call of the generated ctypes driver (`step`,
+  `step_k`: preallocated argument buffers, no argtypes conversion) and ns per
+  step of its batch calls (`step_batch`, `step_k_batch`: one C loop over N rows,
+  compiled into the driver's library only). Target: ≤ 2 µs per call.
 - **Instructions per step** (valgrind callgrind, deterministic): ARC vs DCARC
   vs DCARC with the off-line table (`step_k`) on a plant with trigonometric
   and exponential regressor terms (`benchmarks/expensive_regressor.yaml`):
@@ -682,9 +786,11 @@ What each figure means:
 - **Tool scaling**: wall time of design + rendering, and the size of the
   control law (CasADi SX instructions, lines of the printed kernel) for
   normal-form chains of order n and for the backstepping design.
-- **Harness throughput**: closed-loop controller steps per second with the
-  C backend against a plain Python loop calling the same CasADi law, and
-  Monte Carlo runs per second on all cores.
+- **Harness throughput**: closed-loop controller steps per second on one core
+  with the C backend (RK4 substeps per sample by the integration budget of
+  docs/verification.md, and with the former fixed 10) against a plain Python
+  loop calling the same CasADi law, and Monte Carlo runs per second on all
+  cores. Target: ≥ 10⁶ steps/s.
 - **Single precision**: the control law printed by CasADi with `casadi_real=float`
   against dcarc-gen's own printer, compiled for Cortex-M4: CasADi keeps double
   literals and double maths (software double on an M4's single-precision FPU);
@@ -694,7 +800,8 @@ What each figure means:
   arm-none-eabi-gcc -O2 and run in the unicorn CPU emulator along the reference
   (`dcarc_gen.codegen.emulate`), with estimated M4 cycles from the Technical
   Reference Manual's per-class timings and the largest sample rate at 168 MHz with
-  half the CPU. No hardware DWT counts: this machine has no Cortex-M board.
+  half the CPU, and beside them ns per `step_k` of the same controller on x86-64
+  (double, -O2). No hardware DWT counts: this machine has no Cortex-M board.
 - **Footprint**: text/data/bss of each generated controller for Cortex-M4
   (`-Os`, hard float), double and single precision, the stack of `step`
   (its frame plus the kernel's and the largest helper's, from

@@ -156,10 +156,33 @@ def x86(d, folder: Path, hand: Path, work: Path, N: int, R: int) -> dict:
             "ratio_of_medians": statistics.median(gen) / statistics.median(hnd)}
 
 
+def _split(emu, name: str) -> dict:
+    """Instructions of the emulator's last call by where they ran: the controller's API
+    file (dcarc_<name>.c: step and its helpers), its kernel (dcarc_<name>__k_*), libm and
+    the rest (the hand-written law)."""
+    spans = sorted((a, a + n, sym) for sym, (a, n) in emu._sym.items() if n)
+    out = {"api": 0, "kernel": 0, "libm": 0, "hand_law": 0}
+    starts = [a for a, _, _ in spans]
+    import bisect
+
+    for addr, count in emu._counts.items():
+        i = bisect.bisect_right(starts, addr) - 1
+        sym = spans[i][2] if i >= 0 and addr < spans[i][1] else ""
+        if sym.startswith(f"dcarc_{name}__k_"):
+            out["kernel"] += count
+        elif sym.startswith("dcarc_") or sym in ("dcarc_finite", "dcarc_input_status"):
+            out["api"] += count
+        elif sym == "hm_step":
+            out["hand_law"] += count
+        else:
+            out["libm"] += count
+    return out
+
+
 def m4_single(d, spec_bytes: bytes, hand: Path, work: Path, n_steps: int) -> dict:
     """Instructions per step on the emulated Cortex-M4F, single precision, both laws."""
     from dcarc_gen.codegen import CConfig, generate
-    from dcarc_gen.codegen.emulate import TARGETS, Emulator, profile, reference_samples
+    from dcarc_gen.codegen.emulate import TARGETS, Emulator, build_elf, profile, reference_samples
 
     folder = generate(d, spec_bytes, work / f"sbs-m4-{d.name}", CConfig(precision="single"),
                       force=True)
@@ -168,6 +191,15 @@ def m4_single(d, spec_bytes: bytes, hand: Path, work: Path, n_steps: int) -> dic
                   yds=ref["yd"])
     if gen["init_rc"] != 0 or any(rc != 0 for rc in gen["rc"]):
         raise RuntimeError(f"{d.name}: the emulated generated step failed")
+    with tempfile.TemporaryDirectory() as tmp:  # the same run, split by function
+        emu = Emulator(build_elf(folder, Path(tmp)), "single", "m4f")
+        emu.init(ref["x0"], ref["yd0"])
+        split = []
+        for t, x, yd in zip(ref["t"], ref["x"], ref["yd"]):
+            total = emu.step(t, x, yd).instructions
+            split.append((total, _split(emu, d.name)))
+    split.sort(key=lambda item: item[0])
+    by_function = dict(split[len(split) // 2][1])
     with tempfile.TemporaryDirectory() as tmp:
         harness = Path(tmp) / "hand_harness.c"
         harness.write_text(EMU_HARNESS)
@@ -178,7 +210,13 @@ def m4_single(d, spec_bytes: bytes, hand: Path, work: Path, n_steps: int) -> dic
                         "-lm", "-o", str(elf)], check=True, capture_output=True, text=True)
         emu = Emulator(elf, "single", "m4f")
         emu.init(ref["x0"], ref["yd0"])
-        steps = [emu.step(t, x, yd) for t, x, yd in zip(ref["t"], ref["x"], ref["yd"])]
+        steps, hand_split = [], []
+        for t, x, yd in zip(ref["t"], ref["x"], ref["yd"]):
+            steps.append(emu.step(t, x, yd))
+            hs = _split(emu, d.name)
+            hand_split.append((steps[-1].instructions, hs["hand_law"], hs["libm"]))
+    hand_split.sort()
+    by_function["hand_law"], by_function["hand_libm"] = hand_split[len(hand_split) // 2][1:]
     for k, (g, h) in enumerate(zip(gen["u"], (s.u for s in steps))):
         if abs(g - h) > 1e-3 * max(1.0, abs(g)):
             raise RuntimeError(f"{d.name}: emulated hand law u = {h!r} at step {k}, "
@@ -186,7 +224,7 @@ def m4_single(d, spec_bytes: bytes, hand: Path, work: Path, n_steps: int) -> dic
     counts = [s.instructions for s in steps]
     hand_i = {"min": min(counts), "median": statistics.median(counts), "max": max(counts)}
     return {"steps": len(counts), "generated": gen["instructions"], "hand": hand_i,
-            "generated_mix": gen["mix"],
+            "generated_mix": gen["mix"], "by_function": by_function,
             "ratio": gen["instructions"]["median"] / hand_i["median"]}
 
 

@@ -39,6 +39,12 @@ def test_benchmark_smoke(tmp_path):
     lm = data["step_cost"]["linear_motor"]
     assert lm["c_ns"]["median"] > 0 and lm["hand_c_ns"]["median"] > 0
     assert "DCARC + table (step_k)" in data["callgrind"]
+    # issue 15: the side-by-side ratios, the driver and the x86 figures beside the emulated
+    for law in ("linear_motor", "expensive (trig)"):
+        assert data["side_by_side"][law]["x86"]["ratio"]["median"] > 0
+    assert data["driver"]["step_list_us"]["median"] > 0
+    assert data["harness"]["substeps"] >= 1
+    assert data["x86_step_k"]["linear_motor"]["median"] > 0
     assert all(math.isfinite(v) for v in _finite_numbers(data))
     for f in ("results.md", "step_cost.png", "scaling.png"):
         assert (tmp_path / f).stat().st_size > 0

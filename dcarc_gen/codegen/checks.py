@@ -20,7 +20,7 @@ check is left out when the printer proves every entry clamped.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -28,12 +28,12 @@ import numpy as np
 from dcarc_gen.codegen.cprinter import CFunction, CPrecision
 
 
-def range_terms(var: str, lo: Sequence[float], hi: Sequence[float], prec: CPrecision
+def range_terms(var: str, lo: Iterable[float], hi: Iterable[float], prec: CPrecision
                 ) -> list[str]:
     """``(lo_i <= var[i]) && (var[i] <= hi_i)`` per entry (``fabs(var[i]) <= hi_i`` when
     lo_i = -hi_i): each term is false for NaN and ±Inf."""
     out = []
-    for i, (a, b) in enumerate(zip(lo, hi)):
+    for i, (a, b) in enumerate(zip(list(lo), list(hi))):
         v = f"{var}[{i}]"
         if float(a) == -float(b):
             out.append(f"({prec.fn('fabs')}({v}) <= {prec.literal(float(b))})")
@@ -44,18 +44,19 @@ def range_terms(var: str, lo: Sequence[float], hi: Sequence[float], prec: CPreci
     return out
 
 
-def _inside(inner_lo: Sequence[float], inner_hi: Sequence[float], outer_lo: Sequence[float],
-            outer_hi: Sequence[float], prec: CPrecision) -> bool:
+def _inside(inner_lo: Iterable[float], inner_hi: Iterable[float], outer_lo: Iterable[float],
+            outer_hi: Iterable[float], prec: CPrecision) -> bool:
     """Whether the box [inner_lo, inner_hi] lies in [outer_lo, outer_hi] as printed in
     ``prec`` (then a value inside the inner box needs no outer check)."""
     cast = np.float32 if prec.name == "single" else np.float64
-    return bool(np.all(cast(np.asarray(outer_lo, dtype=float)) <= cast(np.asarray(
-        inner_lo, dtype=float))) and np.all(cast(np.asarray(inner_hi, dtype=float)) <= cast(
-            np.asarray(outer_hi, dtype=float))))
+    def arr(v: Iterable[float]) -> Any:
+        return cast(np.asarray(list(v), dtype=float))
+
+    return bool(np.all(arr(outer_lo) <= arr(inner_lo)) and np.all(arr(inner_hi) <= arr(outer_hi)))
 
 
 def check_context(d: Any, prec: CPrecision, lim: Any, kernels: list[CFunction],
-                  dom_lo: Sequence[float], dom_hi: Sequence[float]) -> dict[str, Any]:
+                  dom_lo: Iterable[float], dom_hi: Iterable[float]) -> dict[str, Any]:
     """Template values: the fast input conditions of step / step_k, the domain and
     envelope conditions, the rate-checked states, whether θ̂_next needs its check."""
     fabs = prec.fn("fabs")

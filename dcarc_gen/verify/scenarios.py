@@ -112,11 +112,18 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
                         f"{sc.substeps} substeps is more than this tool simulates "
                         f"({MAX_SIM_STEPS} samples)")
     transient = sc.transient if sc.transient is not None else sc.duration / 5
+    substeps = sc.substeps
+    if "substeps" not in sc.model_fields_set:  # the fewest the integration budget allows
+        from dcarc_gen.verify.integration import auto_substeps
+
+        exprs = delta_expr if isinstance(delta_expr, tuple) else (delta_expr,)
+        user_delta = any(e is not None and not isinstance(e, (int, float)) for e in exprs)
+        substeps = auto_substeps(design, modes, user_delta, sc.substeps)
     del spec
     return ResolvedScenario(name=sc.name if index == 0 else f"{sc.name}-{index}", theta=theta,
                             delta_expr=delta_expr, delta_modes=modes, x0=x0,
                             duration=float(sc.duration), noise_sigma=sigma, seed=sc.seed,
-                            substeps=sc.substeps, transient=float(transient))
+                            substeps=substeps, transient=float(transient))
 
 
 def spec_violations(rs: ResolvedScenario, design) -> list[str]:

@@ -102,6 +102,50 @@ _LIB_DIAG = "libdcarc_linear_motor_diag.so"
 _HEADERS = ["dcarc_linear_motor.h", "dcarc_linear_motor__kernel.h"]
 _CFLAGS = ("-O2",)
 _DIAG_FLAG = "-DDCARC_DIAG"
+ENVELOPE = False  # step_k takes yd (a reference envelope)
+
+# The batch calls of this driver (step_batch, step_k_batch): N steps over arrays in one C
+# call. Compiled into the driver's library only, beside the controller's sources; not part
+# of the controller's C API (the firmware does not need it).
+_BATCH_C = """\
+/* Batch calls of the Python driver of dcarc_@N@: not part of the controller's API. */
+#include "dcarc_@N@.h"
+long dcarc_@N@__batch_step(dcarc_@N@_state *s, long n, const dcarc_real *t,
+                           const dcarc_real *x, const dcarc_real *yd, dcarc_real *u,
+                           int *codes, int stop);
+long dcarc_@N@__batch_step_k(dcarc_@N@_state *s, long n, const uint64_t *k,
+                             const dcarc_real *x, const dcarc_real *yd, dcarc_real *u,
+                             int *codes, int stop);
+long dcarc_@N@__batch_step(dcarc_@N@_state *s, long n, const dcarc_real *t,
+                           const dcarc_real *x, const dcarc_real *yd, dcarc_real *u,
+                           int *codes, int stop)
+{
+    long i;
+    for (i = 0; i < n; ++i) {
+        codes[i] = dcarc_@N@_step(s, t[i], &x[i * @NX@], &yd[i * @NYD@], &u[i]);
+        if ((stop != 0) && (codes[i] != 0)) {
+            return i;
+        }
+    }
+    return n;
+}
+long dcarc_@N@__batch_step_k(dcarc_@N@_state *s, long n, const uint64_t *k,
+                             const dcarc_real *x, const dcarc_real *yd, dcarc_real *u,
+                             int *codes, int stop)
+{
+    long i;
+    (void)yd;
+    for (i = 0; i < n; ++i) {
+        codes[i] = dcarc_@N@_step_k(s, k[i], &x[i * @NX@], @YD@&u[i]);
+        if ((stop != 0) && (codes[i] != 0)) {
+            return i;
+        }
+    }
+    return n;
+}
+""".replace("@N@", NAME).replace("@NX@", str(NX)).replace("@NYD@", str(NYD)).replace(
+    "@YD@", f"&yd[i * {NYD}], " if ENVELOPE else "")
+_BATCH_FILE = f"dcarc_{NAME}__driver_batch.c"
 
 
 def _build_key(cc: str, cflags) -> str:
@@ -109,6 +153,7 @@ def _build_key(cc: str, cflags) -> str:
     h = hashlib.sha256()
     for name in SOURCES + _HEADERS:
         h.update(name.encode() + b"\0" + (_HERE / name).read_bytes() + b"\0")
+    h.update(_BATCH_FILE.encode() + b"\0" + _BATCH_C.encode() + b"\0")
     h.update("\0".join([cc, *cflags]).encode())
     return h.hexdigest()
 
@@ -210,9 +255,11 @@ def build(out_dir=None, cc=None, cflags=_CFLAGS, diag: bool = False) -> Path:
         lib = Path(out_dir) / _lib_name(diag)
     tmp = lib.with_name(f".{lib.name}.{os.getpid()}.tmp")
     stamp_tmp = tmp.with_name(tmp.name + ".build")
-    cmd = [cc, "-std=c99", *cflags, "-fPIC", "-shared", "-o", str(tmp),
-           *[str(_HERE / s) for s in SOURCES], "-lm"]
+    batch = tmp.with_name(f".{_BATCH_FILE}.{os.getpid()}.c")
+    cmd = [cc, "-std=c99", *cflags, "-fPIC", "-shared", "-o", str(tmp), "-I", str(_HERE),
+           *[str(_HERE / s) for s in SOURCES], str(batch), "-lm"]
     try:
+        batch.write_text(_BATCH_C)
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"building {_LIB} failed:\n{' '.join(cmd)}\n{proc.stderr}")
@@ -220,7 +267,7 @@ def build(out_dir=None, cc=None, cflags=_CFLAGS, diag: bool = False) -> Path:
         os.replace(tmp, lib)
         os.replace(stamp_tmp, _stamp(lib))
     finally:
-        for leftover in (tmp, stamp_tmp):
+        for leftover in (tmp, stamp_tmp, batch):
             if os.path.lexists(leftover):
                 os.unlink(leftover)
     return lib
@@ -244,6 +291,15 @@ def _array(values, size: int, what: str) -> np.ndarray:
     if arr.size != size:
         raise ValueError(f"{what}: expected {size} values, got {arr.size}")
     return arr
+
+
+def _rows(values, n: int, width: int, what: str) -> np.ndarray:
+    """``values`` as a contiguous n × width array of dcarc_real (ValueError otherwise)."""
+    arr = np.ascontiguousarray(np.asarray(values, dtype=_DTYPE))
+    if arr.size != n * width or (arr.ndim == 2 and arr.shape[1] != width) or arr.ndim > 2:
+        raise ValueError(f"{what}: expected {n} rows of {width} values, got shape "
+                         f"{arr.shape}")
+    return arr.reshape(n, width)
 
 
 def _ptr(arr: np.ndarray):
@@ -295,8 +351,46 @@ class Controller:
             raise RuntimeError("state struct layout mismatch between C and Python (a library "
                                "built with -DDCARC_DIAG needs Controller(diag=True), and the "
                                "other way round)")
-        self.state = state_type()  # zero-filled: step refuses it until init
         self._u = _REAL(0)
+        self.state = state_type()  # zero-filled: step refuses it until init
+        # the per-call fast path of step and step_k: argument buffers and references made
+        # once, the C functions called without ctypes' argtypes conversion (each argument
+        # is built here as the ctypes object of the C parameter's type)
+        self._xb, self._ydb = (_REAL * NX)(), (_REAL * NYD)()
+        self._uref = ctypes.byref(self._u)
+        self._step_fast = lib[p + "step"]
+        self._step_fast.restype = ctypes.c_int
+        self._step_k_fast = lib[p + "step_k"]
+        self._step_k_fast.restype = ctypes.c_int
+        self._batch = {}
+        for api, first in (("step", _PREAL), ("step_k", ctypes.POINTER(ctypes.c_uint64))):
+            try:
+                fn = lib[p + "_batch_" + api]
+            except AttributeError:  # a library built without the driver's batch source
+                continue
+            fn.argtypes = [ctypes.POINTER(state_type), ctypes.c_long, first, _PREAL, _PREAL,
+                           _PREAL, ctypes.POINTER(ctypes.c_int), ctypes.c_int]
+            fn.restype = ctypes.c_long
+            self._batch[api] = fn
+
+    @property
+    def state(self):
+        """The C state struct (a ctypes mirror of ``dcarc_linear_motor_state``)."""
+        return self._state
+
+    @state.setter
+    def state(self, value) -> None:
+        self._state = value
+        self._sref = ctypes.byref(value)
+
+    def _fill(self, buf, values, size: int, what: str):
+        """``values`` into the ctypes buffer ``buf`` (numpy's checks when it is not a flat
+        sequence of ``size`` numbers)."""
+        try:
+            buf[:] = values
+        except (TypeError, ValueError):
+            buf[:] = _array(values, size, what).tolist()
+        return buf
 
     def init(self, x0, yd0) -> None:
         """θ̂ ← initial estimate, x_c ← x_c(0) of [27]; x0 and yd0 are checked like step's."""
@@ -308,10 +402,8 @@ class Controller:
 
     def step(self, t, x, yd) -> float:
         """One sample: returns u and advances θ̂ and x_c (DcarcError before init)."""
-        x = _array(x, NX, "x")
-        yd = _array(yd, NYD, "yd")
-        code = self._step(ctypes.byref(self.state), _REAL(float(t)), _ptr(x), _ptr(yd),
-                          ctypes.byref(self._u))
+        code = self._step_fast(self._sref, _REAL(float(t)), self._fill(self._xb, x, NX, "x"),
+                               self._fill(self._ydb, yd, NYD, "yd"), self._uref)
         if code:
             raise DcarcError(code, "step")
         return float(self._u.value)
@@ -321,12 +413,73 @@ class Controller:
         off-line table, or evaluated at k·T (the phase k mod N with a period)."""
         if isinstance(k, bool) or int(k) != k or not 0 <= int(k) <= _K_MAX:
             raise ValueError(f"step_k: k must be an integer in [0, 2**64), got {k!r}")
-        x = _array(x, NX, "x")
-        code = self._step_k(ctypes.byref(self.state), ctypes.c_uint64(int(k)), _ptr(x),
-                            ctypes.byref(self._u))
+        code = self._step_k_fast(self._sref, ctypes.c_uint64(int(k)),
+                                 self._fill(self._xb, x, NX, "x"), self._uref)
         if code:
             raise DcarcError(code, "step_k")
         return float(self._u.value)
+
+    def step_batch(self, t, x, yd, stop_on_error: bool = True):
+        """``len(t)`` samples of :meth:`step` in one C call: t (N), x (N × NX), yd (N × NYD).
+
+        The same as calling ``step`` row after row (state, flags and statuses alike), at
+        the cost of the C loop. With ``stop_on_error`` (default) it stops at the first
+        error and raises :class:`DcarcError` (``index``: that row; the rows before it are
+        done, ``u_done`` holds their u), else runs every row and returns ``(u, codes)``
+        (u the safe value where ``codes`` is not 0); without an error it returns u.
+        """
+        tt = np.ascontiguousarray(np.asarray(t, dtype=_DTYPE).ravel())
+        n = tt.size
+        xs = _rows(x, n, NX, "x")
+        yds = _rows(yd, n, NYD, "yd")
+        return self._run_batch("step", tt, xs, yds, stop_on_error)
+
+    def step_k_batch(self, k, x, yd=None, stop_on_error: bool = True):
+        """``len(k)`` samples of :meth:`step_k` in one C call: k (N integers in [0, 2⁶⁴)),
+        x (N × NX); see :meth:`step_batch`."""
+        ka = np.asarray(k)
+        if ka.dtype.kind not in "iu" or (ka.size and ka.dtype.kind == "i" and ka.min() < 0):
+            raise ValueError("step_k_batch: k must be integers in [0, 2**64)")
+        ka = np.ascontiguousarray(ka.astype(np.uint64).ravel())
+        n = ka.size
+        xs = _rows(x, n, NX, "x")
+        if ENVELOPE:
+            if yd is None:
+                raise ValueError("step_k_batch: yd (N × NYD) is required over an envelope")
+            yds = _rows(yd, n, NYD, "yd")
+        else:
+            yds = np.zeros((n, NYD), dtype=_DTYPE)  # not read: the reference is built in
+        return self._run_batch("step_k", ka, xs, yds, stop_on_error)
+
+    def _run_batch(self, api: str, first, xs, yds, stop_on_error: bool):
+        n = first.size
+        u = np.zeros(n, dtype=_DTYPE)
+        codes = np.zeros(n, dtype=np.intc)
+        fn = self._batch.get(api)
+        if fn is None:  # a library without the batch source: the same, call by call
+            done = n
+            for i in range(n):
+                args = (first[i], xs[i]) + ((yds[i],) if api == "step" or ENVELOPE else ())
+                try:
+                    u[i] = getattr(self, api)(*(int(a) if isinstance(a, np.integer) else a
+                                                for a in args))
+                except DcarcError as exc:
+                    codes[i], u[i] = exc.code, self._u.value
+                    if stop_on_error:
+                        done = i
+                        break
+        else:
+            ptype = _PREAL if api == "step" else ctypes.POINTER(ctypes.c_uint64)
+            done = fn(self._sref, n, first.ctypes.data_as(ptype), _ptr(xs), _ptr(yds),
+                      _ptr(u), codes.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
+                      1 if stop_on_error else 0)
+        if stop_on_error:
+            if done < n:
+                err = DcarcError(int(codes[done]), f"{api} (batch row {done})")
+                err.index, err.u_done = int(done), u[:done].copy()
+                raise err
+            return u
+        return u, codes
 
     def resync(self) -> None:
         """Forget the last accepted measurement: the next step is not rate-checked (after a
