@@ -327,25 +327,36 @@ def bench_driver(work, N, R) -> dict:
     xs = yds[:, : d.nx] + 0.01
     x0 = np.array(c.reference(0.0))
     out = {}
-    for label, conv in (("step_list", lambda a: a.tolist()), ("step_numpy", lambda a: a)):
-        xl, ydl = conv(xs), conv(yds)
+    # the inputs as the caller has them (Python floats, lists or numpy rows), made before
+    # the timing: what is timed is the call
+    tl = (ks * T).tolist()
+    for label, xl, ydl in (("step_list", xs.tolist(), yds.tolist()),
+                           ("step_numpy", list(xs), list(yds))):
         times = []
         for _ in range(R):
             c.init(x0[: d.nx] + 0.01, x0)
             t0 = time.perf_counter()
             for i in range(N):
-                c.step(ks[i] * T, xl[i], ydl[i])
+                c.step(tl[i], xl[i], ydl[i])
             times.append(1e6 * (time.perf_counter() - t0) / N)
         out[label + "_us"] = stats(times)
     times = []
     xl = xs.tolist()
+    kl = ks.tolist()
     for _ in range(R):
         c.init(x0[: d.nx] + 0.01, x0)
         t0 = time.perf_counter()
         for i in range(N):
-            c.step_k(i + 1, xl[i])
+            c.step_k(kl[i], xl[i])
         times.append(1e6 * (time.perf_counter() - t0) / N)
     out["step_k_list_us"] = stats(times)
+    times = []  # the loop itself, for scale
+    for _ in range(R):
+        t0 = time.perf_counter()
+        for i in range(N):
+            (tl[i], xl[i], ydl[i])
+        times.append(1e6 * (time.perf_counter() - t0) / N)
+    out["empty_loop_us"] = stats(times)
     for label, call in (("step_batch", lambda: c.step_batch(ks * T, xs, yds)),
                         ("step_k_batch", lambda: c.step_k_batch(ks, xs))):
         times = []
@@ -565,7 +576,9 @@ def markdown(res: dict) -> str:
               f"| `step(t, x, yd)`, numpy rows | {g('step_numpy_us')} µs | ≤ 2 µs |",
               f"| `step_k(k, x)`, list | {g('step_k_list_us')} µs | ≤ 2 µs |",
               f"| `step_batch(t, x, yd)` | {g('step_batch_ns_per_step')} ns per step | — |",
-              f"| `step_k_batch(k, x)` | {g('step_k_batch_ns_per_step')} ns per step | — |"]
+              f"| `step_k_batch(k, x)` | {g('step_k_batch_ns_per_step')} ns per step | — |",
+              "", f"(The Python loop around the calls, indexing the inputs: "
+              f"{dr['empty_loop_us']['median']:.2g} µs per iteration, included above.)"]
     fp = res["footprint"]
     L += ["", "### Footprint on Cortex-M4 (-Os, hard float)", ""]
     if "skipped" in fp:
@@ -624,8 +637,9 @@ def side_by_side_md(sbs: dict) -> list:
          "median (min–max) over the repetitions; the ratio is the median of the per-"
          "repetition ratios. Cortex-M4F: instructions per `step` (emulated, gcc -O2, single "
          "precision), median over the steps along the reference (deterministic).", "",
-         "| law | x86 generated [ns] | x86 hand [ns] | x86 ratio (target) | M4F generated "
-         "[instr] | M4F hand [instr] | M4F ratio (target) |", "|---|---|---|---|---|---|---|"]
+         "| law | x86 generated [ns] | x86 hand [ns] | x86 ratio (target) | x86 instructions "
+         "generated / hand (callgrind) | M4F generated [instr] | M4F hand [instr] | M4F ratio "
+         "(target) |", "|---|---|---|---|---|---|---|---|"]
     for k, v in sbs.items():
         x = v["x86"]
         f = lambda s: f"{s['median']:.3g} ({s['min']:.3g}–{s['max']:.3g})"
@@ -633,8 +647,10 @@ def side_by_side_md(sbs: dict) -> list:
         m4 = v.get("m4_single")
         m4_txt = (f"{m4['generated']['median']:g} | {m4['hand']['median']:g} | "
                   f"{ok(m4['ratio'], v['target_m4'])}" if m4 else "n/a | n/a | n/a")
+        cg = (f"{x['generated_instructions']:.0f} / {x['hand_instructions']:.0f} = "
+              f"{x['instruction_ratio']:.2f}" if "instruction_ratio" in x else "n/a")
         L.append(f"| {k} | {f(x['generated_ns'])} | {f(x['hand_ns'])} | "
-                 f"{ok(x['ratio']['median'], v['target_x86'])} | {m4_txt} |")
+                 f"{ok(x['ratio']['median'], v['target_x86'])} | {cg} | {m4_txt} |")
     parts = [(k, v["m4_single"]["by_function"]) for k, v in sbs.items()
              if "by_function" in v.get("m4_single", {})]
     if parts:

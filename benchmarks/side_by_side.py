@@ -55,6 +55,18 @@ int main(int argc, char **argv) {
     for (i = 0; i < DCARC_UNAME_NX; ++i) X[j][i] = YD[j][i] + (dcarc_real)0.01;
   }
   for (k = 0; k < L; ++k) P[k] = k < M ? (int)k : 2 * (M - 1) - (int)k;
+  if (argc > 3 && argv[3][0] != 'c') {  /* gen / hand: N steps of one law (callgrind) */
+    if (argv[3][0] == 'g') {
+      dcarc_NAME_init(&s, X[0], YD[0]);
+      for (k = 1; k <= N; ++k) { j = P[k & (L - 1)];
+        bad += dcarc_NAME_step(&s, TT[j], X[j], YD[j], &u) != 0; acc += u; }
+    } else {
+      for (i = 0; i < HM_NP; ++i) hs.theta_hat[i] = TH0[i];
+      for (k = 1; k <= N; ++k) { j = P[k & (L - 1)]; acc += hm_step(&hs, X[j], YD[j]); }
+    }
+    fprintf(stderr, "%g\n", acc);
+    return bad != 0;
+  }
   if (argc > 3) {  /* check mode: u of both along the inputs */
     dcarc_NAME_init(&s, X[0], YD[0]);
     for (i = 0; i < HM_NP; ++i) hs.theta_hat[i] = TH0[i];
@@ -152,8 +164,34 @@ def x86(d, folder: Path, hand: Path, work: Path, N: int, R: int) -> dict:
     gen = [float(ln.split()[1]) for ln in out if ln.startswith("gen ")]
     hnd = [float(ln.split()[1]) for ln in out if ln.startswith("hand ")]
     ratios = [g / h for g, h in zip(gen, hnd)]
-    return {"generated_ns": _stats(gen), "hand_ns": _stats(hnd), "ratio": _stats(ratios),
-            "ratio_of_medians": statistics.median(gen) / statistics.median(hnd)}
+    out = {"generated_ns": _stats(gen), "hand_ns": _stats(hnd), "ratio": _stats(ratios),
+           "ratio_of_medians": statistics.median(gen) / statistics.median(hnd)}
+    out.update(_callgrind(exe, work))
+    return out
+
+
+def _callgrind(exe: Path, work: Path) -> dict:
+    """x86-64 instructions per step of each law (valgrind callgrind, deterministic): the
+    difference of a 4000- and a 2000-step run over 2000."""
+    import re
+    import shutil
+
+    if shutil.which("valgrind") is None:
+        return {}
+    out = {}
+    for law in ("gen", "hand"):
+        counts = []
+        for n in (2000, 4000):
+            cg = work / f"cg.{exe.name}.{law}.{n}"
+            subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}",
+                            str(exe), str(n), "1", law], capture_output=True, check=True)
+            m = re.search(r"^(?:summary|totals):\s*(\d+)", cg.read_text(), re.M)
+            assert m is not None
+            counts.append(int(m.group(1)))
+        out[f"{'generated' if law == 'gen' else 'hand'}_instructions"] = \
+            (counts[1] - counts[0]) / 2000
+    out["instruction_ratio"] = out["generated_instructions"] / out["hand_instructions"]
+    return out
 
 
 def _split(emu, name: str) -> dict:

@@ -24,6 +24,7 @@ from dcarc_gen.spec.yaml_source import SourceMap, load_yaml_file
 
 ExprText = Union[str, float]
 MAX_SIM_STEPS = 5_000_000  # samples of one run (and ten times that in RK4 substeps)
+SUBSTEPS_DEFAULT = 10      # RK4 substeps per sample at most when a scenario sets none
 
 
 class Scenario(BaseModel):
@@ -47,7 +48,9 @@ class Scenario(BaseModel):
     duration: float = Field(2.0, gt=0, description="seconds")
     noise: Optional[dict[str, float]] = Field(None, description="Gaussian σ per state name")
     seed: int = Field(0, ge=0)
-    substeps: int = Field(10, ge=1, le=200, description="RK4 steps per sample")
+    substeps: Optional[int] = Field(
+        None, ge=1, le=200, description="RK4 steps per sample (default: the fewest the "
+        "harness's integration budget allows, at most 10)")
     transient: Optional[float] = Field(None, ge=0, description="metrics 'after the transient' "
                                        "start here (default: a fifth of the duration)")
     reference: Optional[ExprText] = Field(None, description="the trajectory y_d(t) of this run "
@@ -146,8 +149,9 @@ def _one_problem(sc: Scenario, ctx: ScenarioContext):
     if steps < 1:
         return ("duration",), (f"{sc.duration:g} s is shorter than one sample "
                                f"(T = {T:g} s)")
-    if steps > MAX_SIM_STEPS or steps * sc.substeps > MAX_SIM_STEPS * 10:
-        return ("duration",), (f"{steps} samples × {sc.substeps} substeps is more than "
+    substeps = sc.substeps or SUBSTEPS_DEFAULT
+    if steps > MAX_SIM_STEPS or steps * substeps > MAX_SIM_STEPS * 10:
+        return ("duration",), (f"{steps} samples × {substeps} substeps is more than "
                                f"this tool simulates ({MAX_SIM_STEPS} samples)")
     if ctx.envelope and sc.reference is None:
         return ("reference",), ("the spec's reference is an envelope: every scenario brings "

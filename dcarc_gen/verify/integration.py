@@ -8,8 +8,9 @@ default (10), with
 
     ρ = max(L, ω_max),  L = sup ‖∂ẋ/∂x‖_∞ over domain × Ω_θ × time window,
 
-L bounding how fast the plant's own dynamics move (the Δ family's δ(x, t)·s included
-for every s in [−1, 1], since Σ|a_i| ≤ 1) and ω_max the largest frequency of the run's
+L bounding how fast the plant's own dynamics move (on the plant the simulators
+integrate, the Δ family included for every amplitude, frequency and phase a random
+member can take) and ω_max the largest frequency of the run's
 Δ family (its time variation). L is a sound interval bound
 (:mod:`dcarc_gen.design.intervals`), never a sample. Where no such bound exists (an
 explicit time dependence of f or φ, a scenario's own Δ expression, an operation the
@@ -51,27 +52,32 @@ def plant_lipschitz(design: Any) -> float | None:
 
 
 def _lipschitz(design: Any) -> float | None:
+    """The bound of :func:`plant_lipschitz`, on the true plant the simulators integrate
+    (:func:`dcarc_gen.verify.simulate.plant_function`, so that a change of the plant model
+    reaches it): its Jacobian in x, with θ over Ω_θ and the Δ families' amplitudes,
+    frequencies and phases over every value a random member can take."""
     from dcarc_gen.design.bounds import interval_box
     from dcarc_gen.design.intervals import IntervalProgram, Unsupported, bound_abs
+    from dcarc_gen.verify import scenarios, simulate
 
     m = design.model
-    spec = design.spec
-    bs = m.u is not None
-    s, s_u = ca.SX.sym("family_s"), ca.SX.sym("family_s_u")
-    f = m.f0 + ca.dot(m.phi, m.theta) + m.delta * s + (m.u if bs else 0)
-    if ca.depends_on(ca.vertcat(m.f0, m.phi), m.t):
+    if m.uses_time():  # an explicit t in f or φ: its rate is not bounded here
         return None
-    xs = ca.vertcat(m.x, m.u) if bs else m.x
-    xdot = ca.vertcat(m.x[1:], f) if m.n > 1 else f
-    if bs:
-        if m.fu0 is None or m.phi_u is None or m.delta_u is None or ca.depends_on(
-                ca.vertcat(m.fu0, m.phi_u), m.t):
-            return None
-        xdot = ca.vertcat(xdot, m.fu0 + ca.dot(m.phi_u, m.theta) + m.delta_u * s_u)
+    plant = simulate.plant_function(design, None, None)
+    xs = ca.SX.sym("x", plant.size1_in(1))
+    w = ca.SX.sym("w")
+    pd = ca.SX.sym("pd", plant.size1_in(4))
+    xdot = plant(m.t, xs, w, m.theta, pd)[0]
     jac = ca.jacobian(xdot, xs)
-    symbols = m.named_symbols() + [("family_s", s), ("family_s_u", s_u)]
-    box = dict(interval_box(m, spec, u=bs))
-    box["family_s"] = box["family_s_u"] = (-1.0, 1.0)
+    names = list(m.state_names) + ([design.spec.plant.input] if m.u is not None else [])
+    symbols = [(n, xs[i]) for i, n in enumerate(names)]
+    symbols += [(n, m.theta[j]) for j, n in enumerate(m.param_names)]
+    symbols += [("t", m.t), ("w", w)] + [(f"pd{i}", pd[i]) for i in range(pd.numel())]
+    box = dict(interval_box(m, design.spec, u=m.u is not None))
+    k = scenarios.N_DELTA_MODES
+    for i in range(pd.numel()):
+        kind = (i % (3 * k)) // k  # amplitude, frequency, phase of a family
+        box[f"pd{i}"] = ((-1.0, 1.0), tuple(scenarios.DELTA_OMEGA), (0.0, 2 * math.pi))[kind]
     worst = 0.0
     for i in range(jac.size1()):
         row = 0.0
@@ -82,7 +88,7 @@ def _lipschitz(design: Any) -> float | None:
             try:
                 row += bound_abs(IntervalProgram(entry, symbols), box)
             except (Unsupported, ValueError):
-                return None
+                return None  # e.g. the input w in the Jacobian: no interval for it
         worst = max(worst, row)
     return worst if math.isfinite(worst) else None
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dcarc_gen.errors import SpecError
-from dcarc_gen.spec.scenario import MAX_SIM_STEPS, Scenario
+from dcarc_gen.spec.scenario import MAX_SIM_STEPS, SUBSTEPS_DEFAULT, Scenario
 from dcarc_gen.verify.trajectory import envelope_violations
 
 N_DELTA_MODES = 3  # sinusoids in the random Δ family
@@ -107,18 +107,18 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
     if steps < 1:
         raise SpecError(("scenarios", sc.name, "duration"), f"{sc.duration:g} s is shorter "
                         f"than one sample (T = {design.sample_time:g} s)")
-    if steps * sc.substeps > MAX_SIM_STEPS * 10 or steps > MAX_SIM_STEPS:
+    substeps = sc.substeps or SUBSTEPS_DEFAULT
+    if steps * substeps > MAX_SIM_STEPS * 10 or steps > MAX_SIM_STEPS:
         raise SpecError(("scenarios", sc.name, "duration"), f"{steps} samples × "
-                        f"{sc.substeps} substeps is more than this tool simulates "
+                        f"{substeps} substeps is more than this tool simulates "
                         f"({MAX_SIM_STEPS} samples)")
     transient = sc.transient if sc.transient is not None else sc.duration / 5
-    substeps = sc.substeps
-    if "substeps" not in sc.model_fields_set:  # the fewest the integration budget allows
+    if sc.substeps is None:  # the fewest the integration budget allows
         from dcarc_gen.verify.integration import auto_substeps
 
         exprs = delta_expr if isinstance(delta_expr, tuple) else (delta_expr,)
         user_delta = any(e is not None and not isinstance(e, (int, float)) for e in exprs)
-        substeps = auto_substeps(design, modes, user_delta, sc.substeps)
+        substeps = auto_substeps(design, modes, user_delta, SUBSTEPS_DEFAULT)
     del spec
     return ResolvedScenario(name=sc.name if index == 0 else f"{sc.name}-{index}", theta=theta,
                             delta_expr=delta_expr, delta_modes=modes, x0=x0,
