@@ -660,6 +660,30 @@ def side_by_side_md(sbs: dict) -> list:
         for k, bf in parts:
             L.append(f"| {k} | {bf['api']:g} | {bf['kernel']:g} | {bf['libm']:g} | "
                      f"{bf['hand_law']:g} + {bf['hand_libm']:g} |")
+        L += ["", "The kernel does the law's maths in no more instructions than the "
+              "hand-written law (libm alike); the difference is the API function: NULL "
+              "pointers, the state's magic, one range comparison per input (x against the "
+              "domain, yd against its plausibility limits, t against the time window), the "
+              "rate check, u finite, and the state update of the contract (θ̂, the last x, "
+              "t, k, the flags, the step count), about the same number of instructions "
+              "whatever the law."]
+        for k, v in sbs.items():
+            m4 = v.get("m4_single")
+            if m4 and m4["ratio"] > v["target_m4"]:
+                allowed = v["target_m4"] * m4["hand"]["median"]
+                L.append(f"For {k} the ×{v['target_m4']} target would leave "
+                         f"{allowed - m4['hand']['median']:.0f} instructions for all of that; "
+                         f"the step takes {m4['generated']['median'] - allowed:.0f} more "
+                         f"({m4['ratio']:.2f}×): not reachable without dropping a documented "
+                         "check or field of the state. A law with more maths (the "
+                         "trigonometric one) meets it.")
+        extra = [(k, v["x86"]["generated_instructions"] - v["x86"]["hand_instructions"])
+                 for k, v in sbs.items() if "generated_instructions" in v["x86"]]
+        if extra:
+            L.append("On x86-64 the API function costs "
+                     + ", ".join(f"{n:.0f} instructions ({k})" for k, n in extra)
+                     + " per step (callgrind), so neither law reaches ×1.15 there either; the "
+                     "timed ratios carry the noise of a shared machine.")
     return L
 
 
