@@ -335,8 +335,17 @@ def kernel_functions(d: Design, prec: CPrecision, with_table: bool) -> list[CFun
             for k in kernel_sources(d, with_table)]
 
 
+def param_list(d: Design) -> str:
+    """The entries of theta_hat, in order; an unknown inertia is theta_hat[0] (theory §9)."""
+    names = d.param_names
+    if d.inertia is not None:
+        names[0] += " (the inertia theta_0, theta_hat[0]; its regressor is -y_d^(n))"
+    return ", ".join(names)
+
+
 def table_values(d: Design, t_end: float) -> np.ndarray:
-    """The off-line table: row k holds y_d .. y_d^(n) and φ_d at t = k·T."""
+    """The off-line table: row k holds y_d .. y_d^(n) and φ_d at t = k·T (ψ_d =
+    [−y_d^(n); φ_d] with an unknown inertia, theory §9)."""
     T = d.sample_time
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 0):
         raise CodegenError(f"--table: the end time must be a finite number ≥ 0, got {t_end!r}")
@@ -349,6 +358,8 @@ def table_values(d: Design, t_end: float) -> np.ndarray:
     m = d.model
     yd = ca.vertcat(*m.yd)
     phi_d = ca.substitute(m.phi, m.x, yd[: d.n])
+    if d.inertia is not None:
+        phi_d = ca.vertcat(-yd[d.n], phi_d)
     row_f = ca.Function("row", [m.t], [ca.vertcat(yd, phi_d)])
     ts = np.arange(rows, dtype=float) * T
     vals: np.ndarray = np.array(row_f.map(rows)(ca.DM(ts).T), dtype=float).reshape(cols, rows).T
@@ -570,15 +581,15 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
                     for fn in ("init", "step", "step_k")},
         "zero": prec.literal(0.0), "one": prec.literal(1.0), "theta0": literals(d.theta0),
         "state_list": ", ".join(measured_names(d)), "output_name": output_name,
-        "param_list": ", ".join(d.model.param_names),
-        "states_py": repr(measured_names(d)), "params_py": repr(list(d.model.param_names)),
+        "param_list": param_list(d),
+        "states_py": repr(measured_names(d)), "params_py": repr(d.param_names),
         "sources": sources, "sources_py": repr(sources), "kernels": kernels,
         "kernel_prefix": f"dcarc_{name}{KERNEL_PREFIX}", **names,
         "internal_macro": f"DCARC_{name.upper()}__INTERNAL",
         "kernel_guard": f"DCARC_{name.upper()}__KERNEL_H",
         "table": [] if table is None else [literals(row) for row in table],
         "table_rows": rows, "table_columns": ", ".join(
-            [f"yd{i}" for i in range(d.n + 1)] + [f"phi_{p}" for p in d.model.param_names]),
+            [f"yd{i}" for i in range(d.n + 1)] + [f"phi_{p}" for p in d.param_names]),
         "table_bytes": rows * (d.n + 1 + d.n_p) * real_bytes,
         "state_bytes": _struct_bytes(d, real_bytes),
         "description": d.spec.description or "", "law": d.law,

@@ -21,22 +21,32 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Adaptation:
-    """Ω_θ, θ̂(0) and Γ of a design (numpy arrays in parameter order)."""
+    """Ω_θ, θ̂(0) and Γ of a design (numpy arrays in parameter order).
+
+    With an unknown inertia (``inertia``) the vector is ϑ = [θ_0; θ] (theory §9):
+    entry 0 is θ_0, whose box keeps θ̂_0 ≥ θ_0,min > 0.
+    """
 
     names: tuple[str, ...]
     theta_min: FloatArray
     theta_max: FloatArray
     theta0: FloatArray
     gamma: FloatArray
+    inertia: bool = False
 
     @classmethod
     def from_spec(cls, spec: Spec, law: str) -> Adaptation:
         """The box and rates of ``spec``; ``law == "drc"`` means Γ = 0 (no adaptation)."""
-        pars = spec.plant.parameters
-        gamma = np.zeros(len(pars)) if law == "drc" else np.array(spec.gamma_vector(), float)
-        return cls(names=tuple(pars), theta_min=np.array([p.min for p in pars.values()]),
-                   theta_max=np.array([p.max for p in pars.values()]),
-                   theta0=np.array([p.theta0 for p in pars.values()]), gamma=gamma)
+        pars = list(spec.plant.parameters.values())
+        box = [(p.min, p.max, p.theta0) for p in pars]
+        inertia = spec.plant.inertia
+        if inertia is not None:
+            box.insert(0, (inertia.min, inertia.max, inertia.theta0))
+        names = spec.adapted_names()
+        gamma = np.zeros(len(names)) if law == "drc" else np.array(spec.gamma_vector(), float)
+        lo, hi, th0 = (np.array(v, dtype=float) for v in zip(*box))
+        return cls(names=tuple(names), theta_min=lo, theta_max=hi, theta0=th0, gamma=gamma,
+                   inertia=inertia is not None)
 
     @property
     def theta_M(self) -> FloatArray:

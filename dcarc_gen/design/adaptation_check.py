@@ -48,6 +48,8 @@ def adaptation_rate(spec: Spec, model: SymbolicModel, adapt: Adaptation,
     n = model.n
     yd = ca.vertcat(*model.yd)
     phi = model.phi if law == "arc" else ca.substitute(model.phi, model.x, yd[:n])
+    if adapt.inertia:   # ψ = [−y_d^(n); φ] (ARC's −a_r taken at e = 0); θ_0 ξ̇ = … − ψᵀϑ̃
+        phi = ca.vertcat(-yd[n], phi) / ca.sqrt(float(adapt.theta_min[0]))
     parts = [float(g) * phi[i] ** 2 for i, g in enumerate(adapt.gamma)]
     w2 = sum(parts[1:], parts[0])
     symbols = model.named_symbols(theta=False)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.adaptation import Adaptation, alpha_a, saturate
 from dcarc_gen.design.anti_windup import clamp, xc_box
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi, transformed
@@ -141,11 +142,17 @@ def compensator_update(loop: SampledLoop, xc: ca.SX, e1: ca.SX,
 
 def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
                       adapt: Adaptation, bounds: RegressorBounds, loop: SampledLoop,
-                      options: DesignOptions) -> LawStage:
-    """The ξ stage: CasADi functions of [33] (or ARC), its gains and Theorem 3 [38]."""
+                      options: DesignOptions,
+                      inertia: unknown_inertia.InertiaTerms | None = None) -> LawStage:
+    """The ξ stage: CasADi functions of [33] (or ARC), its gains and Theorem 3 [38].
+
+    With ``inertia`` (theory §9) θ̂ is ϑ̂ = [θ̂_0; θ̂], the regressor ψ = [−y_d^(n); φ_d]
+    (ARC: [−a_r; φ(x)]), α_a = θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 and the m part of α_s1 is
+    weighted by θ_0,n (ARC: moved into α_a as θ̂_0 m).
+    """
     c = spec.controller
     law = c.law
-    n, nc, p = spec.n, lin.n_c, model.p
+    n, nc, p = spec.n, lin.n_c, len(adapt.names)
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", n)
     xc = ca.SX.sym("xc", nc)
@@ -157,8 +164,14 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
 
     phi_x = model.at(model.phi, x, t)
     phi_d_expr = ca.densify(model.at(model.phi, xd, t))
+    m_part = unknown_inertia.m_expression(lin, e, xc)   # a_r = y_d^(n) + m (theory §9)
+    if inertia is not None:   # ψ_d = [−y_d^(n); φ_d], ψ = [−a_r; φ(x)] (theory §9)
+        phi_d_expr = ca.vertcat(-yd[n], phi_d_expr)
+        phi_x_r = ca.vertcat(-(yd[n] + m_part), phi_x)
+    else:
+        phi_x_r = phi_x
     pd = ca.SX.sym("phi_d", p)
-    phi_r = phi_x if law == "arc" else pd
+    phi_r = phi_x_r if law == "arc" else pd
     f0 = model.at(model.f0, xd if (c.known_term == "desired" and law != "arc") else x, t)
     delta = model.at(model.delta, x, t)
     Cc = ca.DM(lin.C_c)
@@ -170,21 +183,28 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     k_s1 = k_req if c.k_s1 == "auto" else ca.SX(float(c.k_s1))
     eta = c.h_smoothing if c.h_smoothing is not None else (
         H_SMOOTHING_INPUT_DYNAMICS if spec.has_input_dynamics else 0.0)
-    h = regressor_bound(adapt.theta_M, phi_r, eta) + delta  # h of [14]/[36]
+    h = _h(adapt, phi_r, eta, inertia) + delta  # h of [14]/[36]
 
-    a_a = alpha_a(yd[n], phi_r, th, f0)
+    if inertia is None:
+        a_a = alpha_a(yd[n], phi_r, th, f0)
+    elif law == "arc":   # θ̂_0 a_r − φᵀθ̂ − f_0
+        a_a = alpha_a(th[0] * (yd[n] + m_part), phi_r[1:], th[1:], f0)
+    else:                # θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 = −f_0 − ψ_dᵀϑ̂
+        a_a = alpha_a(th[0] * yd[n], phi_r[1:], th[1:], f0)
+    # the m part of a_r: weight 1 (unit gain), θ_0,n (DCARC/DRC) or in α_a (ARC)
+    w_m = 1.0 if inertia is None else (0.0 if law == "arc" else inertia.nominal)
     alpha_s1 = -k_s1 * xi
-    if nc:
-        alpha_s1 -= ca.mtimes(Cc, ca.mtimes(ca.DM(lin.A_c), xc) + ca.DM(lin.B_c) * e1)
-    if n >= 2:
-        alpha_s1 -= ca.dot(ca.DM(lin.l), e[1:n])
+    if nc and w_m:
+        alpha_s1 -= w_m * ca.mtimes(Cc, ca.mtimes(ca.DM(lin.A_c), xc) + ca.DM(lin.B_c) * e1)
+    if n >= 2 and w_m:
+        alpha_s1 -= w_m * ca.dot(ca.DM(lin.l), e[1:n])
     if lin.m:
         alpha_s1 -= ca.mtimes(ca.DM(lin.BtP), x_xi)
     alpha_s2, g_robust = robust_term(h, xi, c.epsilon, c.robust_term)
     u = saturate(a_a + alpha_s1 + alpha_s2, c.u_limit)
     tau = phi_r * xi
     theta_next = adapt.update(th, tau, c.sample_time)
-    lambda_V = float(min(lin.lambda_V_x, 2.0 * c.k_xi))   # Theorem 3 [38]
+    lambda_V = unknown_inertia.lambda_V(lin.lambda_V_x, c.k_xi, inertia)   # Theorem 3 [38]
     box = xc_box(spec, lin, lambda_V)
     xc_next = compensator_update(loop, xc, e1, box)
 
@@ -205,8 +225,18 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     ref_t = ca.substitute(ca.vertcat(*model.yd[: n + 1]), model.t, t)
     on_ref = [ca.substitute(ca.substitute(v, pd, phi_d_expr), yd, ref_t)
               for v in (k_s1, k_req, h, k_s1 + g_robust, g_robust)]
+    if nc and inertia is not None and law == "arc":  # h holds a_r, hence x_c: take x_c = 0
+        on_ref = [ca.substitute(v, xc, ca.DM.zeros(nc)) for v in on_ref]
     grid_function = ca.Function("gains_xi", [t, x], on_ref)
     given = None if c.k_s1 == "auto" else float(c.k_s1)
+    check = linear_loop_check(loop, options.gain_sweep)
+    info: dict[str, object] = {"xc_box": box}
+    scale, scale_text = 1.0, ""
+    if inertia is not None:
+        check = unknown_inertia.loop_check(lin, c.sample_time, inertia,
+                                           lambda lp: linear_loop_check(lp, options.gain_sweep))
+        info["inertia"] = inertia
+        scale, scale_text = 1.0 / inertia.minimum, f" / {inertia.name}_min"
     return LawStage(
         error="ξ", gain_name="k_s1", condition="[34]", theorem="Theorem 3",
         auto_rule="k_ξ + δ_ξ + δ_x²/(2k_0)", gain_path=("controller", "k_s1"),
@@ -217,9 +247,18 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
         terms=(("k_s1", "k_s1 (auto: k_ξ, δ_φ, i.e. the model's smoothness and the domain)"),
                (ROBUST_LABEL[c.robust_term], "epsilon")),
         lambda_V=lambda_V, epsilon_V=float(c.epsilon),
-        loop_check=linear_loop_check(loop, options.gain_sweep), grid=options.grid_xi,
+        loop_check=check, grid=options.grid_xi, gain_scale=scale, gain_scale_text=scale_text,
         hint_auto="use a smoother model (e.g. a wider tanh), a smaller domain, a shorter "
                   "sample time, or an explicit gain k_s1",
         hint_given="lower the explicit k_s1 (the certificate then says whether [34] still "
                    "holds), use a smoother model, a smaller domain or a shorter sample time",
-        info={"xc_box": box})
+        info=info)
+
+
+def _h(adapt: Adaptation, psi: ca.SX, eta: float,
+       inertia: unknown_inertia.InertiaTerms | None) -> ca.SX:
+    """The regressor part of h [14]/[36]: Σ θ_M,i |ψ_i| (with an unknown inertia the term
+    θ_0,M |ψ_0| is added; a known one, θ_0,M = 0, adds nothing: theory §9)."""
+    if inertia is None or adapt.theta_M[0] > 0:
+        return regressor_bound(adapt.theta_M, psi, eta)
+    return regressor_bound(adapt.theta_M[1:], psi[1:], eta)

@@ -23,6 +23,7 @@ import casadi as ca
 import numpy as np
 
 from dcarc_gen.design import anti_windup, domain_checks, linear, linear_spec, sampled_check
+from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
@@ -99,9 +100,24 @@ class Design:
     # -- read-only views of the parts ---------------------------------------
     n = Forward[int]("spec.n")
     n_c = Forward[int]("lin.n_c")
-    n_p = Forward[int]("model.p")
     name = Forward[str]("spec.name")
     sample_time = Forward[float]("spec.controller.sample_time")
+
+    @property
+    def n_p(self) -> int:
+        """Estimated parameters: θ, or ϑ = [θ_0; θ] with an unknown inertia (theory §9)."""
+        return len(self.adaptation.names)
+
+    @property
+    def param_names(self) -> list[str]:
+        """Names of the entries of theta_hat (the inertia first, theory §9)."""
+        return list(self.adaptation.names)
+
+    @property
+    def inertia(self) -> unknown_inertia.InertiaTerms | None:
+        """θ_0's numbers (theory §9), or None for the unit input gain of [22]."""
+        terms: unknown_inertia.InertiaTerms | None = self.stages[0].info.get("inertia")
+        return terms
 
     @property
     def nx(self) -> int:
@@ -137,8 +153,12 @@ class Design:
 
     @property
     def e1_final_bound(self) -> float:
-        """Guaranteed final |e_1| from the V bound (theory §6)."""
-        return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain)
+        """Guaranteed final |e_1| from the V bound (theory §6; ½θ_0ξ² ≥ ½θ_0,minξ², §9)."""
+        inertia = self.inertia
+        if inertia is None:
+            return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain)
+        return math.sqrt(2.0 * self.final_bound * unknown_inertia.e1_gain(self.lin,
+                                                                          inertia.minimum))
 
     def control(self, t: float, x: FloatArray | Sequence[float], xc: FloatArray | Sequence[float],
                 theta_hat: FloatArray | Sequence[float],
@@ -168,6 +188,7 @@ class LinearChoice:
     realisation: str
     requested_poles: ComplexArray
     bounds: RegressorBounds
+    inertia: unknown_inertia.InertiaTerms | None = None
 
 
 def linear_part(spec: Spec, model: SymbolicModel, law: str) -> LinearChoice:
@@ -189,7 +210,9 @@ def linear_part(spec: Spec, model: SymbolicModel, law: str) -> LinearChoice:
         A_c, B_c, C_c = linear.rescale(A_c, B_c, C_c, scaling)
     K_norm = float(np.linalg.norm(np.concatenate([C_c.ravel(), l])))
     bounds = regressor_bounds(spec, model, law, K_norm, m)
-    return LinearChoice(A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds)
+    terms = unknown_inertia.inertia_terms(spec, law, A_c, B_c, C_c, l)
+    bounds = unknown_inertia.augment_bounds(bounds, terms)   # [32] with θ_0's mismatch
+    return LinearChoice(A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds, terms)
 
 
 def lyapunov_part(spec: Spec, model: SymbolicModel, choice: LinearChoice,
@@ -322,7 +345,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     lin = lyapunov_part(spec, model, choice, options, warnings)
     loop = linear.sampled_loop(lin, c.sample_time)
 
-    stages = [normal_form_stage(spec, model, lin, adapt, bounds, loop, options)]
+    stages = [normal_form_stage(spec, model, lin, adapt, bounds, loop, options,
+                                choice.inertia)]
     if spec.has_input_dynamics:
         check_smooth(spec, model)
         stages.append(backstepping_stage(spec, model, lin, adapt, stages[0], bounds, loop,
@@ -338,6 +362,9 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     for stage in stages:
         stage.gains = sampled_check.gain_report(stage, spec)
     certified, lines = certificate(law, bounds, stages)
+    if choice.inertia is not None:
+        lines.insert(1, unknown_inertia.certificate_line(choice.inertia, stages[0].lambda_V,
+                                                         lin.lambda_V_x, c.k_xi))
     if unproved:
         certified = False
         lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
@@ -363,6 +390,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
 
     peaks = domain_checks.reference_peaks(spec, model)
     steps = domain_checks.sensor_steps(spec, model)
+    if choice.inertia is not None:   # ẋ_n = (f + u)/θ_0: fastest at θ_0,min
+        steps[spec.n - 1] /= choice.inertia.minimum
     d = Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
                   stages=stages, law=law, realisation=choice.realisation,
                   requested_poles=choice.requested_poles,
@@ -375,7 +404,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
             box=box, xi_bound=anti_windup.xi_bound(spec, lin, box),
             u_bound=anti_windup.command_bound(spec, functions["control"], reference,
                                               adapt.theta_min, adapt.theta_max, box,
-                                              model.param_names))
+                                              list(adapt.names)))
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)

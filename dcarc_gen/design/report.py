@@ -50,7 +50,7 @@ def design_json(d: Design) -> dict[str, Any]:
         "n": d.n,
         "n_c": d.n_c,
         "n_p": d.n_p,
-        "parameters": list(d.model.param_names),
+        "parameters": d.param_names,
         "states": list(d.model.state_names),
         "theta_min": _mat(d.theta_min),
         "theta_max": _mat(d.theta_max),
@@ -109,7 +109,20 @@ def design_json(d: Design) -> dict[str, Any]:
         "nyd": d.nyd,
         "epsilon_V": d.epsilon_V,
         "backstepping": _backstepping_json(d),
+        "inertia": _inertia_json(d),
     }
+
+
+def _inertia_json(d: Design) -> dict[str, Any] | None:
+    """θ_0 of theory §9 (null for the unit input gain of [22])."""
+    i = d.inertia
+    if i is None:
+        return None
+    return {"name": i.name, "min": i.minimum, "max": i.maximum, "nominal": i.nominal,
+            "mismatch": i.mismatch, "index": 0, "K_x": _mat(i.K_x.ravel()), "K_xi": i.K_xi,
+            "extra_delta_x": i.extra_delta_x, "extra_delta_xi": i.extra_delta_xi,
+            "lambda_V_xi": 2.0 * d.spec.controller.k_xi / i.maximum,
+            "loop_gain_divisor": i.minimum}
 
 
 def _backstepping_json(d: Design) -> dict[str, Any] | None:
@@ -193,12 +206,21 @@ def design_text(d: Design) -> str:
            "drc": "DRC, no adaptation (Γ = 0)"}[d.law]
     w(f"law: {law}; n = {d.n}, n_c = {d.n_c}, {d.n_p} parameter(s); T = {d.sample_time:g} s")
     w("")
-    w("Plant  ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ + u,  |Δ| ≤ δ")
+    inertia = d.inertia
+    if inertia is None:
+        w("Plant  ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ + u,  |Δ| ≤ δ")
+    else:
+        q = inertia.name
+        w(f"Plant  {q}·ẋ_n = u + f_0(x,t) + φ(x,t)ᵀθ + Δ,  |Δ| ≤ δ  (unknown inertia, theory §9)")
+        w(f"  {q} (theta_hat[0], regressor −y_d^(n){' and −m for ARC' if d.law == 'arc' else ''})"
+          f"    {q} ∈ [{inertia.minimum:g}, {inertia.maximum:g}], {q}̂(0) = {d.theta0[0]:g}, "
+          f"Γ = {d.adaptation.gamma[0]:g}, nominal {q}_n = {inertia.nominal:g} "
+          f"(Δ{q} = {inertia.mismatch:g})")
     phis, f0_text = plant_texts(d.model)
     for name, phi in phis.items():
         p = spec.plant.parameters[name]
         w(f"  φ_{name} = {phi}    θ ∈ [{p.min:g}, {p.max:g}], θ̂(0) = {p.theta0:g}, "
-          f"Γ = {d.adaptation.gamma[d.model.param_names.index(name)]:g}")
+          f"Γ = {d.adaptation.gamma[d.param_names.index(name)]:g}")
     w(f"  f_0 = {f0_text}  ({c.known_term} compensation)")
     w(f"  δ = {d.model.exprs['delta'].text}")
     w(f"  y_d(t) = {d.model.exprs['reference'].text}")
@@ -281,6 +303,15 @@ def design_text(d: Design) -> str:
     else:
         w("Theorem 3 [38]" if d.n > 1 or d.n_c else "Theorem 2 [9]")
         w(f"  λ_V = {d.lambda_V:.6g}   final bound on V: ε/λ_V = {d.final_bound:.6g}")
+        if inertia is not None:
+            q = inertia.name
+            w(f"  with V = ½x_ξᵀP_ξx_ξ + ½{q}ξ²: λ_V = min{{(λ_min(Q_ξ) − k_0)/λ_max(P_ξ) = "
+              f"{lin.lambda_V_x:.6g}, 2k_ξ/{q}_max = {2 * c.k_xi / inertia.maximum:.6g}}}; "
+              f"|e_1| from V with ½{q}ξ² ≥ ½{q}_min ξ²")
+            if d.law != "arc" and lin.m:
+                w(f"  mismatch ({q} − {q}_n)·m, m = K_x x_ξ + K_ξ ξ: ‖K_x‖ = "
+                  f"{np.linalg.norm(inertia.K_x):.6g}, |K_ξ| = {abs(inertia.K_xi):.6g}; "
+                  f"δ_x += {inertia.extra_delta_x:.6g}, δ_ξ += {inertia.extra_delta_xi:.6g}")
     w(f"  guaranteed final accuracy |e_1(∞)| ≤ {d.e1_final_bound:.6g}")
     w("")
     w("Sampled loop")
@@ -288,7 +319,8 @@ def design_text(d: Design) -> str:
     w(f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; the sampled linear loop "
       f"bears up to {bear:.6g}" if math.isfinite(bear) else
       f"  theory asks for a total gain up to {g.gain_total[1]:.6g}; sampled loop bound: n/a")
-    w(f"  (total gain)·T = {g.gain_T:.4g} sampled, proved ≤ {g.gain_T_upper:.4g}  "
+    per = "" if inertia is None else f" / {inertia.name}_min"
+    w(f"  (total gain)·T{per} = {g.gain_T:.4g} sampled, proved ≤ {g.gain_T_upper:.4g}  "
       f"(warn > {c.limits.warn_gain_T:g}, refuse > "
       f"{c.limits.max_gain_T:g});  fastest |pole|·T = {fastest_pole_T(d):.4g}")
     w(f"  spectral radius of the sampled error loop: {g.rho_at_min:.6f} (min gain) .. "

@@ -198,6 +198,7 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     k = int(np.argmax(total))
     parts = [float(gain[k])] + [float(v[k]) for v in vals[4:]]
     breakdown = tuple((label, knob, v) for (label, knob), v in zip(stage.terms, parts))
+    T = T * stage.gain_scale  # the loop gain (÷ θ_0,min with an unknown inertia)
     return GainReport(gain=_range(gain), required=_range(req), h=_range(h),
                       gain_total=(g_lo, g_hi), gain_T=g_hi * T, samples=count,
                       grid=grid_label(stage, time_dep), required_upper=req_up, h_upper=h_up,
@@ -258,9 +259,9 @@ def warnings_for(stage: LawStage, spec: Spec, lin: SlidingDesign) -> list[str]:
     assert r is not None
     out: list[str] = []
     if r.gain_T > c.limits.warn_gain_T:
-        out.append(f"total gain on {stage.error} × T = {r.gain_T:.3g} exceeds "
-                   f"{c.limits.warn_gain_T:g}: the continuous-time guarantee may not carry "
-                   "over to the sampled loop")
+        out.append(f"total gain on {stage.error} × T{stage.gain_scale_text} = "
+                   f"{r.gain_T:.3g} exceeds {c.limits.warn_gain_T:g}: the continuous-time "
+                   "guarantee may not carry over to the sampled loop")
     slow = slowest_rate(spec, lin)
     rate = decay_rate(r.rho_at_max, c.sample_time)
     if r.rho_at_max < 1 and rate < NEAR_INSTABILITY * slow:
@@ -284,7 +285,7 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
             f", {stage.condition} asks for {r.required[0]:.4g} .. {r.required[1]:.4g}"
         problem = (f"total feedback gain on {stage.error} reaches {r.gain_total[1]:.4g} "
                    f"({stage.gain_name} up to {r.gain[1]:.4g}{asks}, h up to {r.h[1]:.4g}); "
-                   f"× T = {r.gain_T:.3g} > {c.limits.max_gain_T:g}")
+                   f"× T{stage.gain_scale_text} = {r.gain_T:.3g} > {c.limits.max_gain_T:g}")
     elif r.rho_worst >= 1:
         problem = (f"the sampled loop is unstable over the gain range "
                    f"{r.gain_total[0]:.4g}..{r.gain_total[1]:.4g} on {stage.error} (spectral "
@@ -315,17 +316,20 @@ def _knob_hint(r: GainReport, hint: str) -> str:
 
 def feedforward_range(spec: Spec, model: SymbolicModel, adaptation: Adaptation,
                       samples: int) -> tuple[float, float]:
-    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ."""
+    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ
+    (with an unknown inertia α_a = −f_0 − ψ_dᵀϑ̂, ψ_d = [−y_d^(n); φ_d], theory §9)."""
     n = model.n
     t0, t1 = spec.time_window()
     ts = np.linspace(t0, t1, samples)
     yd = ca.vertcat(*model.yd)
     phi_d = ca.substitute(model.phi, model.x, yd[:n])
     base = yd[n] - ca.substitute(model.f0, model.x, yd[:n])
+    if adaptation.inertia:
+        phi_d, base = ca.vertcat(-yd[n], phi_d), base - yd[n]
     f = ca.Function("ud", [model.t], [base, phi_d])
     b, P = (np.array(v, dtype=float) for v in f.map(ts.size)(ca.DM(ts).T))
     b = b.ravel()
-    P = P.reshape(model.p, ts.size)
+    P = P.reshape(len(adaptation.names), ts.size)
     lo_th, hi_th = adaptation.theta_min[:, None], adaptation.theta_max[:, None]
     lo_t = -np.maximum(P * hi_th, P * lo_th).sum(axis=0)
     hi_t = -np.minimum(P * hi_th, P * lo_th).sum(axis=0)

@@ -52,7 +52,7 @@ class GainReport:
         Total feedback gain on the stage's error: gain + slope of the robust term
         (+ the adaptation's gain through v_s3 for z_u).
     gain_T : float
-        max gain_total × T.
+        max gain_total × T (× the stage's ``gain_scale``).
     samples : int
         Grid points the ranges were taken over.
     grid : str
@@ -149,6 +149,9 @@ class LawStage:
         right-hand side of [55] is what makes a backstepping design impractical).
     info : dict
         Stage-specific numbers for the report (ε_u, g_u, d_2, d_ξ, δ_φu, nodes).
+    gain_scale, gain_scale_text : float, str
+        The loop gain is the total gain times ``gain_scale`` (1/θ_0,min with an unknown
+        inertia, theory §9), named ``gain_scale_text`` (``" / M_min"``) in messages.
     gains : GainReport or None
         Filled in by :func:`dcarc_gen.design.sampled_check.gain_report`.
     """
@@ -172,4 +175,6 @@ class LawStage:
     terms: tuple[tuple[str, str], ...] = ()
     show_required: bool = False
     info: dict[str, Any] = field(default_factory=dict)
+    gain_scale: float = 1.0
+    gain_scale_text: str = ""
     gains: GainReport | None = None

@@ -74,7 +74,7 @@ class ScenarioContext:
     def of(cls, spec) -> ScenarioContext:
         """The context of a validated :class:`~dcarc_gen.spec.schema.Spec`."""
         indyn = spec.plant.input_dynamics
-        return cls(tuple(spec.plant.states), tuple(spec.plant.parameters), spec.plant.input,
+        return cls(tuple(spec.plant.states), tuple(spec.adapted_names()), spec.plant.input,
                    None if indyn is None else indyn.input, spec.controller.sample_time)
 
     @property

@@ -33,6 +33,7 @@ from dcarc_gen.spec.expressions import (
     parse_expression,
     to_casadi,
 )
+from dcarc_gen.spec.inertia import Inertia
 from dcarc_gen.spec.names import spec_name_problem, symbol_problem
 from dcarc_gen.spec.scenario import Scenario, ScenarioContext, scenario_problem
 from dcarc_gen.spec.validation import PathError, did_you_mean, first_error
@@ -127,6 +128,8 @@ class Plant(_Model):
     delta: ExprText = Field(0.0, description="δ(x, t) ≥ |Δ(x, t)| [2]")
     input_dynamics: Optional[InputDynamics] = Field(None, description="first-order input "
                                                     "dynamics [42]: DCARC backstepping (theory §4)")
+    inertia: Optional[Inertia] = Field(None, description="unknown inertia θ_0 of θ_0·ẋ_n = "
+                                       "u + dynamics + Δ (theory §9)")
 
     @field_validator("states")
     @classmethod
@@ -172,6 +175,9 @@ class Plant(_Model):
         named = [(x, "a state", ("plant", "states", i)) for i, x in enumerate(self.states)]
         named += [(self.input, "the input", ("plant", "input"))]
         named += [(q, "a parameter", ("plant", "parameters", q)) for q in self.parameters]
+        if self.inertia is not None:
+            _check_inertia(self)
+            named.append((self.inertia.name, "the inertia", ("plant", "inertia", "name")))
         if self.input_dynamics is not None:
             named.append((self.input_dynamics.input, "the new input",
                           ("plant", "input_dynamics", "input")))
@@ -438,9 +444,9 @@ class Spec(_Model):
 
     def _check_controller(self) -> None:
         c = self.controller
-        params = list(self.plant.parameters)
+        params = self.adapted_names()
         if isinstance(c.gamma, dict):
-            extra = [k for k in c.gamma if k not in self.plant.parameters]
+            extra = [k for k in c.gamma if k not in params]
             if extra:
                 raise PathError(("controller", "gamma", extra[0]), "not a parameter "
                                 f"(parameters: {', '.join(params)})"
@@ -526,10 +532,15 @@ class Spec(_Model):
     def has_input_dynamics(self) -> bool:
         return self.plant.input_dynamics is not None
 
+    def adapted_names(self) -> list[str]:
+        """The estimated parameters in order: the inertia θ_0 first (theory §9), then θ."""
+        inertia = self.plant.inertia
+        return ([inertia.name] if inertia is not None else []) + list(self.plant.parameters)
+
     def gamma_vector(self) -> list[float]:
-        """Γ as a list in parameter order."""
+        """Γ as a list in the order of :meth:`adapted_names`."""
         g = self.controller.gamma
-        names = list(self.plant.parameters)
+        names = self.adapted_names()
         if isinstance(g, dict):
             return [float(g[k]) for k in names]
         if isinstance(g, list):
@@ -539,6 +550,17 @@ class Spec(_Model):
     def time_window(self) -> tuple[float, float]:
         t = self.domain.get("t")
         return (float(t[0]), float(t[1])) if t else (0.0, 10.0)
+
+
+def _check_inertia(plant: Plant) -> None:
+    """The inertia's name; no input dynamics with it (theory §9)."""
+    assert plant.inertia is not None
+    _symbol_name(plant.inertia.name, "inertia name", ("plant", "inertia", "name"))
+    if plant.input_dynamics is not None:
+        raise PathError(("plant", "inertia"), "an unknown inertia with input dynamics is not "
+                        "supported: the backstepping design of [42]-[55] assumes ẋ_n = f + u; "
+                        "remove 'inertia' (divide the dynamics by a nominal mass) or the "
+                        "input dynamics")
 
 
 def _periodicity_problem(text, P: float, t0: float, count: int) -> str | None:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.verify.scenarios import ResolvedScenario, spec_violations
@@ -111,6 +112,7 @@ def normalised_theta_error(design: Design, theta_hat: np.ndarray,
         count alike, and the value lies in [0, 1] while θ̂ and θ are in Ω_θ.
     """
     width = np.asarray(design.theta_max, float) - np.asarray(design.theta_min, float)
+    width = np.where(width > 0, width, 1.0)   # a known inertia (min = max): error 0
     err = (np.asarray(theta_hat, float) - np.asarray(theta, float)) / width
     return np.sqrt(np.mean(err ** 2, axis=1))
 
@@ -181,11 +183,12 @@ def reference_table(design: Design, t: np.ndarray) -> np.ndarray:
     return np.array(ref.map(t.size)(ca.DM(t).T), dtype=float).T
 
 
-def lyapunov_signals(design: Design, log: RunLog) -> dict:
+def lyapunov_signals(design: Design, log: RunLog, theta: np.ndarray | None = None) -> dict:
     """e, ξ, V (V_ξ, or V_su with input dynamics) and its bound along a run.
 
     The bound is that of the theorem of :func:`theorem_of`, from V(0) at the first
-    sample; it uses the true state and the controller's x_c.
+    sample; it uses the true state and the controller's x_c. With an unknown inertia
+    V = ½x_ξᵀP_ξx_ξ + ½θ_0ξ² with the true θ_0 = ``theta[0]`` (theory §9).
     """
     lin = design.lin
     n, nc = design.n, design.n_c
@@ -195,7 +198,10 @@ def lyapunov_signals(design: Design, log: RunLog) -> dict:
     parts = [log.xc] if nc else []
     if n > 1:
         parts.append(e[:, : n - 1])
-    V = 0.5 * xi ** 2
+    theta0 = 1.0
+    if design.inertia is not None:
+        theta0 = float(theta[0]) if theta is not None else design.inertia.minimum
+    V = 0.5 * theta0 * xi ** 2
     if lin.m:
         x_xi = np.hstack(parts)
         V = V + 0.5 * np.einsum("ki,ij,kj->k", x_xi, lin.P_xi, x_xi)
@@ -210,7 +216,8 @@ def lyapunov_signals(design: Design, log: RunLog) -> dict:
     decay = np.exp(-lam * (log.t - log.t[0]))
     bound = decay * V[0] + (eps / lam) * (1.0 - decay)
     return {"e": e, "xi": xi, "V": V, "bound": bound,
-            "e1_bound": np.sqrt(2 * bound * lin.e1_gain),
+            "e1_bound": np.sqrt(2 * bound * (lin.e1_gain if design.inertia is None else
+                                             unknown_inertia.e1_gain(lin, theta0))),
             "yd": yd, "z_u": z_u}
 
 
@@ -246,7 +253,7 @@ def evaluate(design: Design, rs: ResolvedScenario, log: RunLog) -> RunResult:
         the box widths (:func:`normalised_theta_error`).
     """
     thm = theorem_of(design)
-    sig = lyapunov_signals(design, log)
+    sig = lyapunov_signals(design, log, rs.theta)
     e1 = sig["e"][:, 0]
     t = log.t
     after = t >= rs.transient

@@ -92,7 +92,7 @@ def run_plots(design, rs, log, result, out_dir: Path, stem: str) -> list[Path]:
 
     p = design.n_p
     fig, axes = plt.subplots(p, 1, figsize=(8, 2.0 * p + 0.5), sharex=True, squeeze=False)
-    for i, name in enumerate(design.model.param_names):
+    for i, name in enumerate(design.param_names):
         ax = axes[i, 0]
         ax.plot(t, log.theta_hat[:, i], label=f"θ̂_{name}")
         ax.axhline(rs.theta[i], color="k", ls="--", lw=1, label="true")

@@ -47,7 +47,7 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
     """Make the random choices of a scenario (seeded) and fill in defaults."""
     spec = design.spec
     rng = np.random.default_rng([sc.seed, index])
-    names = design.model.param_names
+    names = design.param_names
     lo, hi = design.theta_min, design.theta_max
     if sc.theta == "random":
         theta = rng.uniform(lo, hi)
@@ -121,7 +121,7 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
 def spec_violations(rs: ResolvedScenario, design) -> list[str]:
     """What in the scenario itself contradicts the spec's assumptions (before running)."""
     out = []
-    for name, v, lo, hi in zip(design.model.param_names, rs.theta, design.theta_min,
+    for name, v, lo, hi in zip(design.param_names, rs.theta, design.theta_min,
                                design.theta_max):
         if not lo <= v <= hi:
             out.append(f"true θ_{name} = {v:g} lies outside Ω_θ = [{lo:g}, {hi:g}] (A1)")

@@ -113,6 +113,8 @@ def _family(pd: ca.SX, t: ca.SX) -> ca.SX:
 def plant_function(design: Design, delta_expr: Any, delta_u_expr: Any = None) -> ca.Function:
     """(t, x, w, θ, pd) -> (ẋ, Δ, δ) of the true plant [22] (or [42]: x ∋ u, w = v).
 
+    With an unknown inertia θ is ϑ = [θ_0; θ] and θ_0 ẋ_n = u + f_0 + φᵀθ + Δ: the
+    true plant divides by the true θ_0 (theory §9).
     Δ = Δ_user + δ·Σ a_i sin(ω_i t + φ_i) (and likewise Δ_u with δ_u); the
     reported Δ/δ pair is the one with the larger ratio |Δ|/δ.
     """
@@ -121,13 +123,17 @@ def plant_function(design: Design, delta_expr: Any, delta_u_expr: Any = None) ->
     bs = m.u is not None
     xs = ca.vertcat(m.x, m.u) if bs else m.x
     w = ca.SX.sym("w")
-    theta = ca.SX.sym("theta", m.p)
+    inertia = design.inertia is not None
+    theta = ca.SX.sym("theta", design.n_p)
+    th = theta[1:] if inertia else theta
     pd = ca.SX.sym("pd", N_PD)
     syms = {"t": t, **{s: m.x[i] for i, s in enumerate(m.state_names)}}
     if bs:
         syms[design.spec.plant.input] = m.u
     Delta = _user_delta(delta_expr, syms, "delta") + m.delta * _family(pd[:FAMILY_SIZE], t)
-    f = m.f0 + ca.dot(m.phi, theta) + Delta + (m.u if bs else w)
+    f = m.f0 + ca.dot(m.phi, th) + Delta + (m.u if bs else w)
+    if inertia:
+        f = f / theta[0]
     xdot = ca.vertcat(m.x[1:], f) if m.n > 1 else f
     D_out, d_out = Delta, m.delta
     if bs:
