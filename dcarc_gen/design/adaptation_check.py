@@ -50,7 +50,8 @@ def adaptation_rate(spec: Spec, model: SymbolicModel, adapt: Adaptation,
     phi = model.phi if law == "arc" else ca.substitute(model.phi, model.x, yd[:n])
     if adapt.inertia:   # ψ = [−y_d^(n); φ] (ARC's −a_r taken at e = 0); θ_0 ξ̇ = … − ψᵀϑ̃
         phi = ca.vertcat(-yd[n], phi) / ca.sqrt(float(adapt.theta_min[0]))
-    parts = [float(g) * phi[i] ** 2 for i, g in enumerate(adapt.gamma)]
+    moving = adapt.theta_M > 0    # a point box (a known inertia) does not adapt
+    parts = [float(g) * phi[i] ** 2 for i, g in enumerate(adapt.gamma * moving)]
     w2 = sum(parts[1:], parts[0])
     symbols = model.named_symbols(theta=False)
     box = interval_box(model, spec, theta=False)

@@ -187,16 +187,16 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
 
     if inertia is None:
         a_a = alpha_a(yd[n], phi_r, th, f0)
-    elif law == "arc":   # θ̂_0 a_r − φᵀθ̂ − f_0
-        a_a = alpha_a(th[0] * (yd[n] + m_part), phi_r[1:], th[1:], f0)
-    else:                # θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 = −f_0 − ψ_dᵀϑ̂
+    else:                # θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 = −f_0 − ψ_dᵀϑ̂ (ARC: φ(x))
         a_a = alpha_a(th[0] * yd[n], phi_r[1:], th[1:], f0)
-    # the m part of a_r: weight 1 (unit gain), θ_0,n (DCARC/DRC) or in α_a (ARC)
-    w_m = 1.0 if inertia is None else (0.0 if law == "arc" else inertia.nominal)
+    # the m part of a_r: weight 1 (unit gain), θ_0,n (DCARC/DRC), θ̂_0 (ARC: the rest of
+    # θ̂_0 a_r, kept beside α_s1 = −k_s1 ξ − B_ξᵀP_ξx_ξ so that θ̂_0 = 1 rounds as [33])
+    w_m: float | ca.SX = 1.0 if inertia is None else (th[0] if law == "arc"
+                                                         else inertia.nominal)
     alpha_s1 = -k_s1 * xi
-    if nc and w_m:
+    if nc:
         alpha_s1 -= w_m * ca.mtimes(Cc, ca.mtimes(ca.DM(lin.A_c), xc) + ca.DM(lin.B_c) * e1)
-    if n >= 2 and w_m:
+    if n >= 2:
         alpha_s1 -= w_m * ca.dot(ca.DM(lin.l), e[1:n])
     if lin.m:
         alpha_s1 -= ca.mtimes(ca.DM(lin.BtP), x_xi)
