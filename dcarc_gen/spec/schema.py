@@ -456,8 +456,10 @@ class Spec(_Model):
                 raise PathError(("controller", "gamma"), "no adaptation rate for "
                                 f"{', '.join(absent)}")
         if isinstance(c.gamma, list) and len(c.gamma) != len(params):
+            order = (f" ({', '.join(params)}: the inertia first)"
+                     if self.plant.inertia is not None else "")
             raise PathError(("controller", "gamma"), f"{len(c.gamma)} rates for "
-                            f"{len(params)} parameters")
+                            f"{len(params)} parameters{order}")
         n = self.plant.order
         if isinstance(c.delta_phi, list) and len(c.delta_phi) != n:
             raise PathError(("controller", "delta_phi"), f"expected {n} entries (one per "
@@ -597,6 +599,9 @@ def _check_expression(spec: Spec, path: tuple, text, allowed) -> None:
     except ExpressionError as exc:
         sym = exc.symbol
         plant = spec.plant
+        if sym is not None and plant.inertia is not None and sym == plant.inertia.name:
+            raise PathError(path, f"the inertia '{sym}' cannot appear in this expression: "
+                            f"it multiplies ẋ_n ({sym}·ẋ_n = u + dynamics + Δ, theory §9)")
         if sym is not None and sym == plant.input and path == ("plant", "dynamics"):
             raise PathError(path, f"the input '{sym}' must not appear: the plant is ẋ_n = "
                             "f(x, θ, t) + Δ + u with u added by the form [22]") from None
