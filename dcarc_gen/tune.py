@@ -9,7 +9,8 @@ bounded log-space box, for a design that meets all at once:
   dynamics), √(2 (ε_V/λ_V) cᵀW⁻¹c) with W = blkdiag(P_ξ, 1) and c the e_1 row
   of C_e, i.e. the tight bound through P_ξ⁻¹, at most E;
 * ``rate``: λ_V ≥ R (when given);
-* ``gain_T``: (total gain on ξ)·T ≤ 0.5 (and on z_u with input dynamics);
+* ``gain_T``: (total gain on ξ)·T ≤ 0.5 (and on z_u with input dynamics; divided by
+  θ_0,min with an unknown inertia, whose box tune keeps as given: theory §9);
 * ``sampled``: the linearised loop sampled at T (ZOH, the generated C's update
   rules) decays at least half as fast as designed (−ln ρ / T ≥ ½·min rate);
 * ``u_max``: |α_a| along the reference for every θ̂ in Ω_θ at most U (when given).
@@ -46,7 +47,7 @@ class Candidate:
     x: np.ndarray
     margins: dict
     e1: float
-    gain: float          # max total gain (ξ, and z_u with input dynamics)
+    gain: float          # max loop gain (ξ, and z_u with input dynamics; ÷ θ_0,min)
     lambda_V: float
 
     @property
@@ -128,12 +129,12 @@ def evaluate(spec: Spec, x, accuracy, rate, u_max,
     except DcarcError:
         return Candidate(np.array(x), {"design": FAIL}, math.inf, math.inf, 0.0)
     T = spec.controller.sample_time
-    gain = d.gains.gain_total[1]
+    gain = d.gains.gain_total[1] * d.stages[0].gain_scale   # ÷ θ_0,min (theory §9)
     rho = d.gains.rho_at_max
     gT = d.gains.gain_T
     for stage in d.stages[1:]:
         assert stage.gains is not None
-        gain = max(gain, stage.gains.gain_total[1])
+        gain = max(gain, stage.gains.gain_total[1] * stage.gain_scale)
         gT = max(gT, stage.gains.gain_T)
         rho = max(rho, stage.gains.rho_at_max)
     margins = {"accuracy": math.log(accuracy / d.e1_final_bound),
@@ -296,7 +297,7 @@ def report_text(result: TuneResult, accuracy, rate, u_max) -> str:
     c = result.spec.controller
     lines.append(f"  poles {', '.join(f'{p:.4g}' for p in (c.poles or []))}; k_ξ = "
                  f"{c.k_xi:.4g}; ε = {c.epsilon:.4g}; guaranteed |e_1| ≤ {b.e1:.4g}; "
-                 f"λ_V = {b.lambda_V:.4g}; total gain {b.gain:.4g}")
+                 f"λ_V = {b.lambda_V:.4g}; total gain {b.gain:.4g}" + _per_min(result.spec))
     if not result.feasible:
         lines.append(f"  NO DESIGN: the binding constraint is '{result.binding}'")
         lines.append(f"  best guaranteed accuracy at T = {result.spec.controller.sample_time:g}"
@@ -306,6 +307,12 @@ def report_text(result: TuneResult, accuracy, rate, u_max) -> str:
     lines.append("  trade-off (sample time → best certified accuracy found): " + ", ".join(
         f"{T:.3g} s → {e:.3g}" for T, e in result.tradeoff))
     return "\n".join(lines) + "\n"
+
+
+def _per_min(spec: Spec) -> str:
+    """`` / M_min`` when the gains are divided by the smallest inertia (theory §9)."""
+    inertia = spec.plant.inertia
+    return "" if inertia is None else f" / {inertia.name}_min"
 
 
 def tradeoff_plot(result: TuneResult, path) -> None:
