@@ -297,7 +297,7 @@ def report_text(result: TuneResult, accuracy, rate, u_max) -> str:
     c = result.spec.controller
     lines.append(f"  poles {', '.join(f'{p:.4g}' for p in (c.poles or []))}; k_ξ = "
                  f"{c.k_xi:.4g}; ε = {c.epsilon:.4g}; guaranteed |e_1| ≤ {b.e1:.4g}; "
-                 f"λ_V = {b.lambda_V:.4g}; total gain {b.gain:.4g}" + _per_min(result.spec))
+                 f"λ_V = {b.lambda_V:.4g}; total gain{_per_min(result.spec)} {b.gain:.4g}")
     if not result.feasible:
         lines.append(f"  NO DESIGN: the binding constraint is '{result.binding}'")
         lines.append(f"  best guaranteed accuracy at T = {result.spec.controller.sample_time:g}"

@@ -40,9 +40,9 @@ domain:
 controller:
   law: dcarc
   sample_time: 5.0e-4       # 2 kHz
-  poles: [-20]
-  k_xi: 0.5                 # N·s/m: ξ decays at least at 2k_ξ/M_max
-  epsilon: 0.1
+  poles: [-17.12]           # tuned: `dcarc-gen tune --accuracy 0.025` (binding: accuracy)
+  k_xi: 0.926               # N·s/m: ξ decays at least at 2k_ξ/M_max
+  epsilon: 0.0576
   gamma: {M: 1.0, B: 50, Asc: 50, Ars: 5, Arc: 5, d: 50}
   k_s1: auto
   delta_phi: auto
