@@ -13,7 +13,21 @@
 # `inertia` makes the tool estimate M as theta_hat[0] (regressor −y_d''), keep the
 # nominal M_n = 0.055 kg (box middle) in α_s1, add the mismatch |M − M_n|·m to the
 # bounds of [32], use λ_V = min{…, 2k_ξ/M_max} and divide the sampled loop gain by
-# M_min: the light load is the critical case. Certified at the course's 2 kHz.
+# M_min: the light load is the critical case. Certified at the course's 2 kHz
+# (`dcarc-gen check`: (total gain)·T/M_min = 0.49, guaranteed |e_1(∞)| ≤ 24 mm;
+# the achieved error after the transient is ~30 µm RMS). With Δ = 0, M̂ (theta_hat[0]) is within
+# about 1 % of the true mass after 1 s (two periods) from M̂(0) = 0.055 kg.
+#
+# DCARC vs ARC estimating M under 1 mm/s velocity noise:
+#     dcarc-gen compare examples/linear_motor_mass.yaml --gammas 1,10 \
+#         --noise x2=0.001 --duration 3 --runs 4
+# no clear winner on any metric (RMS e_1 after the transient: DCARC −1.4 % ± 3.4 %
+# at Γ × 1, +6.5 % ± 4.1 % at Γ × 10; box-normalised θ̂ error +2 % ± 3 %, +8 % ± 8 %).
+# The mass estimate alone (6 paired noisy 3 s runs, random true θ and Δ): final
+# |M̂ − M|/M 0.94 % (DCARC) vs 0.95 % (ARC) at Γ × 1 and 1.84 % vs 1.88 % at Γ × 10.
+# Here ARC's regressor of M, −a_r = −(y_d'' + m), differs from DCARC's −y_d'' only by
+# m = −l_1 e_2, whose noise (17 × 1 mm/s) is small next to |y_d''| ≤ 16 m/s²: the
+# noise advantage of desired compensation (theory §5) is not visible at this level.
 name: linear_motor_mass
 description: Linear motor in newtons with an unknown moving mass, friction, cogging and load.
 
@@ -33,8 +47,8 @@ plant:
 reference: {expr: "0.1*(1 - cos(4*pi*t))", period: 0.5}
 
 domain:
-  x1: [-0.05, 0.25]
-  x2: [-2.0, 2.0]
+  x1: [-0.02, 0.22]
+  x2: [-1.5, 1.5]
   t: [0, 10]
 
 controller:

@@ -1,0 +1,315 @@
+/* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
+ * spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe */
+/* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
+ * after common-subexpression elimination (double precision literals and math). */
+#include <math.h>
+
+#include "dcarc_linear_motor_mass__kernel.h"
+
+/* u of [33], theta_hat and x_c after one sample from (t, x, x_c, theta_hat, y_d): projection
+ * [4], ZOH of [24] (116 CasADi instructions) */
+/* control: (t, x[2], xc[0], theta_hat[6], yd[3]) -> (u, theta_next[6], xc_next[0]) */
+void dcarc_linear_motor_mass__k_control(const dcarc_real *t, const dcarc_real *x,
+                                        const dcarc_real *xc, const dcarc_real *theta_hat,
+                                        const dcarc_real *yd, dcarc_real *u,
+                                        dcarc_real *theta_next, dcarc_real *xc_next)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real theta_hat_3 = theta_hat[3];
+    const dcarc_real theta_hat_4 = theta_hat[4];
+    const dcarc_real theta_hat_5 = theta_hat[5];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (75) */
+    w0 = theta_hat_0 * yd_2;
+    w1 = 6.283185307179586 * yd_0;
+    w1 = w1 / 0.06;
+    w2 = sin(w1);
+    w3 = w2 * theta_hat_3;
+    w4 = yd_1 * theta_hat_1;
+    w5 = yd_1 / 0.05;
+    w5 = tanh(w5);
+    w6 = w5 * theta_hat_2;
+    w4 = w4 + w6;
+    w3 = w3 - w4;
+    w1 = cos(w1);
+    w4 = w1 * theta_hat_4;
+    w3 = w3 + w4;
+    w3 = w3 + theta_hat_5;
+    w0 = w0 - w3;
+    w3 = x_0 - yd_0;
+    w4 = 17.12 * w3;
+    w6 = x_1 - yd_1;
+    w4 = w4 + w6;
+    w7 = (-16.761415759518197) * w4;
+    w6 = 0.9416000000000002 * w6;
+    w6 = w7 - w6;
+    w3 = 11.971815759518197 * w3;
+    w3 = w6 - w3;
+    w0 = w0 + w3;
+    w3 = fabs(yd_2);
+    w3 = 0.060000000000000005 * w3;
+    w6 = fabs(yd_1);
+    w6 = 0.24999999999999997 * w6;
+    w3 = w3 + w6;
+    w6 = fabs(w5);
+    w6 = 0.04999999999999999 * w6;
+    w3 = w3 + w6;
+    w6 = fabs(w2);
+    w6 = 0.04 * w6;
+    w3 = w3 + w6;
+    w6 = fabs(w1);
+    w6 = 0.04 * w6;
+    w3 = w3 + w6;
+    w3 = w3 + 0.2;
+    w3 = w3 + 0.05;
+    w3 = w3 * w3;
+    w3 = w3 * w4;
+    w3 = w3 / 0.2304;
+    w0 = w0 - w3;
+    w3 = yd_2 * w4;
+    w3 = 0.0005 * w3;
+    w3 = theta_hat_0 - w3;
+    w3 = fmax(w3, 0.025);
+    w3 = fmin(w3, 0.085);
+    w6 = yd_1 * w4;
+    w6 = 0.025 * w6;
+    w6 = theta_hat_1 - w6;
+    w6 = fmax(w6, 0.1);
+    w6 = fmin(w6, 0.35);
+    w5 = w5 * w4;
+    w5 = 0.025 * w5;
+    w5 = theta_hat_2 - w5;
+    w5 = fmax(w5, 0.1);
+    w5 = fmin(w5, 0.15);
+    w2 = w2 * w4;
+    w2 = 0.0025 * w2;
+    w2 = theta_hat_3 + w2;
+    w2 = fmax(w2, (-0.02));
+    w2 = fmin(w2, 0.02);
+    w1 = w1 * w4;
+    w1 = 0.0025 * w1;
+    w1 = theta_hat_4 + w1;
+    w1 = fmax(w1, (-0.02));
+    w1 = fmin(w1, 0.02);
+    w4 = 0.025 * w4;
+    w4 = theta_hat_5 + w4;
+    w4 = fmax(w4, (-0.1));
+    w4 = fmin(w4, 0.1);
+    /* outputs */
+    u[0] = w0;
+    theta_next[0] = w3;
+    theta_next[1] = w6;
+    theta_next[2] = w5;
+    theta_next[3] = w2;
+    theta_next[4] = w1;
+    theta_next[5] = w4;
+    (void)xc_next;
+}
+
+/* x_c(0) of [27] (0 CasADi instructions) */
+/* xc0: (x0[2], yd0[3]) -> (xc0[0]) */
+void dcarc_linear_motor_mass__k_xc0(const dcarc_real *x0, const dcarc_real *yd0, dcarc_real *xc0)
+{
+    /* inputs */
+    (void)x0;
+    (void)yd0;
+    /* intermediate terms (0) */
+    /* outputs */
+    (void)xc0;
+}
+
+/* y_d(t) and its derivatives (16 CasADi instructions) */
+/* reference: (t) -> (yd[3]) */
+void dcarc_linear_motor_mass__k_reference(const dcarc_real *t, dcarc_real *yd)
+{
+    dcarc_real w0, w1, w2;
+    /* inputs */
+    const dcarc_real t_0 = t[0];
+    /* intermediate terms (7) */
+    w0 = 12.566370614359172 * t_0;
+    w1 = cos(w0);
+    w2 = 1.0 - w1;
+    w2 = 0.1 * w2;
+    w0 = sin(w0);
+    w0 = 1.2566370614359172 * w0;
+    w1 = 15.791367041742973 * w1;
+    /* outputs */
+    yd[0] = w2;
+    yd[1] = w0;
+    yd[2] = w1;
+}
+
+#ifdef DCARC_DIAG
+
+/* as control, with the diagnostic outputs of the law (DCARC_DIAG builds) (161 CasADi
+ * instructions) */
+/* control_diag: (t, x[2], xc[0], theta_hat[6], yd[3]) -> (u, theta_next[6], xc_next[0], tau[6],
+ * xi, x_xi, alpha_a, alpha_s1, alpha_s2, k_s1, k_s1_required, h, gain_total, phi_d[6],
+ * phi_x[5]) */
+void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_real *x,
+                                             const dcarc_real *xc, const dcarc_real *theta_hat,
+                                             const dcarc_real *yd, dcarc_real *u,
+                                             dcarc_real *theta_next, dcarc_real *xc_next,
+                                             dcarc_real *tau, dcarc_real *xi, dcarc_real *x_xi,
+                                             dcarc_real *alpha_a, dcarc_real *alpha_s1,
+                                             dcarc_real *alpha_s2, dcarc_real *k_s1,
+                                             dcarc_real *k_s1_required, dcarc_real *h,
+                                             dcarc_real *gain_total, dcarc_real *phi_d,
+                                             dcarc_real *phi_x)
+{
+    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
+               w19, w20, w21, w22, w23, w24, w25, w26, w27;
+    /* inputs */
+    const dcarc_real x_0 = x[0];
+    const dcarc_real x_1 = x[1];
+    const dcarc_real theta_hat_0 = theta_hat[0];
+    const dcarc_real theta_hat_1 = theta_hat[1];
+    const dcarc_real theta_hat_2 = theta_hat[2];
+    const dcarc_real theta_hat_3 = theta_hat[3];
+    const dcarc_real theta_hat_4 = theta_hat[4];
+    const dcarc_real theta_hat_5 = theta_hat[5];
+    const dcarc_real yd_0 = yd[0];
+    const dcarc_real yd_1 = yd[1];
+    const dcarc_real yd_2 = yd[2];
+    (void)t;
+    (void)xc;
+    /* intermediate terms (92) */
+    w0 = theta_hat_0 * yd_2;
+    w1 = 6.283185307179586 * yd_0;
+    w1 = w1 / 0.06;
+    w2 = sin(w1);
+    w3 = w2 * theta_hat_3;
+    w4 = yd_1 * theta_hat_1;
+    w5 = yd_1 / 0.05;
+    w5 = tanh(w5);
+    w6 = w5 * theta_hat_2;
+    w4 = w4 + w6;
+    w3 = w3 - w4;
+    w1 = cos(w1);
+    w4 = w1 * theta_hat_4;
+    w3 = w3 + w4;
+    w3 = w3 + theta_hat_5;
+    w0 = w0 - w3;
+    w3 = x_0 - yd_0;
+    w4 = 17.12 * w3;
+    w6 = x_1 - yd_1;
+    w4 = w4 + w6;
+    w7 = (-16.761415759518197) * w4;
+    w6 = 0.9416000000000002 * w6;
+    w6 = w7 - w6;
+    w7 = 11.971815759518197 * w3;
+    w6 = w6 - w7;
+    w7 = w0 + w6;
+    w8 = fabs(yd_2);
+    w8 = 0.060000000000000005 * w8;
+    w9 = fabs(yd_1);
+    w9 = 0.24999999999999997 * w9;
+    w8 = w8 + w9;
+    w9 = fabs(w5);
+    w9 = 0.04999999999999999 * w9;
+    w8 = w8 + w9;
+    w9 = fabs(w2);
+    w9 = 0.04 * w9;
+    w8 = w8 + w9;
+    w9 = fabs(w1);
+    w9 = 0.04 * w9;
+    w8 = w8 + w9;
+    w8 = w8 + 0.2;
+    w8 = w8 + 0.05;
+    w9 = w8 * w8;
+    w10 = w9 * w4;
+    w10 = w10 / 0.2304;
+    w7 = w7 - w10;
+    w11 = yd_2 * w4;
+    w12 = 0.0005 * w11;
+    w12 = theta_hat_0 - w12;
+    w12 = fmax(w12, 0.025);
+    w12 = fmin(w12, 0.085);
+    w13 = yd_1 * w4;
+    w14 = 0.025 * w13;
+    w14 = theta_hat_1 - w14;
+    w14 = fmax(w14, 0.1);
+    w14 = fmin(w14, 0.35);
+    w15 = w5 * w4;
+    w16 = 0.025 * w15;
+    w16 = theta_hat_2 - w16;
+    w16 = fmax(w16, 0.1);
+    w16 = fmin(w16, 0.15);
+    w17 = w2 * w4;
+    w18 = 0.0025 * w17;
+    w18 = theta_hat_3 + w18;
+    w18 = fmax(w18, (-0.02));
+    w18 = fmin(w18, 0.02);
+    w19 = w1 * w4;
+    w20 = 0.0025 * w19;
+    w20 = theta_hat_4 + w20;
+    w20 = fmax(w20, (-0.02));
+    w20 = fmin(w20, 0.02);
+    w21 = 0.025 * w4;
+    w21 = theta_hat_5 + w21;
+    w21 = fmax(w21, (-0.1));
+    w21 = fmin(w21, 0.1);
+    w11 = -w11;
+    w13 = -w13;
+    w15 = -w15;
+    w10 = -w10;
+    w9 = w9 / 0.2304;
+    w9 = 16.761415759518197 + w9;
+    w22 = -yd_2;
+    w23 = -yd_1;
+    w5 = -w5;
+    w24 = -x_1;
+    w25 = x_1 / 0.05;
+    w25 = tanh(w25);
+    w25 = -w25;
+    w26 = 6.283185307179586 * x_0;
+    w26 = w26 / 0.06;
+    w27 = sin(w26);
+    w26 = cos(w26);
+    /* outputs */
+    u[0] = w7;
+    theta_next[0] = w12;
+    theta_next[1] = w14;
+    theta_next[2] = w16;
+    theta_next[3] = w18;
+    theta_next[4] = w20;
+    theta_next[5] = w21;
+    (void)xc_next;
+    tau[0] = w11;
+    tau[1] = w13;
+    tau[2] = w15;
+    tau[3] = w17;
+    tau[4] = w19;
+    tau[5] = w4;
+    xi[0] = w4;
+    x_xi[0] = w3;
+    alpha_a[0] = w0;
+    alpha_s1[0] = w6;
+    alpha_s2[0] = w10;
+    k_s1[0] = 16.761415759518197;
+    k_s1_required[0] = 16.761415759518197;
+    h[0] = w8;
+    gain_total[0] = w9;
+    phi_d[0] = w22;
+    phi_d[1] = w23;
+    phi_d[2] = w5;
+    phi_d[3] = w2;
+    phi_d[4] = w1;
+    phi_d[5] = 1.0;
+    phi_x[0] = w24;
+    phi_x[1] = w25;
+    phi_x[2] = w27;
+    phi_x[3] = w26;
+    phi_x[4] = 1.0;
+}
+#endif

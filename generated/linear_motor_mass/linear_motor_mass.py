@@ -1,0 +1,410 @@
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe; do not edit
+"""Python driver of the generated C controller ``dcarc_linear_motor_mass`` (ctypes).
+
+Builds ``libdcarc_linear_motor_mass.so`` from the C sources beside this file with the system
+C compiler (``$CC``, default ``cc``) once per content (sources, compiler, flags),
+then loads it with explicit argtypes. numpy in, numpy out. The library goes
+beside this file; when this folder is not writable, into a private cache
+(``$XDG_CACHE_HOME/dcarc-gen``, default ``~/.cache/dcarc-gen``: created 0700,
+refused unless it is yours and only yours). Its SHA-256, recorded at build time
+in ``<library>.build``, is checked before every load.
+
+    from linear_motor_mass import Controller
+    c = Controller()
+    c.init(x0, c.reference(0.0))
+    u = c.step(t, x, c.reference(t))   # or u = c.step_k(k, x) at t = k*T
+
+``Controller(diag=True)`` builds the library with ``-DDCARC_DIAG`` and exposes what the
+law computed in the last OK step as ``c.diag``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import stat
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+NAME = "linear_motor_mass"
+NX = 2
+NYD = 3
+NP = 6
+NC = 0
+SAMPLE_TIME = 0.0005
+PRECISION = "double"
+STATES = ['x1', 'x2']
+PARAMETERS = ['M', 'B', 'Asc', 'Ars', 'Arc', 'd']
+SPEC_SHA256 = "8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe"
+TABLE_ROWS = 0
+SOURCES = ['dcarc_linear_motor_mass.c', 'dcarc_linear_motor_mass__kernel.c']
+STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
+          5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
+FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}
+SAFE_U = 0.0  # what u holds after an error
+SAFE_U_HOLD = False  # True: after an error u holds the last OK command
+THETA_MIN = [0.025, 0.1, 0.1, -0.02, -0.02, -0.1]
+THETA_MAX = [0.085, 0.35, 0.15, 0.02, 0.02, 0.1]
+DOMAIN = [[-0.02, 0.22], [-1.5, 1.5]]  # the operating domain of x, [low, high] per entry
+U_LIMIT = None
+PERIOD_SAMPLES = 1000
+K_RANGE = None
+DIAG_FIELDS = [('tau', 6), ('xi', 1), ('x_xi', 1), ('alpha_a', 1), ('alpha_s1', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_s1_required', 1), ('h', 1), ('gain_total', 1), ('phi_d', 6), ('phi_x', 5)]
+_MAGIC = 0x8B55B838
+_K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
+
+_HERE = Path(__file__).resolve().parent
+_REAL = ctypes.c_double
+_DTYPE = np.float64
+_PREAL = ctypes.POINTER(_REAL)
+
+
+class DcarcError(RuntimeError):
+    """A non-zero status code from the C controller (``code``, ``status``)."""
+
+    def __init__(self, code: int, where: str):
+        self.code = code
+        self.status = STATUS.get(code, "UNKNOWN")
+        super().__init__(f"dcarc_{NAME}_{where} returned {code} ({self.status})")
+
+
+_STATE_FIELDS = [("theta_hat", _REAL * NP), ("xc", _REAL * 1), ("u_last", _REAL),
+                 ("x_last", _REAL * NX), ("t_last", _REAL),
+                 ("steps", ctypes.c_ulong), ("k_last", ctypes.c_uint64),
+                 ("magic", ctypes.c_uint32), ("flags", ctypes.c_uint32),
+                 ("flags_seen", ctypes.c_uint32), ("last_api", ctypes.c_uint32)]
+
+
+class State(ctypes.Structure):
+    """Mirror of ``dcarc_linear_motor_mass_state``."""
+
+    _fields_ = _STATE_FIELDS
+
+
+class Diag(ctypes.Structure):
+    """Mirror of ``dcarc_linear_motor_mass_diag`` (builds with ``-DDCARC_DIAG``)."""
+
+    _fields_ = [(n, _REAL * k if k > 1 else _REAL) for n, k in DIAG_FIELDS]
+
+
+class DiagState(ctypes.Structure):
+    """Mirror of ``dcarc_linear_motor_mass_state`` when built with ``-DDCARC_DIAG``."""
+
+    _fields_ = _STATE_FIELDS + [("diag", Diag)]
+
+
+_LIB = "libdcarc_linear_motor_mass.so"
+_LIB_DIAG = "libdcarc_linear_motor_mass_diag.so"
+_HEADERS = ["dcarc_linear_motor_mass.h", "dcarc_linear_motor_mass__kernel.h"]
+_CFLAGS = ("-O2",)
+_DIAG_FLAG = "-DDCARC_DIAG"
+
+
+def _build_key(cc: str, cflags) -> str:
+    """SHA-256 of what the library is built from: sources, compiler and flags."""
+    h = hashlib.sha256()
+    for name in SOURCES + _HEADERS:
+        h.update(name.encode() + b"\0" + (_HERE / name).read_bytes() + b"\0")
+    h.update("\0".join([cc, *cflags]).encode())
+    return h.hexdigest()
+
+
+def _file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _stamp(lib: Path) -> Path:
+    """The file beside ``lib`` that records its build key and SHA-256."""
+    return lib.with_name(lib.name + ".build")
+
+
+def _verified(lib: Path, key: str) -> bool:
+    """Whether ``lib`` is, byte for byte, the build of ``key`` its stamp records."""
+    try:
+        lines = _stamp(lib).read_text().splitlines()
+        fields = dict(line.split(" ", 1) for line in lines if " " in line)
+        return fields.get("key") == key and fields.get("sha256") == _file_sha256(lib)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def _private(folder: Path) -> Path:
+    """``folder`` as a folder only you can use: created 0700, else checked first."""
+    try:
+        os.mkdir(folder, 0o700)
+    except FileExistsError:
+        pass
+    st = os.lstat(folder)
+    if not stat.S_ISDIR(st.st_mode):
+        raise RuntimeError(f"{folder} is not a folder (a symbolic link?): remove it, and the "
+                           "driver creates its private cache there")
+    if st.st_uid != os.getuid():
+        raise RuntimeError(f"{folder} belongs to uid {st.st_uid}, not to you: remove it, or "
+                           "set $XDG_CACHE_HOME to a folder of yours")
+    if st.st_mode & 0o022:
+        raise RuntimeError(f"{folder} is writable by others (mode {stat.S_IMODE(st.st_mode):o}"
+                           f"); check what is in it, then remove it or chmod 700 {folder}")
+    if st.st_mode & 0o077:  # yours, readable by others: made private
+        os.chmod(folder, 0o700)
+    return folder
+
+
+def cache_dir() -> Path:
+    """The private build cache: ``$XDG_CACHE_HOME/dcarc-gen`` or ``~/.cache/dcarc-gen``."""
+    base = os.environ.get("XDG_CACHE_HOME", "")
+    if not os.path.isabs(base):
+        base = os.path.join(os.path.expanduser("~"), ".cache")
+    os.makedirs(base, mode=0o700, exist_ok=True)
+    return _private(Path(base) / "dcarc-gen")
+
+
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK)
+
+
+def _lib_name(diag: bool) -> str:
+    return _LIB_DIAG if diag else _LIB
+
+
+def _default_library(key: str, diag: bool = False) -> Path:
+    """Beside this file when its folder is writable, else in the private cache."""
+    if _writable(_HERE):
+        return _HERE / _lib_name(diag)
+    return cache_dir() / f"libdcarc_linear_motor_mass{'_diag' if diag else ''}-{key[:16]}.so"
+
+
+def build(out_dir=None, cc=None, cflags=_CFLAGS, diag: bool = False) -> Path:
+    """Compile the shared library and record its hash; return its path.
+
+    Parameters
+    ----------
+    out_dir : path, optional
+        Where to put it (default: beside this file, or the private cache when that
+        is not writable).
+    cc : str, optional
+        C compiler (default ``$CC`` or ``cc``).
+    cflags : sequence of str, optional
+        Compiler flags (default ``-O2``).
+    diag : bool
+        Build the ``DCARC_DIAG`` variant (``libdcarc_linear_motor_mass_diag.so``, adds ``-DDCARC_DIAG``).
+    """
+    cc = cc or os.environ.get("CC", "cc")
+    if diag and _DIAG_FLAG not in cflags:
+        cflags = (*cflags, _DIAG_FLAG)
+    if shutil.which(cc) is None:
+        raise RuntimeError(f"C compiler '{cc}' not found on PATH: install one (Debian/Ubuntu: "
+                           "apt-get install gcc) or set $CC to the C99 compiler to use")
+    key = _build_key(cc, tuple(cflags))
+    if out_dir is None:
+        lib = _default_library(key, diag)
+    else:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        lib = Path(out_dir) / _lib_name(diag)
+    tmp = lib.with_name(f".{lib.name}.{os.getpid()}.tmp")
+    stamp_tmp = tmp.with_name(tmp.name + ".build")
+    cmd = [cc, "-std=c99", *cflags, "-fPIC", "-shared", "-o", str(tmp),
+           *[str(_HERE / s) for s in SOURCES], "-lm"]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"building {_LIB} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        stamp_tmp.write_text(f"key {key}\nsha256 {_file_sha256(tmp)}\n")
+        os.replace(tmp, lib)
+        os.replace(stamp_tmp, _stamp(lib))
+    finally:
+        for leftover in (tmp, stamp_tmp):
+            if os.path.lexists(leftover):
+                os.unlink(leftover)
+    return lib
+
+
+def _library_path(build_if_needed: bool, diag: bool = False) -> Path:
+    """The verified library of the current sources, built when missing or stale."""
+    flags = (*_CFLAGS, _DIAG_FLAG) if diag else _CFLAGS
+    key = _build_key(os.environ.get("CC", "cc"), flags)
+    lib = _default_library(key, diag)
+    if _verified(lib, key):
+        return lib
+    if not build_if_needed:
+        raise RuntimeError(f"no verified build of the current sources at {lib}: call build(), "
+                           "or pass lib_path to load a library you built")
+    return build(diag=diag)
+
+
+def _array(values, size: int, what: str) -> np.ndarray:
+    arr = np.ascontiguousarray(np.asarray(values, dtype=_DTYPE).ravel())
+    if arr.size != size:
+        raise ValueError(f"{what}: expected {size} values, got {arr.size}")
+    return arr
+
+
+def _ptr(arr: np.ndarray):
+    return arr.ctypes.data_as(_PREAL)
+
+
+class Controller:
+    """One instance of the controller (its own state struct).
+
+    Parameters
+    ----------
+    lib_path : path, optional
+        A prebuilt shared library, loaded as it is; by default the verified build
+        of the sources beside this file (built once, see :func:`build`).
+    build_if_needed : bool
+        Build that library when it is missing or stale (else an error).
+    diag : bool
+        Use the ``DCARC_DIAG`` build: :attr:`diag` holds the law's internals.
+    """
+
+    NX, NYD, NP, NC, SAMPLE_TIME = NX, NYD, NP, NC, SAMPLE_TIME
+    STATES, PARAMETERS, PRECISION, TABLE_ROWS = STATES, PARAMETERS, PRECISION, TABLE_ROWS
+
+    def __init__(self, lib_path=None, build_if_needed: bool = True, diag: bool = False):
+        path = Path(lib_path) if lib_path else _library_path(build_if_needed, diag)
+        self.lib = lib = ctypes.CDLL(str(path))
+        self._diag = diag
+        state_type = DiagState if diag else State
+        p = f"dcarc_{NAME}_"
+        self._init = getattr(lib, p + "init")
+        self._init.argtypes = [ctypes.POINTER(state_type), _PREAL, _PREAL]
+        self._init.restype = ctypes.c_int
+        self._step = getattr(lib, p + "step")
+        self._step.argtypes = [ctypes.POINTER(state_type), _REAL, _PREAL, _PREAL, _PREAL]
+        self._step.restype = ctypes.c_int
+        self._step_k = getattr(lib, p + "step_k")
+        self._step_k.argtypes = [ctypes.POINTER(state_type), ctypes.c_uint64, _PREAL, _PREAL]
+        self._step_k.restype = ctypes.c_int
+        self._reference = getattr(lib, p + "reference")
+        self._reference.argtypes = [_REAL, _PREAL]
+        self._reference.restype = None
+        self._out_of_domain = getattr(lib, p + "out_of_domain")
+        self._out_of_domain.argtypes = [ctypes.POINTER(state_type)]
+        self._out_of_domain.restype = ctypes.c_int
+        size = getattr(lib, p + "state_size")
+        size.argtypes = []
+        size.restype = ctypes.c_size_t
+        if size() != ctypes.sizeof(state_type):
+            raise RuntimeError("state struct layout mismatch between C and Python (a library "
+                               "built with -DDCARC_DIAG needs Controller(diag=True), and the "
+                               "other way round)")
+        self.state = state_type()  # zero-filled: step refuses it until init
+        self._u = _REAL(0)
+
+    def init(self, x0, yd0) -> None:
+        """θ̂ ← initial estimate, x_c ← x_c(0) of [27]; x0 and yd0 are checked like step's."""
+        x0 = _array(x0, NX, "x0")
+        yd0 = _array(yd0, NYD, "yd0")
+        code = self._init(ctypes.byref(self.state), _ptr(x0), _ptr(yd0))
+        if code:
+            raise DcarcError(code, "init")
+
+    def step(self, t, x, yd) -> float:
+        """One sample: returns u and advances θ̂ and x_c (DcarcError before init)."""
+        x = _array(x, NX, "x")
+        yd = _array(yd, NYD, "yd")
+        code = self._step(ctypes.byref(self.state), _REAL(float(t)), _ptr(x), _ptr(yd),
+                          ctypes.byref(self._u))
+        if code:
+            raise DcarcError(code, "step")
+        return float(self._u.value)
+
+    def step_k(self, k: int, x) -> float:
+        """One sample at t = k·T (k the sample count, 0 ≤ k < 2⁶⁴): the reference from the
+        off-line table, or evaluated at k·T (the phase k mod N with a period)."""
+        if isinstance(k, bool) or int(k) != k or not 0 <= int(k) <= _K_MAX:
+            raise ValueError(f"step_k: k must be an integer in [0, 2**64), got {k!r}")
+        x = _array(x, NX, "x")
+        code = self._step_k(ctypes.byref(self.state), ctypes.c_uint64(int(k)), _ptr(x),
+                            ctypes.byref(self._u))
+        if code:
+            raise DcarcError(code, "step_k")
+        return float(self._u.value)
+
+    def resync(self) -> None:
+        """Forget the last accepted measurement: the next step is not rate-checked (after a
+        known jump of the sensor, or between unrelated test inputs; in C: s.last_api = 0)."""
+        self.state.last_api = 0
+
+    def reference(self, t) -> np.ndarray:
+        """y_d(t), y_d'(t), … (NYD values)."""
+        out = np.zeros(NYD, dtype=_DTYPE)
+        self._reference(_REAL(float(t)), _ptr(out))
+        return out
+
+    @property
+    def initialised(self) -> bool:
+        """Whether init has accepted this state (step refuses it otherwise)."""
+        return int(self.state.magic) == _MAGIC
+
+    @property
+    def theta_hat(self) -> np.ndarray:
+        return np.array(self.state.theta_hat[:], dtype=_DTYPE)
+
+    @theta_hat.setter
+    def theta_hat(self, values) -> None:
+        """Set θ̂ (finite and inside [THETA_MIN, THETA_MAX], else ValueError)."""
+        arr = _array(values, NP, "theta_hat")
+        given = np.asarray(values, dtype=float).ravel()
+        if not np.all(np.isfinite(given)):
+            raise ValueError(f"theta_hat must be finite, got {given.tolist()}")
+        lo, hi = np.array(THETA_MIN), np.array(THETA_MAX)
+        # the box as the C clamps to it: its bounds rounded to dcarc_real
+        lo, hi = np.minimum(lo, lo.astype(_DTYPE)), np.maximum(hi, hi.astype(_DTYPE))
+        if np.any(given < lo) or np.any(given > hi):
+            raise ValueError(f"theta_hat {given.tolist()} lies outside the box "
+                             f"[{THETA_MIN}, {THETA_MAX}] (the projection keeps it inside)")
+        self.state.theta_hat[:] = arr.tolist()
+
+    @property
+    def xc(self) -> np.ndarray:
+        return np.array(self.state.xc[:NC], dtype=_DTYPE)
+
+    @xc.setter
+    def xc(self, values) -> None:
+        """Set x_c (finite, else ValueError)."""
+        arr = _array(values, NC, "xc")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"xc must be finite, got {arr.tolist()}")
+        self.state.xc[:NC] = arr.tolist()
+
+    @property
+    def steps(self) -> int:
+        return int(self.state.steps)
+
+    @property
+    def u_last(self) -> float:
+        """The command of the last OK step (SAFE_U after init)."""
+        return float(self.state.u_last)
+
+    @property
+    def flags(self) -> int:
+        """FLAGS bits of the last accepted call (they do not change the status)."""
+        return int(self.state.flags)
+
+    @property
+    def flags_seen(self) -> int:
+        """Every FLAGS bit raised since init."""
+        return int(self.state.flags_seen)
+
+    @property
+    def out_of_domain(self) -> bool:
+        """``dcarc_linear_motor_mass_out_of_domain``: the last accepted x (or step's t) lay outside
+        what the guarantee covers."""
+        return bool(self._out_of_domain(ctypes.byref(self.state)))
+
+    @property
+    def diag(self) -> dict:
+        """What the law computed in the last OK step (name -> value), ``diag=True`` only."""
+        if not self._diag:
+            raise RuntimeError("Controller(diag=True) builds the DCARC_DIAG variant")
+        d = self.state.diag
+        return {n: (np.array(getattr(d, n)[:], dtype=_DTYPE) if k > 1 else
+                    float(getattr(d, n))) for n, k in DIAG_FIELDS}
