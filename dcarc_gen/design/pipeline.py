@@ -153,7 +153,7 @@ class Design:
 
     @property
     def e1_final_bound(self) -> float:
-        """Guaranteed final |e_1| from the V bound (theory §6; ½θ_0ξ² ≥ ½θ_0,minξ², §9)."""
+        """Guaranteed final |e_1| from the V bound (theory §6; with θ_0, theory §9)."""
         inertia = self.inertia
         if inertia is None:
             return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain)
