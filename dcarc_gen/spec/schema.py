@@ -601,7 +601,8 @@ def _check_expression(spec: Spec, path: tuple, text, allowed) -> None:
         plant = spec.plant
         if sym is not None and plant.inertia is not None and sym == plant.inertia.name:
             raise PathError(path, f"the inertia '{sym}' cannot appear in this expression: "
-                            f"it multiplies ẋ_n ({sym}·ẋ_n = u + dynamics + Δ, theory §9)") from None
+                            f"it multiplies ẋ_n ({sym}·ẋ_n = u + dynamics + Δ, "
+                            "theory §9)") from None
         if sym is not None and sym == plant.input and path == ("plant", "dynamics"):
             raise PathError(path, f"the input '{sym}' must not appear: the plant is ẋ_n = "
                             "f(x, θ, t) + Δ + u with u added by the form [22]") from None
