@@ -178,3 +178,24 @@ def test_mismatch_enters_k_s1():
     d_xi = dphi[1] + terms.extra_delta_xi
     d_x = dphi[0] + dphi[1] * np.linalg.norm(lin.K) + terms.extra_delta_x
     assert d.gains.gain[1] == pytest.approx(c.k_xi + d_xi + d_x ** 2 / (2 * lin.k0), rel=1e-12)
+
+
+def test_spec_defaults_and_schema():
+    from helpers import to_yaml
+
+    from dcarc_gen.spec import load_spec_text
+    from dcarc_gen.spec.schema import json_schema
+    data = inertia_spec(2, "none")
+    data["plant"]["inertia"]["initial"] = 0.6
+    data["controller"]["gamma"] = [1.0, 2.0, 3.0, 4.0]
+    spec = load_spec_text(to_yaml(data), "s.yaml")
+    assert spec.adapted_names() == ["M", "a", "b", "c"]
+    assert spec.gamma_vector() == [1.0, 2.0, 3.0, 4.0]
+    inertia = spec.plant.inertia
+    assert (inertia.theta0, inertia.nominal_value, inertia.mismatch) == (0.6, 1.25, 0.75)
+    d = design_of(data)
+    assert list(d.theta0) == [0.6, 1.0, 0.0, 0.1] and d.adaptation.gamma[0] == 1.0
+    schema = json_schema()
+    assert "inertia" in schema["$defs"]["Plant"]["properties"]
+    assert set(schema["$defs"]["Inertia"]["properties"]) == {"name", "min", "max", "initial",
+                                                             "nominal"}
