@@ -45,14 +45,16 @@ def test_check_json(example_path):
         eig = np.sort_complex(np.linalg.eigvals(A))
         poles = np.sort_complex(np.array([complex(*p) for p in d["poles"]]))
         assert np.allclose(eig, poles)
-        lam = min((d["lambda_min_Q"] - d["k0"]) / d["lambda_max_P"], 2 * d["k_xi"])
+        # with an unknown inertia the ξ term is 2k_ξ/θ_0,max (theory §9)
+        top = d["inertia"]["max"] if d["inertia"] else 1.0
+        lam = min((d["lambda_min_Q"] - d["k0"]) / d["lambda_max_P"], 2 * d["k_xi"] / top)
         if d["backstepping"]:
             b = d["backstepping"]
             lam = min((d["lambda_min_Q"] - d["k0"] - 2 * b["d2"]) / d["lambda_max_P"],
                       2 * (d["k_xi"] - b["d_xi"]), 2 * b["g_u"])
     else:
         assert d["lambda_min_Q"] is None
-        lam = 2 * d["k_xi"]
+        lam = 2 * d["k_xi"] / (d["inertia"]["max"] if d["inertia"] else 1.0)
     assert d["lambda_V"] == pytest.approx(lam)
     assert d["final_bound"] == pytest.approx(d["epsilon_V"] / lam)
 
