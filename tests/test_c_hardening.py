@@ -153,7 +153,9 @@ def test_intermittent_sensor_faults_then_recovery(stem):
     N = int(round(rs.duration / d.sample_time))
     clean = simulate.run_c(d, rs, noise=np.zeros((N + 1, d.nx)))
     noise = np.zeros((N + 1, d.nx))
-    fault_steps = list(range(2000, 6000, 397))
+    # faults between 0.2 s and 0.6 s (samples 2000..6000 at 10 kHz)
+    scale = 1e-4 / d.sample_time
+    fault_steps = sorted({int(k * scale) for k in range(2000, 6000, 397)})
     kinds = [np.nan, np.inf, -np.inf, 1e300, -1e300]
     for j, k in enumerate(fault_steps):
         noise[k, j % d.nx] = kinds[j % len(kinds)]

@@ -153,7 +153,7 @@ def test_V_below_theorem_3_bound_at_box_ends(example, M):
 
 def test_mass_estimate_converges(example):
     """Δ = 0 and the reference's acceleration (persistent for θ_0): θ̂_0 within 5 % of the
-    true mass after 2 s (4 periods; ~1 % after 1 s in this run) and e_1 → 0."""
+    true mass after 2 s (4 periods; ~2 % after 1 s in this run) and e_1 → 0."""
     M = 0.03
     sc = Scenario(name="pe", theta={"M": M, **TRUE}, delta=0.0, duration=3.0,
                   initial_error=0.005, substeps=4)
@@ -181,7 +181,7 @@ def test_true_plant_divides_by_the_true_mass(example):
     x, u = np.array([0.01, 0.3]), 0.7
     theta = np.array([0.04, 0.2, 0.12, 0.01, -0.01, 0.05])
     xdot = np.array(f(0.0, x, u, theta, np.zeros(simulate.N_PD))[0]).ravel()
-    force = (u - 0.2 * 0.3 - 0.12 * np.tanh(0.3 / 0.05) + 0.01 * np.sin(2 * np.pi * 0.01 / 0.06)
+    force = (u - 0.2 * 0.3 - 0.12 * np.tanh(0.3 / 0.1) + 0.01 * np.sin(2 * np.pi * 0.01 / 0.06)
              - 0.01 * np.cos(2 * np.pi * 0.01 / 0.06) + 0.05)
     assert xdot == pytest.approx([0.3, force / 0.04], rel=1e-12)
 

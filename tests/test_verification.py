@@ -28,7 +28,8 @@ def _width(d):
 # initial position errors that keep each example inside its operating domain (a
 # third-order axis turns a position error e0 into accelerations of order e0·|p|²)
 INITIAL_ERROR = {"first_order": 0.04, "linear_motor": 0.008, "third_order_integral": 0.004,
-                 "linear_motor_force": 0.008, "pendulum_actuator": 0.01}
+                 "linear_motor_force": 0.008, "pendulum_actuator": 0.01,
+                 "linear_motor_mass": 0.01}
 # the backstepping examples use a k_su far below [55] (not certified): the Theorem 4
 # bound then holds for small initial errors only (see test_uncertified_gain_can_break_bound)
 NOMINAL_ERROR = {**INITIAL_ERROR, "linear_motor_force": 0.002}

@@ -1,4 +1,4 @@
-# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe; do not edit
+# generated from templates/CMakeLists.txt.j2 by dcarc-gen 0.1.0, spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9; do not edit
 # Static and shared library of this controller.
 #   cmake -S . -B build && cmake --build build
 # Cross-compiling (e.g. Cortex-M): pass a toolchain file, and skip the shared library:

@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_linear_motor_mass.a and libdcarc_linear_motor_mass.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_linear_motor_mass.a

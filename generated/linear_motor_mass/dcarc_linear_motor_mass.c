@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe */
+ * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -14,7 +14,7 @@ static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_MASS_NP] = { 0.055000000
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_LINEAR_MOTOR_MASS__MAGIC UINT32_C(0x8B55B838)
+#define DCARC_LINEAR_MOTOR_MASS__MAGIC UINT32_C(0x483EFFDC)
 
 /* Plausibility limits: the operating domain widened by 10 times its width (x), and
  * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
@@ -206,6 +206,10 @@ int dcarc_linear_motor_mass_step(dcarc_linear_motor_mass_state *s, dcarc_real t,
         return DCARC_LINEAR_MOTOR_MASS_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
+    /* the time window the guarantee covers, half a sample wider on each side */
+    if (t < -0.00025 || t > 10.00025) {
+        flags |= DCARC_LINEAR_MOTOR_MASS_FLAG_OUT_OF_TIME;
+    }
     xc_new[0] = 0.0;
 #ifdef DCARC_DIAG
     dcarc_linear_motor_mass__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
@@ -248,6 +252,10 @@ int dcarc_linear_motor_mass_step_k(dcarc_linear_motor_mass_state *s, uint64_t k,
     if (s->magic != DCARC_LINEAR_MOTOR_MASS__MAGIC) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_UNINIT;
     }
+    /* outside the time window the guarantee covers */
+    if (k > DCARC_LINEAR_MOTOR_MASS_K_LAST) {
+        return DCARC_LINEAR_MOTOR_MASS_ERR_RANGE;
+    }
     if (!dcarc_finite(x, DCARC_LINEAR_MOTOR_MASS_NX)) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_INPUT;
     }
@@ -258,9 +266,7 @@ int dcarc_linear_motor_mass_step_k(dcarc_linear_motor_mass_state *s, uint64_t k,
         return DCARC_LINEAR_MOTOR_MASS_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
-    /* the phase: k mod N in integer arithmetic, then t < P (exact for every k) */
-    t = (dcarc_real)(k % DCARC_LINEAR_MOTOR_MASS_PERIOD_SAMPLES);
-    t *= DCARC_LINEAR_MOTOR_MASS_SAMPLE_TIME;
+    t = (dcarc_real)k * DCARC_LINEAR_MOTOR_MASS_SAMPLE_TIME;
     dcarc_linear_motor_mass__k_reference(&t, yd);
     xc_new[0] = 0.0;
 #ifdef DCARC_DIAG

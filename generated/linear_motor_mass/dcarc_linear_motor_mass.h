@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe */
+ * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
 #ifndef DCARC_LINEAR_MOTOR_MASS_H
 #define DCARC_LINEAR_MOTOR_MASS_H
 
@@ -44,9 +44,10 @@ typedef double dcarc_real;
 #define DCARC_LINEAR_MOTOR_MASS_NC 0
 /* the sample time T [s] */
 #define DCARC_LINEAR_MOTOR_MASS_SAMPLE_TIME 0.0005
-/* the reference's period in samples, N = P/T (P = 0.5 s): step_k evaluates y_d at (k mod N)*T,
- * so every k is covered */
-#define DCARC_LINEAR_MOTOR_MASS_PERIOD_SAMPLES UINT64_C(1000)
+/* the samples step_k accepts, k*T in the time window [0, 10] that the guarantee covers (the
+ * reference declares no period) */
+#define DCARC_LINEAR_MOTOR_MASS_K_FIRST UINT64_C(0)
+#define DCARC_LINEAR_MOTOR_MASS_K_LAST UINT64_C(20000)
 
 /* Status codes returned by init, step, step_k. On any error the state is left unchanged (bit
  * for bit) and *u (when u is not NULL) is set to DCARC_LINEAR_MOTOR_MASS_SAFE_U
@@ -77,7 +78,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_LINEAR_MOTOR_MASS_SPEC_SHA256 \
-    "8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe"
+    "483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9"
 #define DCARC_LINEAR_MOTOR_MASS_TOOL_VERSION "dcarc-gen 0.1.0"
 
 #ifdef DCARC_DIAG
@@ -151,12 +152,12 @@ int dcarc_linear_motor_mass_init(dcarc_linear_motor_mass_state *s, const dcarc_r
 int dcarc_linear_motor_mass_step(dcarc_linear_motor_mass_state *s, dcarc_real t,
                                  const dcarc_real x[], const dcarc_real yd[], dcarc_real *u);
 
-/* step at sample k: y_d and its derivatives at the phase t = (k mod N)*T, N =
- * DCARC_LINEAR_MOTOR_MASS_PERIOD_SAMPLES, reduced in integer arithmetic: no rounding
- * accumulates, in either precision, for every k. Keep k in a 64-bit counter (a 32-bit one wraps
- * after 2^32 samples, not a multiple of N).
+/* step at sample k: y_d and its derivatives at t = k*T, computed from the integer k (no
+ * rounding accumulates). The guarantee covers the time window [0, 10] only (the reference
+ * declares no period, see reference.period in the spec format): past it, step_k returns
+ * DCARC_LINEAR_MOTOR_MASS_ERR_RANGE.
  *   s      in/out: the state, from init
- *   k      the sample count, t = k*T (k = 0 at the sample init was called for)
+ *   k      the sample count, DCARC_LINEAR_MOTOR_MASS_K_FIRST .. DCARC_LINEAR_MOTOR_MASS_K_LAST
  *   x[NX]  the measured x
  *   u      out: the control; the safe value on any error
  * Returns DCARC_LINEAR_MOTOR_MASS_OK, DCARC_LINEAR_MOTOR_MASS_ERR_NULL,

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe */
+ * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -36,7 +36,7 @@ void dcarc_linear_motor_mass__k_control(const dcarc_real *t, const dcarc_real *x
     w2 = sin(w1);
     w3 = w2 * theta_hat_3;
     w4 = yd_1 * theta_hat_1;
-    w5 = yd_1 / 0.05;
+    w5 = yd_1 / 0.1;
     w5 = tanh(w5);
     w6 = w5 * theta_hat_2;
     w4 = w4 + w6;
@@ -47,13 +47,13 @@ void dcarc_linear_motor_mass__k_control(const dcarc_real *t, const dcarc_real *x
     w3 = w3 + theta_hat_5;
     w0 = w0 - w3;
     w3 = x_0 - yd_0;
-    w4 = 17.12 * w3;
+    w4 = 11.42 * w3;
     w6 = x_1 - yd_1;
     w4 = w4 + w6;
-    w7 = (-16.761415759518197) * w4;
-    w6 = 0.9416000000000002 * w6;
+    w7 = (-9.148214875946305) * w4;
+    w6 = 0.6281000000000001 * w6;
     w6 = w7 - w6;
-    w3 = 11.971815759518197 * w3;
+    w3 = 6.057114875946305 * w3;
     w3 = w6 - w3;
     w0 = w0 + w3;
     w3 = fabs(yd_2);
@@ -74,7 +74,7 @@ void dcarc_linear_motor_mass__k_control(const dcarc_real *t, const dcarc_real *x
     w3 = w3 + 0.05;
     w3 = w3 * w3;
     w3 = w3 * w4;
-    w3 = w3 / 0.2304;
+    w3 = w3 / 0.5552;
     w0 = w0 - w3;
     w3 = yd_2 * w4;
     w3 = 0.0005 * w3;
@@ -190,7 +190,7 @@ void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_re
     w2 = sin(w1);
     w3 = w2 * theta_hat_3;
     w4 = yd_1 * theta_hat_1;
-    w5 = yd_1 / 0.05;
+    w5 = yd_1 / 0.1;
     w5 = tanh(w5);
     w6 = w5 * theta_hat_2;
     w4 = w4 + w6;
@@ -201,13 +201,13 @@ void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_re
     w3 = w3 + theta_hat_5;
     w0 = w0 - w3;
     w3 = x_0 - yd_0;
-    w4 = 17.12 * w3;
+    w4 = 11.42 * w3;
     w6 = x_1 - yd_1;
     w4 = w4 + w6;
-    w7 = (-16.761415759518197) * w4;
-    w6 = 0.9416000000000002 * w6;
+    w7 = (-9.148214875946305) * w4;
+    w6 = 0.6281000000000001 * w6;
     w6 = w7 - w6;
-    w7 = 11.971815759518197 * w3;
+    w7 = 6.057114875946305 * w3;
     w6 = w6 - w7;
     w7 = w0 + w6;
     w8 = fabs(yd_2);
@@ -228,7 +228,7 @@ void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_re
     w8 = w8 + 0.05;
     w9 = w8 * w8;
     w10 = w9 * w4;
-    w10 = w10 / 0.2304;
+    w10 = w10 / 0.5552;
     w7 = w7 - w10;
     w11 = yd_2 * w4;
     w12 = 0.0005 * w11;
@@ -263,13 +263,13 @@ void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_re
     w13 = -w13;
     w15 = -w15;
     w10 = -w10;
-    w9 = w9 / 0.2304;
-    w9 = 16.761415759518197 + w9;
+    w9 = w9 / 0.5552;
+    w9 = 9.148214875946305 + w9;
     w22 = -yd_2;
     w23 = -yd_1;
     w5 = -w5;
     w24 = -x_1;
-    w25 = x_1 / 0.05;
+    w25 = x_1 / 0.1;
     w25 = tanh(w25);
     w25 = -w25;
     w26 = 6.283185307179586 * x_0;
@@ -296,8 +296,8 @@ void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_re
     alpha_a[0] = w0;
     alpha_s1[0] = w6;
     alpha_s2[0] = w10;
-    k_s1[0] = 16.761415759518197;
-    k_s1_required[0] = 16.761415759518197;
+    k_s1[0] = 9.148214875946305;
+    k_s1_required[0] = 9.148214875946305;
     h[0] = w8;
     gain_total[0] = w9;
     phi_d[0] = w22;

@@ -1,5 +1,5 @@
 /* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe */
+ * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
 #ifndef DCARC_LINEAR_MOTOR_MASS__KERNEL_H
 #define DCARC_LINEAR_MOTOR_MASS__KERNEL_H
 

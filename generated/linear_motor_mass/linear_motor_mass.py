@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor_mass`` (ctypes).
 
 Builds ``libdcarc_linear_motor_mass.so`` from the C sources beside this file with the system
@@ -39,7 +39,7 @@ SAMPLE_TIME = 0.0005
 PRECISION = "double"
 STATES = ['x1', 'x2']
 PARAMETERS = ['M', 'B', 'Asc', 'Ars', 'Arc', 'd']
-SPEC_SHA256 = "8b55b838c346e37cf7215435c86bd30be10048b5842603f503405f05e44b85fe"
+SPEC_SHA256 = "483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor_mass.c', 'dcarc_linear_motor_mass__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
@@ -51,10 +51,10 @@ THETA_MIN = [0.025, 0.1, 0.1, -0.02, -0.02, -0.1]
 THETA_MAX = [0.085, 0.35, 0.15, 0.02, 0.02, 0.1]
 DOMAIN = [[-0.02, 0.22], [-1.5, 1.5]]  # the operating domain of x, [low, high] per entry
 U_LIMIT = None
-PERIOD_SAMPLES = 1000
-K_RANGE = None
+PERIOD_SAMPLES = 0
+K_RANGE = (0, 20000)
 DIAG_FIELDS = [('tau', 6), ('xi', 1), ('x_xi', 1), ('alpha_a', 1), ('alpha_s1', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_s1_required', 1), ('h', 1), ('gain_total', 1), ('phi_d', 6), ('phi_x', 5)]
-_MAGIC = 0x8B55B838
+_MAGIC = 0x483EFFDC
 _K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent
