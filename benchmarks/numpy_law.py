@@ -20,6 +20,8 @@ class NumpyLaw:
     def __init__(self, d):
         if d.backstepping is not None or d.law == "arc":
             raise ValueError("the numpy baseline covers the normal-form DCARC/DRC law")
+        if d.inertia is not None:
+            raise ValueError("the numpy baseline has a unit input gain (no plant.inertia)")
         if d.spec.controller.k_s1 != "auto" or d.bounds.const is None:
             raise ValueError("the numpy baseline needs the constant auto k_s1")
         sp = d.spec
