@@ -62,8 +62,9 @@ def test_unit_inertia_reproduces_report(variant):
     assert plain.gains == unit.gains
 
 
-@pytest.mark.parametrize("variant", UNIT_VARIANTS[:2], ids=["-".join(map(str, v))
-                                                            for v in UNIT_VARIANTS[:2]])
+@pytest.mark.parametrize("variant", [UNIT_VARIANTS[0],
+                                     pytest.param(UNIT_VARIANTS[1], marks=pytest.mark.slow)],
+                         ids=["-".join(map(str, v)) for v in UNIT_VARIANTS[:2]])
 def test_unit_inertia_reproduces_c(variant, tmp_path):
     """The compiled controllers give the same u and θ̂ to the last bit."""
     ctl = []
@@ -217,6 +218,7 @@ def test_monte_carlo_samples_the_mass(example):
     assert all(r.passed for r in out.results), out.text
 
 
+@pytest.mark.slow
 def test_tune_keeps_the_mass_box(tmp_path):
     from dcarc_gen.tune import tune
     spec = load_spec(EXAMPLE)
