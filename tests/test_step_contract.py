@@ -278,7 +278,9 @@ def test_closed_loop_backends_identical_with_sensor_faults(stem):
     N = round(rs.duration / d.sample_time)
     rng = np.random.default_rng(4)
     noise = rng.standard_normal((N + 1, d.nx)) * 1e-4
-    faults = {300: np.nan, 900: np.inf, 1500: -np.inf, 2100: 1e300}
+    scale = 1e-4 / d.sample_time   # at 0.03, 0.09, 0.15, 0.21 s
+    faults = {int(k * scale): v for k, v in ((300, np.nan), (900, np.inf), (1500, -np.inf),
+                                              (2100, 1e300))}
     for k, v in faults.items():
         noise[k, k % d.nx] = v
     a = simulate.run_c(d, rs, noise=noise)
