@@ -39,7 +39,10 @@ from dcarc_gen.spec.scenario import Scenario  # noqa: E402
 from dcarc_gen.verify import monte_carlo, simulate  # noqa: E402
 from dcarc_gen.verify.scenarios import resolve  # noqa: E402
 
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+# the examples with a reference of their own: an envelope controller's caller brings yd
+# (linear_motor_envelope runs the law of linear_motor, at the same cost)
+EXAMPLES = [p for p in sorted((ROOT / "examples").glob("*.yaml"))
+            if load_spec(p).reference_envelope is None]
 
 BENCH_MAIN = r"""
 #define _POSIX_C_SOURCE 199309L
@@ -352,9 +355,17 @@ def bench_harness(c_duration, py_duration, mc_runs, R) -> dict:
     t0 = time.perf_counter()
     monte_carlo(d, mc_runs, duration=1.0, jobs=os.cpu_count(), progress=False)
     mc = mc_runs / (time.perf_counter() - t0)
+    # what one run of `simulate --runs` costs a worker (one core, the default 2 s runs:
+    # scenario, closed loop through the compiled C, checks): the unit of a cluster campaign
+    serial = max(2, mc_runs // 4)
+    monte_carlo(d, 1, duration=2.0, jobs=1, progress=False)  # warm: design caches, library
+    t0 = time.perf_counter()
+    monte_carlo(d, serial, duration=2.0, jobs=1, progress=False)
+    per_run = (time.perf_counter() - t0) / serial
     return {"c_steps_per_s": stats(c_rates), "python_steps_per_s": stats(py_rates),
             "ratio_c_over_python": statistics.median(c_rates) / statistics.median(py_rates),
-            "monte_carlo_runs_per_s_1s_runs": mc, "cores": os.cpu_count()}
+            "monte_carlo_runs_per_s_1s_runs": mc, "cores": os.cpu_count(),
+            "monte_carlo_s_per_run_2s_1core": per_run}
 
 
 # ------------------------------------------------------------------ 5. footprint
@@ -427,27 +438,36 @@ def bench_float_printer(work) -> dict:
     return out
 
 
+EMULATED_TARGETS = (("m4f", "single"), ("m4f", "double"), ("m0plus", "single"))
+
+
 def bench_emulated(work, n_steps, examples=None) -> dict:
-    """Issue 15: instructions per step_k (min/median/max) on an emulated Cortex-M4F,
-    single precision, along the reference (dcarc_gen.codegen.emulate), and the
-    estimated Cortex-M4 cycles."""
+    """Issue 15: instructions per step_k (min/median/max) on an emulated Cortex-M4F (single
+    and double precision) and Cortex-M0+ (single, soft float), along the reference
+    (dcarc_gen.codegen.emulate), the estimated Cortex-M4 cycles (M4F only: the cycle table
+    is the M4's) and the largest sample rate at 168 MHz with a 50 % CPU budget."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return ARM_MISSING
-    from dcarc_gen.codegen.emulate import profile, reference_inputs
+    from dcarc_gen.codegen.emulate import largest_rate, profile, reference_inputs
 
     out = {}
     for p, d in designed_examples():
         if examples is not None and p.stem not in examples:
             continue
-        folder = generate(d, p.read_bytes(), work / "emu", CConfig(precision="single"),
-                          force=True)
-        x0, yd0, xs = reference_inputs(folder, "single", n_steps)
-        r = profile(folder, "single", x0, yd0, xs)
-        bad = sum(1 for rc in r["rc"] if rc != 0)
-        if r["init_rc"] != 0 or bad:
-            raise RuntimeError(f"{p.stem}: emulated init rc {r['init_rc']}, {bad} failed steps")
-        out[f"{p.stem}/m4f/single"] = {k: r[k] for k in ("steps", "init_instructions",
-                                                          "instructions", "cycles", "mix")}
+        for target, precision in EMULATED_TARGETS:
+            folder = generate(d, p.read_bytes(), work / f"emu-{target}-{precision}",
+                              CConfig(precision=precision), force=True)
+            x0, yd0, xs = reference_inputs(folder, precision, n_steps, target=target)
+            r = profile(folder, precision, x0, yd0, xs, target=target)
+            bad = sum(1 for rc in r["rc"] if rc != 0)
+            if r["init_rc"] != 0 or bad:
+                raise RuntimeError(f"{p.stem} {target} {precision}: emulated init rc "
+                                   f"{r['init_rc']}, {bad} failed steps")
+            row = {k: r[k] for k in ("steps", "init_instructions", "instructions", "mix")}
+            if target == "m4f":
+                row["cycles"] = r["cycles"]
+                row["rate_168mhz_hz"] = largest_rate(r["cycles"]["max_high"])
+            out[f"{p.stem}/{target}/{precision}"] = row
     return out
 
 
@@ -499,6 +519,10 @@ def markdown(res: dict) -> str:
           f"steps/s; ratio {h['ratio_c_over_python']:.0f}×",
           f"- Monte Carlo: {h['monte_carlo_runs_per_s_1s_runs']:.3g} runs/s (1 s runs, "
           f"{h['cores']} cores)"]
+    if "monte_carlo_s_per_run_2s_1core" in h:
+        L.append(f"- one Monte Carlo run (2 s of plant time at T = 0.1 ms, checks "
+                 f"included) costs {1e3 * h['monte_carlo_s_per_run_2s_1core']:.3g} ms of one "
+                 "core: a 10⁵-run campaign is that × 10⁵ / (cores of the cluster)")
     fp = res["footprint"]
     L += ["", "### Footprint on Cortex-M4 (-Os, hard float)", ""]
     if "skipped" in fp:
@@ -523,16 +547,24 @@ def markdown(res: dict) -> str:
             fb = ", ".join(b["soft_double_helpers"] + b["double_libm"]) or "none"
             L.append(f"| {k} | {a['text']} | {fa} | {b['text']} | {fb} |")
     em = res.get("emulated", {})
-    L += ["", "### Instructions per step on an emulated Cortex-M4F (unicorn, -O2, single)", ""]
+    L += ["", "### Instructions per step on emulated Cortex-M (unicorn, -O2)", "",
+          "M4F: hard single-precision FPU (double runs in software); M0+: soft float. Cycles "
+          "are estimated for the M4 only (per-class table of the Technical Reference Manual, "
+          "zero-wait memory); the rate is the largest sample rate at 168 MHz with a 50 % CPU "
+          "budget from the slowest step's high estimate.", ""]
     if "skipped" in em:
         L.append(em["skipped"])
     elif em:
         L += ["| controller | steps | instructions min / median / max | est. cycles median "
-              "(low–high) |", "|---|---|---|---|"]
+              "(low–high) | rate at 168 MHz, 50 % |", "|---|---|---|---|---|"]
         for k, v in em.items():
-            i, c = v["instructions"], v["cycles"]
+            i, c = v["instructions"], v.get("cycles")
+            cyc = (f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']})"
+                   if c else "n/a (no M0+ table)")
+            rate = (f"{v['rate_168mhz_hz'] / 1e3:.4g} kHz" if "rate_168mhz_hz" in v
+                    else "n/a")
             L.append(f"| {k} | {v['steps']} | {i['min']} / {i['median']:g} / {i['max']} | "
-                     f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']}) |")
+                     f"{cyc} | {rate} |")
     return "\n".join(L) + "\n"
 
 
@@ -612,7 +644,7 @@ def main(argv=None) -> int:
     print("footprint ...", flush=True)
     res["footprint"] = bench_footprint(work)
     res["float_printer"] = bench_float_printer(work)
-    print("emulated Cortex-M4F ...", flush=True)
+    print("emulated Cortex-M ...", flush=True)
     res["emulated"] = bench_emulated(work, 20 if smoke else 500,
                                      ["linear_motor"] if smoke else None)
     (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
@@ -656,8 +688,13 @@ What each figure means:
 - **Single precision**: the control law printed by CasADi with `casadi_real=float`
   against dcarc-gen's own printer, compiled for Cortex-M4: CasADi keeps double
   literals and double maths (software double on an M4's single-precision FPU);
-  the printer does not (CASADI text also holds its API helpers). No cycle counts:
-  this machine has no Cortex-M.
+  the printer does not (CASADI text also holds its API helpers).
+- **Emulated Cortex-M**: instructions per `step_k` of every example on a Cortex-M4F
+  (single and double precision) and a Cortex-M0+ (soft float), built with
+  arm-none-eabi-gcc -O2 and run in the unicorn CPU emulator along the reference
+  (`dcarc_gen.codegen.emulate`), with estimated M4 cycles from the Technical
+  Reference Manual's per-class timings and the largest sample rate at 168 MHz with
+  half the CPU. No hardware DWT counts: this machine has no Cortex-M board.
 - **Footprint**: text/data/bss of each generated controller for Cortex-M4
   (`-Os`, hard float), double and single precision, the stack of `step`
   (its frame plus the kernel's and the largest helper's, from

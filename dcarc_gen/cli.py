@@ -232,12 +232,24 @@ def check(spec: str, as_json: bool) -> None:
 @click.option("--table", "table_end", type=float, default=None, metavar="T_END",
               help="Also emit an off-line table of y_d and φ_d for t = 0..T_END and step_k().")
 @click.option("--footprint", is_flag=True,
-              help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc) into the README.")
+              help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc), and the "
+                   "instructions and cycles per step on an emulated Cortex-M4F (unicorn), "
+                   "into the README.")
+@click.option("--clock", type=click.FloatRange(min=0, min_open=True), default=168e6,
+              show_default=True, metavar="HZ",
+              help="With --footprint: core clock for the largest sample rate that fits a "
+                   "50 % CPU budget.")
 @click.option("--force", is_flag=True,
               help="Overwrite generated files edited by hand (and your files of the same "
                    "names); write into a folder dcarc-gen did not generate.")
+@click.option("--fmu", is_flag=True,
+              help="Also write <name>.fmu: an FMI 2.0 co-simulation FMU with C sources.")
+@click.option("--misra", is_flag=True,
+              help="Check the C with cppcheck's MISRA C:2012 addon; the report goes into the "
+                   "README.")
 def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
-             footprint: bool, force: bool) -> None:
+             footprint: bool, clock: float, force: bool, fmu: bool = False,
+             misra: bool = False) -> None:
     """Generate embedded C (and a Python driver) for SPEC into OUT/<name>/.
 
     Regenerating replaces only the files dcarc-gen wrote (listed in
@@ -257,7 +269,13 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
             click.echo(f"note: {line}", err=True)
     folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
                                                          table_end=table_end,
-                                                         footprint=footprint), force)
+                                                         footprint=footprint,
+                                                         clock=clock, fmu=fmu,
+                                                         misra=misra), force)
+    if misra:
+        from dcarc_gen.codegen.misra import report_line
+
+        click.echo(report_line(folder), err=True)
     click.echo(str(folder))
 
 
@@ -277,7 +295,11 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
               default=None,
               help="Write signals (NPZ), plots (PNG), results.json and report.md here.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Monte Carlo seed.")
-def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed) -> None:
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="With --runs: run on the Dask distributed cluster whose scheduler is at "
+                   "ADDRESS (tcp://host:8786) instead of a local pool (same results).")
+def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed,
+             scheduler) -> None:
     """Simulate SPEC in closed loop and check it against the theorem that applies
     (Theorem 3; Theorem 2 for n = 1 without compensator, Theorem 4 with input dynamics).
 
@@ -286,6 +308,8 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
     report.md. Exit status 1 when any check fails or a scenario breaks the spec's
     assumptions.
     """
+    if scheduler is not None and runs is None:
+        raise click.UsageError("--scheduler runs a Monte Carlo campaign: give --runs N")
     if runs is not None and backend != "c":
         raise click.UsageError("--runs (Monte Carlo) runs the compiled C controller; "
                                "--backend python is for scenario runs")
@@ -301,7 +325,7 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed)
     d = _design(spec_obj)
     if runs is not None:
         outcome = monte_carlo(d, runs, duration=duration, jobs=jobs, seed=seed,
-                              progress=True, out_dir=out_dir)
+                              progress=True, out_dir=out_dir, scheduler=scheduler)
     else:
         if scenarios is None:
             scenarios = list(spec_obj.scenarios or default_scenarios(d))
@@ -387,7 +411,10 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
 @click.option("--maxiter", type=click.IntRange(1, 1000), default=25, show_default=True,
               help="Generations of the differential evolution.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Design the candidates on the Dask distributed cluster whose scheduler is "
+                   "at ADDRESS (tcp://host:8786); the search and its result are the same.")
+def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet, scheduler) -> None:
     """Search poles, k_ξ and ε for a design certified to |e_1| ≤ E that the sampled loop bears.
 
     Exit status 1 when no design exists: the binding constraint, the best accuracy
@@ -401,7 +428,7 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet) -> None:
     if out is not None:
         _writable_parent(out, "-o/--out")
     result = run_tune(spec_obj, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
-                      progress=not quiet)
+                      progress=not quiet, scheduler=scheduler)
     click.echo(report_text(result, accuracy, rate, u_max), nl=False)
     if not result.feasible:
         click.echo(f"error: no design reaches |e_1| ≤ {accuracy:g} at T = "

@@ -45,7 +45,7 @@ def test_check_json(example_path):
         eig = np.sort_complex(np.linalg.eigvals(A))
         poles = np.sort_complex(np.array([complex(*p) for p in d["poles"]]))
         assert np.allclose(eig, poles)
-        # with an unknown inertia the ξ term is 2k_ξ/θ_0,max (theory §9)
+        # with an unknown inertia the ξ term is 2k_ξ/θ_0,max (theory §10)
         top = d["inertia"]["max"] if d["inertia"] else 1.0
         lam = min((d["lambda_min_Q"] - d["k0"]) / d["lambda_max_P"], 2 * d["k_xi"] / top)
         if d["backstepping"]:

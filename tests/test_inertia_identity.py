@@ -1,4 +1,4 @@
-"""Acceptance (issue 18): the closed loop with an unknown inertia θ_0 (theory §9).
+"""Acceptance (issue 18): the closed loop with an unknown inertia θ_0 (theory §10).
 
 The plant θ_0 ẋ_n = u + f_0 + φᵀθ + Δ is written out again here in numpy; ξ̇ comes
 from the chain rule through ξ [25] and x_c [24], and m from its definition
@@ -157,7 +157,7 @@ def test_lyapunov_inequality_needs_the_mismatch_term():
 
 
 def test_mismatch_gains_by_hand():
-    """n = 2, n_c = 1: K_x = [l_1 C_c − C_c A_c, l_1² − C_c B_c], K_ξ = −l_1 (theory §9),
+    """n = 2, n_c = 1: K_x = [l_1 C_c − C_c A_c, l_1² − C_c B_c], K_ξ = −l_1 (theory §10),
     Δθ_0 = half the box with the midpoint nominal, and a given nominal moves it."""
     d = design_of(inertia_spec(2, "integral"))
     lin, terms = d.lin, d.inertia

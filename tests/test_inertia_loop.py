@@ -1,4 +1,4 @@
-"""Acceptance (issue 18): an unknown inertia downstream of the design (theory §9).
+"""Acceptance (issue 18): an unknown inertia downstream of the design (theory §10).
 
 A known inertia (min = max = 1) reproduces the unit-gain design (report numbers,
 and the generated C bit for bit up to the extra entry of theta_hat); the

@@ -35,8 +35,9 @@ from dcarc_gen.codegen.cprinter import (
     wrap_list,
 )
 from dcarc_gen.codegen.cprinter import precision as get_precision
+from dcarc_gen.codegen.envelope import envelope_context, flags_of
 from dcarc_gen.codegen.folder import CodegenError, write_folder
-from dcarc_gen.codegen.status import FLAGS, STATUSES, safe_u_setting
+from dcarc_gen.codegen.status import STATUSES, safe_u_setting
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.design.report import design_json
 from dcarc_gen.resources import resource_dir
@@ -97,12 +98,24 @@ class CConfig:
         Emit an off-line table of y_d and φ_d for t = 0 .. table_end (Remark 2).
     footprint : bool
         Measure text/data/bss and the stack of ``step`` for Cortex-M4 with
-        arm-none-eabi-gcc and write them into the folder's README.
+        arm-none-eabi-gcc, and (with unicorn installed) the instructions and estimated
+        cycles per step on an emulated Cortex-M4F, and write them into the folder's README.
+    clock : float
+        Core clock [Hz] for the largest sample rate that fits a 50 % CPU budget.
+    fmu : bool
+        Also write ``<name>.fmu``, an FMI 2.0 co-simulation FMU with C sources
+        (:mod:`dcarc_gen.codegen.fmu`).
+    misra : bool
+        Check the C with cppcheck's MISRA C:2012 addon and write the report into the
+        folder's README (:mod:`dcarc_gen.codegen.misra`).
     """
 
     precision: str = "double"
     table_end: float | None = None
     footprint: bool = False
+    clock: float = 168e6
+    fmu: bool = False
+    misra: bool = False
 
 
 @dataclass(frozen=True)
@@ -121,8 +134,10 @@ class TimeModel:
 
     ``periodic``: the reference declares a period of N samples and the law has no explicit
     time dependence, so y_d is evaluated at the phase (k mod N)·T, exact for every k, and
-    every t is covered. Otherwise the guarantee covers k = k_first .. k_last (the spec's
-    time window) and step_k returns ERR_RANGE outside it.
+    every t is covered. ``all_time``: every t is covered (periodic, or a reference
+    envelope with a law that does not depend on t: theory §9). Otherwise the guarantee
+    covers k = k_first .. k_last (the spec's time window) and step_k returns ERR_RANGE
+    outside it.
     """
 
     periodic: bool
@@ -130,6 +145,7 @@ class TimeModel:
     explicit_time: bool        # the law depends on t besides through y_d
     k_first: int
     k_last: int
+    all_time: bool = False
 
 
 @dataclass(frozen=True)
@@ -207,15 +223,21 @@ def _doc(summary: str, params: list[tuple[str, str]], returns: list[str] | None 
 
 # The API of a controller: C return type and parameters of each function (the header
 # declares them, the .c defines them, the README lists them).
-def _api(name: str) -> dict[str, str]:
+def _api(name: str, envelope: bool = False) -> dict[str, str]:
+    """The signatures; over an envelope (theory §9) step_k takes the caller's yd too and
+    there is no reference function."""
     state = f"dcarc_{name}_state *s"
+    yd = ["const dcarc_real yd[]"] if envelope else []
     api = {"state_size": ("size_t", ["void"]),
            "init": ("int", [state, "const dcarc_real x0[]", "const dcarc_real yd0[]"]),
            "step": ("int", [state, "dcarc_real t", "const dcarc_real x[]",
                             "const dcarc_real yd[]", "dcarc_real *u"]),
            "reference": ("void", ["dcarc_real t", "dcarc_real yd[]"]),
-           "step_k": ("int", [state, "uint64_t k", "const dcarc_real x[]", "dcarc_real *u"]),
+           "step_k": ("int", [state, "uint64_t k", "const dcarc_real x[]", *yd,
+                              "dcarc_real *u"]),
            "out_of_domain": ("int", [f"const dcarc_{name}_state *s"])}
+    if envelope:
+        del api["reference"]
     # one column less than the width: the header adds ";"
     return {fn: "\n".join(wrap_list(f"{ret} dcarc_{name}_{fn}(", args, ")", LINE_WIDTH - 1))
             for fn, (ret, args) in api.items()}
@@ -252,8 +274,10 @@ def kernel_sources(d: Design, with_table: bool) -> list[KernelSource]:
     items = [KernelSource("control", control,
                           f"{law}, theta_hat and x_c after one sample from (t, x, x_c, "
                           "theta_hat, y_d): projection [4], ZOH of [24]"),
-             KernelSource("xc0", d.functions["xc0"], "x_c(0) of [27]"),
-             KernelSource("reference", d.functions["reference"], "y_d(t) and its derivatives")]
+             KernelSource("xc0", d.functions["xc0"], "x_c(0) of [27]")]
+    if d.model.envelope is None:  # over an envelope the caller brings yd
+        items.append(KernelSource("reference", d.functions["reference"],
+                                  "y_d(t) and its derivatives"))
     if with_table:
         items.append(KernelSource("control_tab", d.functions["control_tab"],
                                   "as control, with phi_d read from the table"))
@@ -303,8 +327,10 @@ def time_model(d: Design) -> TimeModel:
     expl = explicit_time(d)
     k_first = max(0, math.ceil(t0 / T - ROW_ROUNDING))
     k_last = max(k_first, math.floor(t1 / T + ROW_ROUNDING))
-    return TimeModel(periodic=n_period > 0 and not expl, period_samples=n_period,
-                     explicit_time=expl, k_first=k_first, k_last=k_last)
+    periodic = n_period > 0 and not expl
+    return TimeModel(periodic=periodic, period_samples=n_period,
+                     explicit_time=expl, k_first=k_first, k_last=k_last,
+                     all_time=periodic or (d.model.envelope is not None and not expl))
 
 
 def float_t_stall(T: float, mantissa: int = FLOAT32_MANTISSA) -> float:
@@ -336,7 +362,7 @@ def kernel_functions(d: Design, prec: CPrecision, with_table: bool) -> list[CFun
 
 
 def param_list(d: Design) -> str:
-    """The entries of theta_hat, in order; an unknown inertia is theta_hat[0] (theory §9)."""
+    """The entries of theta_hat, in order; an unknown inertia is theta_hat[0] (theory §10)."""
     names = d.param_names
     if d.inertia is not None:
         names[0] += " (the inertia theta_0, theta_hat[0]; its regressor is -y_d^(n))"
@@ -345,7 +371,7 @@ def param_list(d: Design) -> str:
 
 def table_values(d: Design, t_end: float) -> np.ndarray:
     """The off-line table: row k holds y_d .. y_d^(n) and φ_d at t = k·T (ψ_d =
-    [−y_d^(n); φ_d] with an unknown inertia, theory §9)."""
+    [−y_d^(n); φ_d] with an unknown inertia, theory §10)."""
     T = d.sample_time
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end >= 0):
         raise CodegenError(f"--table: the end time must be a finite number ≥ 0, got {t_end!r}")
@@ -382,10 +408,14 @@ def float32_notes(d: Design) -> list[str]:
     notes = []
     if rate > 0:
         t_lim = ACCURACY_SHARE * target / FLOAT32_EPS / rate
+        how = ("compute the trajectory's yd from a 64-bit sample counter, not from a float t "
+               "(the reference is an envelope: the caller brings yd)"
+               if d.model.envelope is not None else
+               "call step_k with a 64-bit sample counter (exact for ever with a reference "
+               "period, see reference.period) instead of step with a float t")
         notes.append(f"a float32 time stamp t makes y_d(t) err by |ẏ_d|·ulp(t); that exceeds 1 % "
                      f"of the guaranteed accuracy ({target:.3g}) after t ≈ {t_lim:.4g} s: in "
-                     "firmware, call step_k with a 64-bit sample counter (exact for ever with "
-                     "a reference period, see reference.period) instead of step with a float t")
+                     f"firmware, {how}")
     first = measured_names(d)[0]
     res = max(abs(v) for v in d.spec.domain[first]) * FLOAT32_EPS / 2  # half an ulp
     if res > ACCURACY_SHARE * target:
@@ -425,6 +455,44 @@ def measure_footprint(files: dict[str, bytes], name: str) -> dict[str, Any]:
             "stack": step + max(kernel, helpers),
             "soft_double": sorted({w for w in undefined.split()
                                    if w.startswith(SOFT_DOUBLE_PREFIX)})}
+
+
+EMULATED_STEPS = 200
+EMULATE_HINT = "pip install unicorn capstone pyelftools (or dcarc-gen[emulate])"
+
+
+def measure_emulated(files: dict[str, bytes], name: str, precision: str, clock: float,
+                     sample_time: float) -> dict[str, Any]:
+    """Instructions and estimated cycles per ``step_k`` on an emulated Cortex-M4F (-O2),
+    along the reference with a constant 0.01 offset, and the largest sample rate that fits
+    half of a core at ``clock`` (from the high cycle estimate of the slowest step).
+
+    Returns ``{"missing": hint}`` when unicorn, capstone or pyelftools is not installed.
+    """
+    from dcarc_gen.codegen import emulate
+
+    if f"dcarc_{name}_reference(".encode() not in files[f"dcarc_{name}.h"]:
+        return {"missing": "the emulated steps follow the controller's reference, and a "
+                "reference-envelope controller has none (its caller brings yd)"}
+    try:
+        import capstone  # noqa: F401
+        import elftools  # noqa: F401
+        import unicorn  # noqa: F401
+    except ImportError:
+        return {"missing": EMULATE_HINT}
+    with tempfile.TemporaryDirectory() as tmp_name:
+        folder = Path(tmp_name) / name
+        folder.mkdir()
+        for k, v in files.items():
+            if k.endswith((".c", ".h")):
+                (folder / k).write_bytes(v)
+        x0, yd0, xs = emulate.reference_inputs(folder, precision, EMULATED_STEPS)
+        r = emulate.profile(folder, precision, x0, yd0, xs)
+    rate = emulate.largest_rate(r["cycles"]["max_high"], clock)
+    return {"steps": r["steps"], "instructions": r["instructions"], "cycles": r["cycles"],
+            "clock_mhz": clock / 1e6, "budget_percent": round(100 * emulate.CPU_BUDGET),
+            "rate": rate, "design_rate": 1.0 / sample_time, "fits": rate >= 1.0 / sample_time,
+            "failed_steps": sum(1 for rc in r["rc"] if rc != 0), "init_rc": r["init_rc"]}
 
 
 def plausibility_limits(d: Design) -> Limits:
@@ -519,6 +587,13 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         raise CodegenError("--table is not available with input dynamics: the backstepping law "
                            "differentiates φ_d along the reference; use step() with the on-line "
                            "reference")
+    if config.fmu and d.model.envelope is not None:
+        raise CodegenError("--fmu is not available with a reference envelope yet: the FMU "
+                           "runs the compiled reference (dcarc.internal_reference), and an "
+                           "envelope controller has none; use the C API with yd")
+    if config.table_end is not None and d.model.envelope is not None:
+        raise CodegenError("--table is not available with a reference envelope: there is no "
+                           "reference to tabulate (the caller brings y_d to step or step_k)")
     table = table_values(d, config.table_end) if config.table_end is not None else None
     rows = 0 if table is None else table.shape[0]
     kernels = kernel_functions(d, prec, table is not None)
@@ -549,7 +624,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
 
     ctx: dict[str, Any] = {
         "margin": f"{d.spec.controller.limits.sensor_margin:g}",
-        "fsuffix": prec.suffix, "footprint": None,
+        "fsuffix": prec.suffix, "footprint": None, "emulated": None,
         "float32_notes": float32_notes(d) if config.precision == "single" else [],
         "x_lo": literals(lim.x_lo), "x_hi": literals(lim.x_hi), "yd_abs": literals(lim.yd_abs),
         "limit_rows": _limit_rows(d, lim), "rate_rows": _rate_rows(d, lim),
@@ -562,7 +637,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "statuses": STATUSES, "safe_u": prec.literal(safe_value), "safe_u_py": repr(safe_value),
         "safe_u_hold": hold, "safe_u_spec": "hold" if hold else f"{safe_value:g}",
         "status_py": [f'{s.value}: "{s.name}"' for s in STATUSES],
-        "flags": FLAGS, "flags_py": [f'"{f.name}": {f.bit}' for f in FLAGS],
+        "flags": flags_of(d), "flags_py": [f'"{f.name}": {f.bit}' for f in flags_of(d)],
         "magic": f"0x{state_magic(sha):08X}",
         "dom_lo": literals(dom_lo), "dom_hi": literals(dom_hi),
         "dx_max": literals(np.asarray(d.sensor_steps, dtype=float)),
@@ -576,7 +651,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "diag": diag, "diag_fields": diag_fields(d),
         "diag_args": [f"dg.{f.name}" if f.size > 1 else f"&dg.{f.name}" for f in diag_fields(d)],
         "diag_py": repr([(f.name, f.size) for f in diag_fields(d)]),
-        "api": _api(name),
+        "api": _api(name, d.model.envelope is not None), **envelope_context(d, prec),
         "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
                     for fn in ("init", "step", "step_k")},
         "zero": prec.literal(0.0), "one": prec.literal(1.0), "theta0": literals(d.theta0),
@@ -602,6 +677,14 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     if config.footprint:
         first = render(d, spec_bytes, CConfig(config.precision, config.table_end, False))
         ctx["footprint"] = measure_footprint(first, name)
+        ctx["emulated"] = measure_emulated(first, name, config.precision, config.clock,
+                                           d.spec.controller.sample_time)
+    ctx["misra"] = None
+    if config.misra:
+        from dcarc_gen.codegen import misra
+
+        ctx["misra"] = misra.check(render(d, spec_bytes, CConfig(config.precision,
+                                                                 config.table_end)))
     env = environment()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
             ("kernel.h.j2", names["kernel_h"], "c"), ("kernel.c.j2", names["kernel_c"], "c"),
@@ -615,6 +698,13 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         files[target] = text.encode("utf-8")
     files["spec.yaml"] = spec_bytes
     files["spec.sha256"] = f"{sha}  spec.yaml\n".encode()
+    if config.fmu:
+        from dcarc_gen.codegen import fmu
+
+        entries = fmu.fmu_files(d, files, ctx, env,
+                                lambda template, style: banner(template, sha, style),
+                                names_x, [0.5 * (lo + hi) for lo, hi in zip(dom_lo, dom_hi)])
+        files[f"{name}.fmu"] = fmu.zip_bytes(entries)
     return dict(sorted(files.items()))
 
 

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
 class Adaptation:
     """Ω_θ, θ̂(0) and Γ of a design (numpy arrays in parameter order).
 
-    With an unknown inertia (``inertia``) the vector is ϑ = [θ_0; θ] (theory §9):
+    With an unknown inertia (``inertia``) the vector is ϑ = [θ_0; θ] (theory §10):
     entry 0 is θ_0, whose box keeps θ̂_0 ≥ θ_0,min > 0.
     """
 

@@ -1,4 +1,4 @@
-"""Unknown inertia θ_0 of ``θ_0 ẋ_n = u + f_0 + φᵀθ + Δ`` in the normal form (theory §9).
+"""Unknown inertia θ_0 of ``θ_0 ẋ_n = u + f_0 + φᵀθ + Δ`` in the normal form (theory §10).
 
 With ξ of [25], ξ̇ = ẋ_n − a_r, a_r = y_d^(n) + m and
 m = −C_c(A_c x_c + B_c e_1) − L_{ξ,n−1}ᵀ ė_{n−1} = −[C_c, L_{ξ,n−1}ᵀ] ẋ_ξ = K_x x_ξ + K_ξ ξ
@@ -74,7 +74,7 @@ def m_gains(n: int, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray,
 
 def inertia_terms(spec: Spec, law: str, A_c: FloatArray, B_c: FloatArray, C_c: FloatArray,
                   l: FloatArray) -> InertiaTerms | None:
-    """The numbers of theory §9 for ``spec`` (None without ``plant.inertia``)."""
+    """The numbers of theory §10 for ``spec`` (None without ``plant.inertia``)."""
     inertia = spec.plant.inertia
     if inertia is None:
         return None
@@ -93,7 +93,7 @@ def augment_bounds(bounds: RegressorBounds, terms: InertiaTerms | None) -> Regre
 
 
 def lambda_V(lambda_V_x: float, k_xi: float, terms: InertiaTerms | None) -> float:
-    """λ_V = min{(λ_min(Q_ξ) − k_0)/λ_max(P_ξ), 2k_ξ/θ_0,max} (Theorem 3 [38], theory §9)."""
+    """λ_V = min{(λ_min(Q_ξ) − k_0)/λ_max(P_ξ), 2k_ξ/θ_0,max} (Theorem 3 [38], theory §10)."""
     top = 1.0 if terms is None else terms.maximum
     return float(min(lambda_V_x, 2.0 * k_xi / top))
 
@@ -191,7 +191,7 @@ def certificate_line(terms: InertiaTerms, lam: float, lambda_V_x: float, k_xi: f
             f"θ_0,n = {terms.nominal:g} in α_s1, mismatch Δθ_0 = {terms.mismatch:g} adds "
             f"{terms.extra_delta_x:.6g} to δ_x and {terms.extra_delta_xi:.6g} to δ_ξ [32]")
     return (f"unknown inertia {terms.name} ∈ [{terms.minimum:g}, {terms.maximum:g}] "
-            f"(theory §9): estimated as theta_hat[0]; {what}; V = ½x_ξᵀP_ξx_ξ + "
+            f"(theory §10): estimated as theta_hat[0]; {what}; V = ½x_ξᵀP_ξx_ξ + "
             f"½{terms.name}ξ², λ_V = min{{{lambda_V_x:.6g}, 2k_ξ/{terms.name}_max = "
             f"{2 * k_xi / terms.maximum:.6g}}} = {lam:.6g}; the sampled loop's gain on ξ is "
             f"divided by {terms.name}_min = {terms.minimum:g}.")

@@ -19,6 +19,7 @@ from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.adaptation import Adaptation, alpha_a, saturate
 from dcarc_gen.design.anti_windup import clamp, xc_box
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi, transformed
+from dcarc_gen.design.envelope import gain_axes
 from dcarc_gen.design.linear import SampledLoop, SlidingDesign
 from dcarc_gen.design.model import SymbolicModel
 from dcarc_gen.design.options import DesignOptions
@@ -146,7 +147,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
                       inertia: unknown_inertia.InertiaTerms | None = None) -> LawStage:
     """The ξ stage: CasADi functions of [33] (or ARC), its gains and Theorem 3 [38].
 
-    With ``inertia`` (theory §9) θ̂ is ϑ̂ = [θ̂_0; θ̂], the regressor ψ = [−y_d^(n); φ_d]
+    With ``inertia`` (theory §10) θ̂ is ϑ̂ = [θ̂_0; θ̂], the regressor ψ = [−y_d^(n); φ_d]
     (ARC: [−a_r; φ(x)]), α_a = θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 and the m part of α_s1 is
     weighted by θ_0,n (ARC: moved into α_a as θ̂_0 m).
     """
@@ -164,8 +165,8 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
 
     phi_x = model.at(model.phi, x, t)
     phi_d_expr = ca.densify(model.at(model.phi, xd, t))
-    m_part = unknown_inertia.m_expression(lin, e, xc)   # a_r = y_d^(n) + m (theory §9)
-    if inertia is not None:   # ψ_d = [−y_d^(n); φ_d], ψ = [−a_r; φ(x)] (theory §9)
+    m_part = unknown_inertia.m_expression(lin, e, xc)   # a_r = y_d^(n) + m (theory §10)
+    if inertia is not None:   # ψ_d = [−y_d^(n); φ_d], ψ = [−a_r; φ(x)] (theory §10)
         phi_d_expr = ca.vertcat(-yd[n], phi_d_expr)
         phi_x_r = ca.vertcat(-(yd[n] + m_part), phi_x)
     else:
@@ -227,7 +228,9 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
               for v in (k_s1, k_req, h, k_s1 + g_robust, g_robust)]
     if nc and inertia is not None and law == "arc":  # h holds a_r, hence x_c: take x_c = 0
         on_ref = [ca.substitute(v, xc, ca.DM.zeros(nc)) for v in on_ref]
-    grid_function = ca.Function("gains_xi", [t, x], on_ref)
+    # over an envelope the reference derivatives the gains use are grid axes too
+    z, axes = gain_axes(model, x, on_ref)
+    grid_function = ca.Function("gains_xi", [t, z], on_ref)
     given = None if c.k_s1 == "auto" else float(c.k_s1)
     check = linear_loop_check(loop, options.gain_sweep)
     info: dict[str, object] = {"xc_box": box}
@@ -243,7 +246,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
         gain_given=given,
         functions={"control": control, "control_tab": control_tab,
                    "xc0": _xc0_function(lin, n)},
-        grid_function=grid_function, grid_axes=tuple(model.state_names),
+        grid_function=grid_function, grid_axes=axes,
         terms=(("k_s1", "k_s1 (auto: k_ξ, δ_φ, i.e. the model's smoothness and the domain)"),
                (ROBUST_LABEL[c.robust_term], "epsilon")),
         lambda_V=lambda_V, epsilon_V=float(c.epsilon),
@@ -258,7 +261,7 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
 def _h(adapt: Adaptation, psi: ca.SX, eta: float,
        inertia: unknown_inertia.InertiaTerms | None) -> ca.SX:
     """The regressor part of h [14]/[36]: Σ θ_M,i |ψ_i| (with an unknown inertia the term
-    θ_0,M |ψ_0| is added; a known one, θ_0,M = 0, adds nothing: theory §9)."""
+    θ_0,M |ψ_0| is added; a known one, θ_0,M = 0, adds nothing: theory §10)."""
     if inertia is None or adapt.theta_M[0] > 0:
         return regressor_bound(adapt.theta_M, psi, eta)
     return regressor_bound(adapt.theta_M[1:], psi[1:], eta)

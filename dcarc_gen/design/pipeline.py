@@ -27,6 +27,12 @@ from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
+from dcarc_gen.design.envelope import (
+    certificate_lines,
+    envelope_box,
+    reference_function,
+    within_envelope_feedforward,
+)
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds
 from dcarc_gen.design.options import DesignOptions
@@ -105,17 +111,17 @@ class Design:
 
     @property
     def n_p(self) -> int:
-        """Estimated parameters: θ, or ϑ = [θ_0; θ] with an unknown inertia (theory §9)."""
+        """Estimated parameters: θ, or ϑ = [θ_0; θ] with an unknown inertia (theory §10)."""
         return len(self.adaptation.names)
 
     @property
     def param_names(self) -> list[str]:
-        """Names of the entries of theta_hat (the inertia first, theory §9)."""
+        """Names of the entries of theta_hat (the inertia first, theory §10)."""
         return list(self.adaptation.names)
 
     @property
     def inertia(self) -> unknown_inertia.InertiaTerms | None:
-        """θ_0's numbers (theory §9), or None for the unit input gain of [22]."""
+        """θ_0's numbers (theory §10), or None for the unit input gain of [22]."""
         terms: unknown_inertia.InertiaTerms | None = self.stages[0].info.get("inertia")
         return terms
 
@@ -153,7 +159,7 @@ class Design:
 
     @property
     def e1_final_bound(self) -> float:
-        """Guaranteed final |e_1| from the V bound (theory §6; with θ_0, theory §9)."""
+        """Guaranteed final |e_1| from the V bound (theory §6; with θ_0, theory §10)."""
         inertia = self.inertia
         if inertia is None:
             return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain)
@@ -246,6 +252,12 @@ def lyapunov_part(spec: Spec, model: SymbolicModel, choice: LinearChoice,
         raise smap.error(("controller", "l" if c.l is not None else "poles"),
                          "A_ξ is not Hurwitz (eigenvalues "
                          f"{', '.join(f'{z:.4g}' for z in lin.poles)}): G_ξ is unstable")
+    if m:
+        lam_p = np.linalg.eigvalsh(lin.P_xi) if np.all(np.isfinite(lin.P_xi)) else None
+        if lam_p is None or not lam_p.min() > 0 or not np.isfinite(lam_p.max()):
+            what = ("not finite" if lam_p is None else
+                    f"not positive definite (eigenvalues {lam_p.min():.4g} … {lam_p.max():.4g})")
+            linear_spec.refuse_ill_conditioned_p(spec, Q, what)
     return lin
 
 
@@ -352,8 +364,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
         stages.append(backstepping_stage(spec, model, lin, adapt, stages[0], bounds, loop,
                                          options))
     last = stages[-1]
-    reference = ca.Function("reference", [model.t], [ca.vertcat(*model.yd)], ["t"], ["yd"])
-    functions = {**last.functions, "reference": reference}
+    reference = reference_function(model)  # None over an envelope (theory §9)
+    functions = {**last.functions, **({"reference": reference} if reference else {})}
     if len(stages) > 1:
         functions["normal_control"] = stages[0].functions["control"]
 
@@ -365,6 +377,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if choice.inertia is not None:
         lines.insert(1, unknown_inertia.certificate_line(choice.inertia, stages[0].lambda_V,
                                                          lin.lambda_V_x, c.k_xi))
+    lines += certificate_lines(model)
     if unproved:
         certified = False
         lines += [f"NOT CERTIFIED: {reason}." for reason in unproved]
@@ -381,7 +394,10 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if c.u_limit is not None:
         lines.append(f"output saturated at ±{c.u_limit:g}: the guarantees assume the "
                      "limit is never reached")
-        lo, hi = sampled_check.feedforward_range(spec, model, adapt, options.feedforward_samples)
+        lo, hi = (within_envelope_feedforward(model, adapt, spec.time_window())
+                  if model.envelope is not None else
+                  sampled_check.feedforward_range(spec, model, adapt,
+                                                  options.feedforward_samples))
         peak = max(abs(lo), abs(hi))
         if peak > c.u_limit:
             warnings.append(f"u_limit = {c.u_limit:g} is below the feed-forward the reference "
@@ -404,7 +420,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
             box=box, xi_bound=anti_windup.xi_bound(spec, lin, box),
             u_bound=anti_windup.command_bound(spec, functions["control"], reference,
                                               adapt.theta_min, adapt.theta_max, box,
-                                              list(adapt.names)))
+                                              list(adapt.names),
+                                              envelope_box(model)))
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)

@@ -107,6 +107,8 @@ def design_json(d: Design) -> dict[str, Any]:
         "u_limit": d.spec.controller.u_limit,
         "nx": d.nx,
         "nyd": d.nyd,
+        "reference_envelope": None if d.model.envelope is None else
+        [[float(lo), float(hi)] for lo, hi in d.model.envelope],
         "epsilon_V": d.epsilon_V,
         "backstepping": _backstepping_json(d),
         "inertia": _inertia_json(d),
@@ -114,7 +116,7 @@ def design_json(d: Design) -> dict[str, Any]:
 
 
 def _inertia_json(d: Design) -> dict[str, Any] | None:
-    """θ_0 of theory §9 (null for the unit input gain of [22])."""
+    """θ_0 of theory §10 (null for the unit input gain of [22])."""
     i = d.inertia
     if i is None:
         return None
@@ -211,7 +213,7 @@ def design_text(d: Design) -> str:
         w("Plant  ẋ_n = f_0(x,t) + φ(x,t)ᵀθ + Δ + u,  |Δ| ≤ δ")
     else:
         q = inertia.name
-        w(f"Plant  {q}·ẋ_n = u + f_0(x,t) + φ(x,t)ᵀθ + Δ,  |Δ| ≤ δ  (unknown inertia, theory §9)")
+        w(f"Plant  {q}·ẋ_n = u + f_0(x,t) + φ(x,t)ᵀθ + Δ,  |Δ| ≤ δ  (unknown inertia, theory §10)")
         w(f"  {q} (theta_hat[0], regressor −y_d^(n){' and −m for ARC' if d.law == 'arc' else ''})"
           f"    {q} ∈ [{inertia.minimum:g}, {inertia.maximum:g}], {q}̂(0) = {d.theta0[0]:g}, "
           f"Γ = {d.adaptation.gamma[0]:g}, nominal {q}_n = {inertia.nominal:g} "
@@ -223,7 +225,11 @@ def design_text(d: Design) -> str:
           f"Γ = {d.adaptation.gamma[d.param_names.index(name)]:g}")
     w(f"  f_0 = {f0_text}  ({c.known_term} compensation)")
     w(f"  δ = {d.model.exprs['delta'].text}")
-    w(f"  y_d(t) = {d.model.exprs['reference'].text}")
+    if d.model.envelope is None:
+        w(f"  y_d(t) = {d.model.exprs['reference'].text}")
+    else:
+        w("  y_d: any trajectory inside the envelope " + ", ".join(
+            f"[{lo:g}, {hi:g}]" for lo, hi in d.model.envelope) + " (y_d .. y_d^(n))")
     w("")
     w("Sliding dynamics G_ξ [26] and compensator [24]")
     w(f"  L_ξ = {np.array2string(lin.L_xi, precision=6)}")

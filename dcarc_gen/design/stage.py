@@ -151,7 +151,7 @@ class LawStage:
         Stage-specific numbers for the report (ε_u, g_u, d_2, d_ξ, δ_φu, nodes).
     gain_scale, gain_scale_text : float, str
         The loop gain is the total gain times ``gain_scale`` (1/θ_0,min with an unknown
-        inertia, theory §9), named ``gain_scale_text`` (``" / M_min"``) in messages.
+        inertia, theory §10), named ``gain_scale_text`` (``" / M_min"``) in messages.
     gains : GainReport or None
         Filled in by :func:`dcarc_gen.design.sampled_check.gain_report`.
     """

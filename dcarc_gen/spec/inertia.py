@@ -1,4 +1,4 @@
-"""The unknown inertia θ_0 of ``θ_0 ẋ_n = u + f_0 + φᵀθ + Δ`` (theory §9).
+"""The unknown inertia θ_0 of ``θ_0 ẋ_n = u + f_0 + φᵀθ + Δ`` (theory §10).
 
 ``plant.inertia: {name, min, max, initial, nominal}``: the leading coefficient of
 the last equation (the moving mass of a drive, u then a force), unknown in a box
@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class Inertia(BaseModel):
-    """θ_0 ∈ [θ_0,min, θ_0,max], θ_0,min > 0 (theory §9)."""
+    """θ_0 ∈ [θ_0,min, θ_0,max], θ_0,min > 0 (theory §10)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True,
                               validate_default=True)

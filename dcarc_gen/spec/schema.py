@@ -17,14 +17,17 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, Optional, Union
 from pydantic import (
     BaseModel,
     ConfigDict,
+    Discriminator,
     Field,
     PrivateAttr,
+    Tag,
     ValidationError,
     field_serializer,
     field_validator,
     model_validator,
 )
 
+from dcarc_gen.spec.envelope import envelope_problem
 from dcarc_gen.spec.expressions import (
     CONSTANTS,
     FUNCTIONS,
@@ -129,7 +132,7 @@ class Plant(_Model):
     input_dynamics: Optional[InputDynamics] = Field(None, description="first-order input "
                                                     "dynamics [42]: DCARC backstepping (theory §4)")
     inertia: Optional[Inertia] = Field(None, description="unknown inertia θ_0 of θ_0·ẋ_n = "
-                                       "u + dynamics + Δ (theory §9)")
+                                       "u + dynamics + Δ (theory §10)")
 
     @field_validator("states")
     @classmethod
@@ -357,6 +360,25 @@ class Reference(_Model):
                                     "P/T with integer arithmetic, exact for ever")
 
 
+class ReferenceEnvelope(_Model):
+    """A trajectory envelope: ``reference: {envelope: [[low, high], ...]}`` (theory §9)."""
+
+    envelope: list[Interval] = Field(description="[low, high] of y_d, y_d', .., y_d^(n) (n+1 "
+                                     "intervals, n the plant order): the controller follows "
+                                     "any trajectory that stays inside, over the time window "
+                                     "domain.t; the generated step takes y_d and its "
+                                     "derivatives as inputs")
+
+
+def _reference_form(value: Any) -> str:
+    """Which form of ``reference`` a value is (errors are then reported for that form)."""
+    if isinstance(value, ReferenceEnvelope) or (isinstance(value, dict) and "envelope" in value):
+        return "with-envelope"
+    if isinstance(value, (dict, Reference)):
+        return "with-period"
+    return "text"
+
+
 class Spec(_Model):
     """A whole dcarc-gen spec."""
 
@@ -366,8 +388,12 @@ class Spec(_Model):
     if TYPE_CHECKING:  # what the stages read: the expression (the period is reference_period)
         reference: str | float
     else:
-        reference: Union[ExprText, Reference] = Field(
-            description="y_d(t), an expression of t, or {expr, period}")
+        reference: Annotated[
+            Union[Annotated[ExprText, Tag("text")], Annotated[Reference, Tag("with-period")],
+                  Annotated[ReferenceEnvelope, Tag("with-envelope")]],
+            Discriminator(_reference_form)] = Field(
+            description="y_d(t), an expression of t, or {expr, period}, or {envelope: "
+            "[[low, high], ..]}: bounds of y_d .. y_d^(n) for a caller-supplied trajectory")
     domain: dict[str, Interval] = Field(description="operating domain: [low, high] for "
                                         "every state, optionally t")
     controller: Controller
@@ -376,10 +402,13 @@ class Spec(_Model):
     _source_map: Optional[SourceMap] = PrivateAttr(None)
     _reference_period: Optional[float] = PrivateAttr(None)
     _reference_mapping: bool = PrivateAttr(False)  # written as {expr, period}
+    _reference_envelope: Optional[list[tuple[float, float]]] = PrivateAttr(None)
 
     @field_serializer("reference")
     def _dump_reference(self, value: Any) -> Any:
         """The form the user wrote: the period goes back beside the expression."""
+        if self._reference_envelope is not None:
+            return {"envelope": [list(b) for b in self._reference_envelope]}
         if self._reference_period is None:
             return value
         return {"expr": value, "period": self._reference_period}
@@ -388,6 +417,12 @@ class Spec(_Model):
     def reference_period(self) -> float | None:
         """The period P of the reference (``reference: {expr, period}``), or None."""
         return self._reference_period
+
+    @property
+    def reference_envelope(self) -> list[tuple[float, float]] | None:
+        """[low, high] of y_d, y_d', .., y_d^(n) (``reference: {envelope: ..}``), or None
+        for an expression reference."""
+        return self._reference_envelope
 
     @field_validator("name")
     @classmethod
@@ -404,7 +439,10 @@ class Spec(_Model):
             self._reference_period = ref.period
             self._reference_mapping = True
             self.__dict__["reference"] = ref.expr
+        if isinstance(ref, ReferenceEnvelope):  # no expression: the stages read the bounds
+            self._reference_envelope = [(float(lo), float(hi)) for lo, hi in ref.envelope]
         self._check_domain()
+        self._check_envelope()
         for path, text, allowed in self._expressions(plant_side=True):
             _check_expression(self, path, text, allowed)
         self._check_controller()
@@ -441,6 +479,16 @@ class Spec(_Model):
             raise PathError(("domain",), f"no interval for state(s) {', '.join(missing)}; "
                             "the operating domain needs a box for every state (and for the "
                             "input u with input dynamics)")
+
+    def _check_envelope(self) -> None:
+        """An envelope: n+1 ordered intervals, x_d inside the domain, no input dynamics."""
+        if self._reference_envelope is None:
+            return
+        problem = envelope_problem(self._reference_envelope, self.n, self.domain,
+                                   list(self.plant.states or []), self.has_input_dynamics,
+                                   MAX_DOMAIN_MAGNITUDE)
+        if problem is not None:
+            raise PathError(("reference", "envelope") + problem[0], problem[1])
 
     def _check_controller(self) -> None:
         c = self.controller
@@ -515,8 +563,9 @@ class Spec(_Model):
                     yield base + ("regressor", q), txt, xut
                 yield base + ("known",), indyn.known, xut
                 yield base + ("delta",), indyn.delta, xut
-            path = ("reference", "expr") if self._reference_mapping else ("reference",)
-            yield path, self.reference, frozenset({"t"})
+            if self._reference_envelope is None:
+                path = ("reference", "expr") if self._reference_mapping else ("reference",)
+                yield path, self.reference, frozenset({"t"})
             return
         c = self.controller
         if isinstance(c.delta_phi, list):
@@ -535,7 +584,7 @@ class Spec(_Model):
         return self.plant.input_dynamics is not None
 
     def adapted_names(self) -> list[str]:
-        """The estimated parameters in order: the inertia θ_0 first (theory §9), then θ."""
+        """The estimated parameters in order: the inertia θ_0 first (theory §10), then θ."""
         inertia = self.plant.inertia
         return ([inertia.name] if inertia is not None else []) + list(self.plant.parameters)
 
@@ -555,7 +604,7 @@ class Spec(_Model):
 
 
 def _check_inertia(plant: Plant) -> None:
-    """The inertia's name; no input dynamics with it (theory §9)."""
+    """The inertia's name; no input dynamics with it (theory §10)."""
     assert plant.inertia is not None
     _symbol_name(plant.inertia.name, "inertia name", ("plant", "inertia", "name"))
     if plant.input_dynamics is not None:
@@ -602,7 +651,7 @@ def _check_expression(spec: Spec, path: tuple, text, allowed) -> None:
         if sym is not None and plant.inertia is not None and sym == plant.inertia.name:
             raise PathError(path, f"the inertia '{sym}' cannot appear in this expression: "
                             f"it multiplies ẋ_n ({sym}·ẋ_n = u + dynamics + Δ, "
-                            "theory §9)") from None
+                            "theory §10)") from None
         if sym is not None and sym == plant.input and path == ("plant", "dynamics"):
             raise PathError(path, f"the input '{sym}' must not appear: the plant is ẋ_n = "
                             "f(x, θ, t) + Δ + u with u added by the form [22]") from None

@@ -188,7 +188,7 @@ def lyapunov_signals(design: Design, log: RunLog, theta: np.ndarray | None = Non
 
     The bound is that of the theorem of :func:`theorem_of`, from V(0) at the first
     sample; it uses the true state and the controller's x_c. With an unknown inertia
-    V = ½x_ξᵀP_ξx_ξ + ½θ_0ξ² with the true θ_0 = ``theta[0]`` (theory §9).
+    V = ½x_ξᵀP_ξx_ξ + ½θ_0ξ² with the true θ_0 = ``theta[0]`` (theory §10).
     """
     lin = design.lin
     n, nc = design.n, design.n_c

@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
+ * spec sha256 c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83 */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -8,62 +8,58 @@
 #include "dcarc_linear_motor_mass.h"
 #include "dcarc_linear_motor_mass__kernel.h"
 
-/* File-local (static) helpers and constants: no symbol of this file but the API is external. */
-static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_MASS_NP] = { 0.05500000000000001,
-    0.22499999999999998, 0.125, 0.0, 0.0, 0.0 };
+/* File-local (static) helpers and constants: no symbol of this file but the API is external.
+ * Each table of constants lives in the one function that reads it (MISRA C:2012 8.9). */
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_LINEAR_MOTOR_MASS__MAGIC UINT32_C(0x483EFFDC)
-
-/* Plausibility limits: the operating domain widened by 10 times its width (x), and
- * 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond them a
- * measurement is a sensor fault. */
-static const dcarc_real dcarc_x_lo[DCARC_LINEAR_MOTOR_MASS_NX] = { -2.42, -31.5 };
-static const dcarc_real dcarc_x_hi[DCARC_LINEAR_MOTOR_MASS_NX] = { 2.62, 31.5 };
-static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_MASS_NYD] = { 3.0000000000000004,
-    13.566370614359174, 158.91367041742976 };
-
-/* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN outside). */
-static const dcarc_real dcarc_dom_lo[DCARC_LINEAR_MOTOR_MASS_NX] = { -0.02, -1.5 };
-static const dcarc_real dcarc_dom_hi[DCARC_LINEAR_MOTOR_MASS_NX] = { 0.22, 1.5 };
+#define DCARC_LINEAR_MOTOR_MASS__MAGIC 0xC6365A38u
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])
 {
+    /* Plausibility limits: the operating domain widened by 10 times its width (x),
+     * and 10 times the largest |y_d^(k)| over the time window plus 1 (yd); beyond
+     * them a measurement is a sensor fault. */
+    static const dcarc_real dcarc_x_lo[DCARC_LINEAR_MOTOR_MASS_NX] = { -2.42, -31.5 };
+    static const dcarc_real dcarc_x_hi[DCARC_LINEAR_MOTOR_MASS_NX] = { 2.62, 31.5 };
+    static const dcarc_real dcarc_yd_abs[DCARC_LINEAR_MOTOR_MASS_NYD] = { 3.0000000000000004,
+        13.566370614359174, 158.91367041742976 };
     int i;
     for (i = 0; i < DCARC_LINEAR_MOTOR_MASS_NX; ++i) {
-        if (x[i] < dcarc_x_lo[i] || x[i] > dcarc_x_hi[i]) {
+        if ((x[i] < dcarc_x_lo[i]) || (x[i] > dcarc_x_hi[i])) {
             return 0;
         }
     }
-    for (i = 0; yd != NULL && i < DCARC_LINEAR_MOTOR_MASS_NYD; ++i) {
-        if (fabs(yd[i]) > dcarc_yd_abs[i]) {
-            return 0;
+    if (yd != NULL) {
+        for (i = 0; i < DCARC_LINEAR_MOTOR_MASS_NYD; ++i) {
+            if (fabs(yd[i]) > dcarc_yd_abs[i]) {
+                return 0;
+            }
         }
     }
     return 1;
 }
 
-/* Rate plausibility: the largest change of each measured state in one sample that the
- * plant allows (limits.sensor_rate_margin times T times its largest rate over the domain;
- * 0: not checked). A measurement further than samples * this from the last accepted one
- * is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the allowance grows with
- * the samples elapsed, a real jump of the sensor is accepted after at most
- * (plausibility window width) / (this) samples. */
-static const dcarc_real dcarc_dx_max[DCARC_LINEAR_MOTOR_MASS_NX] = { 0.0075, 0.0 };
-
 /* 1 when x moved at most samples * dcarc_dx_max from the last accepted x */
 static int dcarc_rate_ok(const dcarc_linear_motor_mass_state *s, const dcarc_real x[],
                          dcarc_real samples)
 {
+    /* Rate plausibility: the largest change of each measured state in one sample that the
+     * plant allows (limits.sensor_rate_margin times T times its largest rate over the
+     * domain; 0: not checked). A measurement further than samples * this from the last
+     * accepted one is a sensor glitch (ERR_IMPLAUSIBLE, state unchanged); since the
+     * allowance grows with the samples elapsed, a real jump of the sensor is accepted after
+     * at most (plausibility window width) / (this) samples. */
+    static const dcarc_real dcarc_dx_max[DCARC_LINEAR_MOTOR_MASS_NX] = { 0.0075, 0.0 };
+    dcarc_real n = samples;
     int i;
-    if (!(samples >= 1.0)) {
-        samples = 1.0;
+    if (!(n >= 1.0)) {
+        n = 1.0;
     }
     for (i = 0; i < DCARC_LINEAR_MOTOR_MASS_NX; ++i) {
-        if (dcarc_dx_max[i] > 0.0 &&
-            fabs(x[i] - s->x_last[i]) > samples * dcarc_dx_max[i]) {
+        if ((dcarc_dx_max[i] > 0.0) &&
+            (fabs(x[i] - s->x_last[i]) > (n * dcarc_dx_max[i]))) {
             return 0;
         }
     }
@@ -73,9 +69,13 @@ static int dcarc_rate_ok(const dcarc_linear_motor_mass_state *s, const dcarc_rea
 /* FLAG_OUT_OF_DOMAIN when x lies outside the operating domain, else 0 */
 static uint32_t dcarc_domain_flags(const dcarc_real x[])
 {
+    /* The operating domain of the spec, where the guarantee holds (FLAG_OUT_OF_DOMAIN
+     * outside). */
+    static const dcarc_real dcarc_dom_lo[DCARC_LINEAR_MOTOR_MASS_NX] = { -0.02, -1.5 };
+    static const dcarc_real dcarc_dom_hi[DCARC_LINEAR_MOTOR_MASS_NX] = { 0.22, 1.5 };
     int i;
     for (i = 0; i < DCARC_LINEAR_MOTOR_MASS_NX; ++i) {
-        if (x[i] < dcarc_dom_lo[i] || x[i] > dcarc_dom_hi[i]) {
+        if ((x[i] < dcarc_dom_lo[i]) || (x[i] > dcarc_dom_hi[i])) {
             return DCARC_LINEAR_MOTOR_MASS_FLAG_OUT_OF_DOMAIN;
         }
     }
@@ -102,9 +102,11 @@ size_t dcarc_linear_motor_mass_state_size(void)
 int dcarc_linear_motor_mass_init(dcarc_linear_motor_mass_state *s, const dcarc_real x0[],
                                  const dcarc_real yd0[])
 {
+    static const dcarc_real dcarc_theta0[DCARC_LINEAR_MOTOR_MASS_NP] = { 0.05500000000000001,
+        0.22499999999999998, 0.125, 0.0, 0.0, 0.0 };
     dcarc_real xc0[1];
     int i;
-    if (s == NULL || x0 == NULL || yd0 == NULL) {
+    if ((s == NULL) || (x0 == NULL) || (yd0 == NULL)) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_NULL;
     }
     if (!dcarc_finite(x0, DCARC_LINEAR_MOTOR_MASS_NX) ||
@@ -136,7 +138,7 @@ int dcarc_linear_motor_mass_init(dcarc_linear_motor_mass_state *s, const dcarc_r
     s->flags = dcarc_domain_flags(x0);
     s->flags_seen = s->flags;
 #ifdef DCARC_DIAG
-    memset(&s->diag, 0, sizeof s->diag);
+    (void)memset(&s->diag, 0, sizeof s->diag);
 #endif
     s->magic = DCARC_LINEAR_MOTOR_MASS__MAGIC;
     return DCARC_LINEAR_MOTOR_MASS_OK;
@@ -188,7 +190,7 @@ int dcarc_linear_motor_mass_step(dcarc_linear_motor_mass_state *s, dcarc_real t,
     if (u != NULL) {
         *u = DCARC_LINEAR_MOTOR_MASS_SAFE_U;
     }
-    if (s == NULL || x == NULL || yd == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (yd == NULL) || (u == NULL)) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_NULL;
     }
     if (s->magic != DCARC_LINEAR_MOTOR_MASS__MAGIC) {
@@ -200,14 +202,14 @@ int dcarc_linear_motor_mass_step(dcarc_linear_motor_mass_state *s, dcarc_real t,
         return DCARC_LINEAR_MOTOR_MASS_ERR_INPUT;
     }
     if (!dcarc_plausible(x, yd) ||
-        (s->last_api == 1u &&
+        ((s->last_api == 1u) &&
          !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
                               DCARC_LINEAR_MOTOR_MASS_SAMPLE_TIME))) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
     /* the time window the guarantee covers, half a sample wider on each side */
-    if (t < -0.00025 || t > 10.00025) {
+    if ((t < -0.00025) || (t > 10.00025)) {
         flags |= DCARC_LINEAR_MOTOR_MASS_FLAG_OUT_OF_TIME;
     }
     xc_new[0] = 0.0;
@@ -246,7 +248,7 @@ int dcarc_linear_motor_mass_step_k(dcarc_linear_motor_mass_state *s, uint64_t k,
     if (u != NULL) {
         *u = DCARC_LINEAR_MOTOR_MASS_SAFE_U;
     }
-    if (s == NULL || x == NULL || u == NULL) {
+    if ((s == NULL) || (x == NULL) || (u == NULL)) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_NULL;
     }
     if (s->magic != DCARC_LINEAR_MOTOR_MASS__MAGIC) {
@@ -260,9 +262,9 @@ int dcarc_linear_motor_mass_step_k(dcarc_linear_motor_mass_state *s, uint64_t k,
         return DCARC_LINEAR_MOTOR_MASS_ERR_INPUT;
     }
     if (!dcarc_plausible(x, NULL) ||
-        (s->last_api == 2u &&
-         !dcarc_rate_ok(s, x, (dcarc_real)(k >= s->k_last ? k - s->k_last
-                                                           : s->k_last - k)))) {
+        ((s->last_api == 2u) &&
+         !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                             : (s->k_last - k))))) {
         return DCARC_LINEAR_MOTOR_MASS_ERR_IMPLAUSIBLE;
     }
     flags = dcarc_domain_flags(x);
@@ -299,7 +301,7 @@ int dcarc_linear_motor_mass_out_of_domain(const dcarc_linear_motor_mass_state *s
 {
     uint32_t mask = DCARC_LINEAR_MOTOR_MASS_FLAG_OUT_OF_DOMAIN;
     mask |= DCARC_LINEAR_MOTOR_MASS_FLAG_OUT_OF_TIME;
-    if (s == NULL || s->magic != DCARC_LINEAR_MOTOR_MASS__MAGIC) {
+    if ((s == NULL) || (s->magic != DCARC_LINEAR_MOTOR_MASS__MAGIC)) {
         return 0;
     }
     return (s->flags & mask) != 0u;

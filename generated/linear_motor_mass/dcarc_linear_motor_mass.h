@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
+ * spec sha256 c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83 */
 #ifndef DCARC_LINEAR_MOTOR_MASS_H
 #define DCARC_LINEAR_MOTOR_MASS_H
 
@@ -78,7 +78,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_LINEAR_MOTOR_MASS_SPEC_SHA256 \
-    "483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9"
+    "c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83"
 #define DCARC_LINEAR_MOTOR_MASS_TOOL_VERSION "dcarc-gen 0.1.0"
 
 #ifdef DCARC_DIAG

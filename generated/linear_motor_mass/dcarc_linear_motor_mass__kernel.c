@@ -1,5 +1,5 @@
 /* generated from templates/kernel.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9 */
+ * spec sha256 c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83 */
 /* The control law of the design, printed by dcarc-gen from CasADi's SX instruction list
  * after common-subexpression elimination (double precision literals and math). */
 #include <math.h>
@@ -14,7 +14,14 @@ void dcarc_linear_motor_mass__k_control(const dcarc_real *t, const dcarc_real *x
                                         const dcarc_real *yd, dcarc_real *u,
                                         dcarc_real *theta_next, dcarc_real *xc_next)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];
@@ -132,7 +139,9 @@ void dcarc_linear_motor_mass__k_xc0(const dcarc_real *x0, const dcarc_real *yd0,
 /* reference: (t) -> (yd[3]) */
 void dcarc_linear_motor_mass__k_reference(const dcarc_real *t, dcarc_real *yd)
 {
-    dcarc_real w0, w1, w2;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
     /* inputs */
     const dcarc_real t_0 = t[0];
     /* intermediate terms (7) */
@@ -167,8 +176,34 @@ void dcarc_linear_motor_mass__k_control_diag(const dcarc_real *t, const dcarc_re
                                              dcarc_real *gain_total, dcarc_real *phi_d,
                                              dcarc_real *phi_x)
 {
-    dcarc_real w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11, w12, w13, w14, w15, w16, w17, w18,
-               w19, w20, w21, w22, w23, w24, w25, w26, w27;
+    dcarc_real w0;
+    dcarc_real w1;
+    dcarc_real w2;
+    dcarc_real w3;
+    dcarc_real w4;
+    dcarc_real w5;
+    dcarc_real w6;
+    dcarc_real w7;
+    dcarc_real w8;
+    dcarc_real w9;
+    dcarc_real w10;
+    dcarc_real w11;
+    dcarc_real w12;
+    dcarc_real w13;
+    dcarc_real w14;
+    dcarc_real w15;
+    dcarc_real w16;
+    dcarc_real w17;
+    dcarc_real w18;
+    dcarc_real w19;
+    dcarc_real w20;
+    dcarc_real w21;
+    dcarc_real w22;
+    dcarc_real w23;
+    dcarc_real w24;
+    dcarc_real w25;
+    dcarc_real w26;
+    dcarc_real w27;
     /* inputs */
     const dcarc_real x_0 = x[0];
     const dcarc_real x_1 = x[1];

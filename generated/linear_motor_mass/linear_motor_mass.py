@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor_mass`` (ctypes).
 
 Builds ``libdcarc_linear_motor_mass.so`` from the C sources beside this file with the system
@@ -39,7 +39,7 @@ SAMPLE_TIME = 0.0005
 PRECISION = "double"
 STATES = ['x1', 'x2']
 PARAMETERS = ['M', 'B', 'Asc', 'Ars', 'Arc', 'd']
-SPEC_SHA256 = "483effdc9049acf9700ae9ee9bee6bdea6565d5ccb437776cd894a1d0cc9e9b9"
+SPEC_SHA256 = "c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor_mass.c', 'dcarc_linear_motor_mass__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
@@ -54,7 +54,7 @@ U_LIMIT = None
 PERIOD_SAMPLES = 0
 K_RANGE = (0, 20000)
 DIAG_FIELDS = [('tau', 6), ('xi', 1), ('x_xi', 1), ('alpha_a', 1), ('alpha_s1', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_s1_required', 1), ('h', 1), ('gain_total', 1), ('phi_d', 6), ('phi_x', 5)]
-_MAGIC = 0x483EFFDC
+_MAGIC = 0xC6365A38
 _K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent

@@ -1,4 +1,4 @@
-# Linear motor with an unknown moving mass, in physical units (theory §9).
+# Linear motor with an unknown moving mass, in physical units (theory §10).
 #
 # The course linear-motor model (ME 675): Newton's law with the force u in N,
 #     x1' = x2                                                    (position, m)

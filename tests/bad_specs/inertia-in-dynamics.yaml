@@ -1,4 +1,4 @@
-# expect: 7: plant.dynamics: the inertia 'M' cannot appear in this expression: it multiplies ẋ_n (M·ẋ_n = u + dynamics + Δ, theory §9)
+# expect: 7: plant.dynamics: the inertia 'M' cannot appear in this expression: it multiplies ẋ_n (M·ẋ_n = u + dynamics + Δ, theory §10)
 name: motor
 plant:
   states: [x1, x2]
