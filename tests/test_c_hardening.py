@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -244,7 +245,7 @@ def test_output_independent_of_working_directory(tmp_path):
     outs = []
     for cwd in (tmp_path / "a", tmp_path / "b" / "deeper"):
         cwd.mkdir(parents=True)
-        res = subprocess.run(["python3", "-m", "dcarc_gen", "generate",
+        res = subprocess.run([sys.executable, "-m", "dcarc_gen", "generate",
                               str(ROOT / "examples" / "linear_motor.yaml"), "-o", "out"],
                              cwd=cwd, capture_output=True, text=True,
                              env=dict(os.environ, PYTHONPATH=str(ROOT)))

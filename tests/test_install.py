@@ -3,9 +3,12 @@
 import json
 import os
 import shutil
+import site
 import subprocess
 import sys
+import tarfile
 import venv
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -13,25 +16,80 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    base = tmp_path_factory.mktemp("install")
-    src = base / "src"
-    # build from a copy so that nothing in the checkout (e.g. a stale build/) helps
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "__pycache__", "build",
-                                                             "dist", "*.egg-info", ".pytest*"))
-    env_dir = base / "venv"
+IGNORE = shutil.ignore_patterns(".git", "__pycache__", "build", "dist", "*.egg-info", ".pytest*")
+
+
+def _release(src: Path, out: Path) -> tuple[Path, Path]:
+    """(sdist, wheel) as a release is built: the sdist first, then the wheel from the sdist.
+
+    ``python -m build`` does exactly that when the ``build`` package is there (a test
+    extra); without it the same two steps with hatchling directly. Both use the
+    interpreter running the tests (no build isolation: no network needed).
+    """
+    try:
+        import build  # noqa: F401
+
+        cmd = [sys.executable, "-m", "build", "--no-isolation", "--outdir", str(out), str(src)]
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        assert res.returncode == 0, res.stdout + res.stderr
+    except ImportError:
+        pytest.importorskip("hatchling")
+        hatch = lambda *a, cwd: subprocess.run([sys.executable, "-m", "hatchling", "build", *a],
+                                               cwd=cwd, capture_output=True, text=True)
+        res = hatch("-t", "sdist", "-d", str(out), cwd=src)
+        assert res.returncode == 0, res.stderr
+        (sdist,) = out.glob("*.tar.gz")
+        with tarfile.open(sdist) as tf:
+            tf.extractall(out / "unpacked", filter="data")
+        (unpacked,) = (out / "unpacked").iterdir()
+        res = hatch("-t", "wheel", "-d", str(out), cwd=unpacked)
+        assert res.returncode == 0, res.stderr
+    (sdist,) = out.glob("*.tar.gz")
+    (wheel,) = out.glob("*.whl")
+    return sdist, wheel
+
+
+def _nested_venv(env_dir: Path) -> Path:
+    """A venv that sees the packages of the interpreter running the tests.
+
+    ``system_site_packages=True`` alone shows the *base* interpreter's packages: run
+    from a virtual environment (the normal way to install a Python tool), the nested
+    venv would not see the outer venv's casadi, numpy, ... A ``.pth`` file adds the
+    running interpreter's site-packages after the nested venv's own (plain path entries:
+    the ``.pth`` files inside them, such as an editable install of the checkout, are not
+    run, so the nested venv imports what was installed into it).
+    """
     venv.create(env_dir, with_pip=True, system_site_packages=True)
     py = env_dir / "bin" / "python"
-    cmd = [str(py), "-m", "pip", "install", "--no-deps", "--quiet", str(src)]
-    try:
-        import hatchling  # noqa: F401
-        cmd.insert(5, "--no-build-isolation")
-    except ImportError:
-        pass
+    res = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                         capture_output=True, text=True, check=True)
+    outer = [p for p in site.getsitepackages() if Path(p).is_dir()]
+    Path(res.stdout.strip(), "_dcarc_outer_site.pth").write_text("\n".join(outer) + "\n")
+    return py
+
+
+@pytest.fixture(scope="module")
+def release(tmp_path_factory):
+    """The sdist and the wheel built from it, from a copy of the checkout."""
+    base = tmp_path_factory.mktemp("release")
+    src = base / "src"
+    # build from a copy so that nothing in the checkout (e.g. a stale build/) helps
+    shutil.copytree(ROOT, src, ignore=IGNORE)
+    sdist, wheel = _release(src, base / "dist")
+    shutil.rmtree(src)  # the install must not depend on the source folder
+    return sdist, wheel
+
+
+@pytest.fixture(scope="module")
+def installed(release, tmp_path_factory):
+    """A venv with the wheel built from the sdist installed (dependencies: the running
+    interpreter's)."""
+    env_dir = tmp_path_factory.mktemp("install") / "venv"
+    py = _nested_venv(env_dir)
+    cmd = [str(py), "-m", "pip", "install", "--no-deps", "--no-index", "--quiet",
+           str(release[1])]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    shutil.rmtree(src)  # the install must not depend on the source folder
     return env_dir
 
 
@@ -71,27 +129,17 @@ def test_installed_package_is_not_the_checkout(installed, tmp_path):
     assert res.returncode == 0
 
 
-def test_wheel_built_from_the_sdist_ships_templates_and_examples(tmp_path):
-    """A release is built sdist → wheel: the wheel must still hold every template and example."""
-    import tarfile
-    import zipfile
-
-    pytest.importorskip("hatchling")
-    src = tmp_path / "src"
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "__pycache__", "build",
-                                                             "dist", "*.egg-info", ".pytest*"))
-    run = lambda *a, cwd: subprocess.run(
-        [sys.executable, "-m", "hatchling", "build", *a], cwd=cwd, capture_output=True,
-        text=True)
-    res = run("-t", "sdist", "-d", str(tmp_path / "sdist"), cwd=src)
-    assert res.returncode == 0, res.stderr
-    (sdist,) = (tmp_path / "sdist").glob("*.tar.gz")
+def test_wheel_built_from_the_sdist_ships_templates_and_examples(release):
+    """A release is built sdist → wheel: the sdist holds everything the wheel needs, and
+    the wheel still holds every template and example."""
+    sdist, wheel = release
     with tarfile.open(sdist) as tf:
-        tf.extractall(tmp_path / "unpacked", filter="data")
-    (unpacked,) = (tmp_path / "unpacked").iterdir()
-    res = run("-t", "wheel", "-d", str(tmp_path / "wheel"), cwd=unpacked)
-    assert res.returncode == 0, res.stderr
-    (wheel,) = (tmp_path / "wheel").glob("*.whl")
+        in_sdist = {n.split("/", 1)[1] for n in tf.getnames() if "/" in n}
+    shipped = [p.relative_to(ROOT).as_posix() for p in
+               [*(ROOT / "dcarc_gen").rglob("*.py"), *(ROOT / "templates").glob("*.j2"),
+                *(ROOT / "examples").glob("*.yaml")]]
+    for name in [*shipped, "pyproject.toml", "README.md"]:
+        assert name in in_sdist, name
     names = set(zipfile.ZipFile(wheel).namelist())
     templates = sorted(p.name for p in (ROOT / "templates").glob("*.j2"))
     examples = sorted(p.name for p in (ROOT / "examples").glob("*.yaml"))
@@ -100,6 +148,22 @@ def test_wheel_built_from_the_sdist_ships_templates_and_examples(tmp_path):
         assert f"dcarc_gen/templates/{t}" in names, t
     for e in examples:
         assert f"dcarc_gen/examples/{e}" in names, e
+    for p in (ROOT / "dcarc_gen").rglob("*.py"):
+        assert p.relative_to(ROOT).as_posix() in names, p
+
+
+def test_nested_venv_sees_the_running_interpreter(tmp_path):
+    """The install tests' venv imports what the interpreter running the tests has (also
+    when that is itself a venv), so the README's test command passes inside a venv."""
+    py = _nested_venv(tmp_path / "venv")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    res = subprocess.run([str(py), "-c", "import casadi, numpy, click, jinja2; "
+                          "print(casadi.__file__)"], capture_output=True, text=True, env=env,
+                         cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    import casadi
+
+    assert Path(res.stdout.strip()) == Path(casadi.__file__)
 
 
 def test_readme_first_command_runs_the_demo_from_elsewhere(installed, tmp_path):
