@@ -1,4 +1,5 @@
-"""The ``dcarc-gen`` command line.
+"""The ``dcarc-gen`` command line: options parsed, the Python API (:mod:`dcarc_gen.api`)
+called, its results printed.
 
 Every error the user can cause (a bad spec, a design the sampled loop cannot
 bear, a path that cannot be written, a missing compiler, numbers so extreme that
@@ -23,14 +24,13 @@ from pathlib import Path
 
 import click
 
-from dcarc_gen import __version__
+from dcarc_gen import __version__, api
 from dcarc_gen.errors import DcarcError, SpecError, abbreviate
 
 SPEC_KEY = "dcarc_gen.spec"  # the loaded spec, in click's shared context meta
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL = 3
-MAX_GAMMA_SCALE = 1e6  # a larger scale of Γ only overflows the adaptation step
 
 
 class _FinitePositive(click.ParamType):
@@ -83,17 +83,10 @@ def _writable_folder(path: Path, hint: str) -> None:
 
 def _resolve_spec(spec: str) -> Path:
     """A spec path, or the name of a bundled example (``linear_motor``)."""
-    from dcarc_gen.resources import example_names, example_path
-
-    p = Path(spec)
-    if p.is_file():
-        return p
     try:
-        return example_path(spec)
-    except (KeyError, FileNotFoundError):
-        pass
-    raise click.BadParameter(f"no such file '{spec}' (bundled examples: "
-                             f"{', '.join(example_names())})", param_hint="SPEC")
+        return api.spec_path(spec)
+    except FileNotFoundError as exc:
+        raise click.BadParameter(str(exc), param_hint="SPEC") from None
 
 
 def _short_path(path) -> str:
@@ -104,29 +97,17 @@ def _short_path(path) -> str:
 
 def _load(spec: str):
     """Load SPEC (file or bundled example) and remember it for the error handler."""
-    from dcarc_gen.spec import load_spec
-
-    spec_obj = load_spec(_resolve_spec(spec))
+    spec_obj = api.load_spec(_resolve_spec(spec))
     click.get_current_context().meta[SPEC_KEY] = spec_obj
     return spec_obj
 
 
-def _design(spec_obj):
-    """The design of a loaded spec, with the unit hint of an implausible sample time."""
-    from dcarc_gen.design import design
-    from dcarc_gen.spec.schema import sample_time_hint, source_map
-
-    hint = sample_time_hint(spec_obj)
-    path = ("controller", "sample_time")
-    try:
-        d = design(spec_obj)
-    except SpecError as exc:
-        if hint and exc.path == path:
-            raise SpecError(exc.path, f"{exc.message}; note: {hint}", exc.line,
-                            exc.source) from None
-        raise
-    if hint:
-        click.echo(f"warning: {source_map(spec_obj).error(path, hint)}", err=True)
+def _design(spec_obj) -> api.Design:
+    """The design of a loaded spec; its notes (the unit hint of an implausible sample
+    time) printed as warnings."""
+    d = api.design(spec_obj)
+    for note in d.notes:
+        click.echo(f"warning: {note}", err=True)
     return d
 
 
@@ -213,13 +194,11 @@ def check(spec: str, as_json: bool) -> None:
     invalid or the sampled loop cannot bear the gains the theory asks for.
     """
     spec_obj = _load(spec)  # before the design's heavy imports: a bad spec is refused fast
-    from dcarc_gen.design.report import design_json, design_text
-
     d = _design(spec_obj)
     if as_json:
-        click.echo(json.dumps(design_json(d), indent=2, allow_nan=False))
+        click.echo(json.dumps(d.to_dict(), indent=2, allow_nan=False))
     else:
-        click.echo(design_text(d), nl=False)
+        click.echo(d.report(), nl=False)
 
 
 @main.command()
@@ -255,23 +234,18 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
     Regenerating replaces only the files dcarc-gen wrote (listed in
     OUT/<name>/dcarc-manifest.sha256) and keeps every other file there.
     """
-    path = _resolve_spec(spec)
-    spec_obj = _load(str(path))
+    spec_obj = _load(spec)
     _writable_folder(out_dir, "-o/--out")
-    from dcarc_gen.codegen.render import CConfig, float32_notes
-    from dcarc_gen.codegen.render import generate as gen
+    from dcarc_gen.codegen.render import float32_notes
 
     d = _design(spec_obj)
     for line in d.warnings:
         click.echo(f"warning: {line}", err=True)
     if precision == "single":
-        for line in float32_notes(d):
+        for line in float32_notes(d.core):
             click.echo(f"note: {line}", err=True)
-    folder = gen(d, path.read_bytes(), out_dir, CConfig(precision=precision,
-                                                         table_end=table_end,
-                                                         footprint=footprint,
-                                                         clock=clock, fmu=fmu,
-                                                         misra=misra), force)
+    folder = api.generate(d, out_dir, precision=precision, table=table_end,
+                          footprint=footprint, clock=clock, fmu=fmu, misra=misra, force=force)
     if misra:
         from dcarc_gen.codegen.misra import report_line
 
@@ -316,20 +290,11 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed,
     spec_obj = _load(spec)
     if out_dir is not None:
         _writable_folder(out_dir, "--out")
-    from dcarc_gen.spec.scenario import scenarios_from_file
-
     # a scenario file is checked against the spec before the design's work
-    scenarios = scenarios_from_file(scenarios_file, spec_obj) if scenarios_file else None
-    from dcarc_gen.verify.harness import default_scenarios, monte_carlo, simulate_scenarios
-
+    scenarios = api.load_scenarios(scenarios_file, spec_obj) if scenarios_file else None
     d = _design(spec_obj)
-    if runs is not None:
-        outcome = monte_carlo(d, runs, duration=duration, jobs=jobs, seed=seed,
-                              progress=True, out_dir=out_dir, scheduler=scheduler)
-    else:
-        if scenarios is None:
-            scenarios = list(spec_obj.scenarios or default_scenarios(d))
-        outcome = simulate_scenarios(d, scenarios, backend, out_dir)
+    outcome = api.simulate(d, scenarios, backend, out_dir, runs=runs, duration=duration,
+                           jobs=jobs, seed=seed, progress=True, scheduler=scheduler)
     click.echo(outcome.text, nl=False)
     if not outcome.passed:
         click.echo("error: some checks failed (see above)", err=True)
@@ -360,41 +325,28 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
     spec_obj = _load(spec)
     if out_dir is not None:
         _writable_folder(out_dir, "--out")
-    from dcarc_gen.spec.scenario import Scenario
-    from dcarc_gen.verify.harness import compare as run_compare
+    from dcarc_gen.api.steps import gamma_scales, noise_setting
 
     try:
-        scales = tuple(float(g) for g in gammas.split(","))
-    except ValueError:
-        raise click.BadParameter(f"expected numbers separated by commas, got {gammas!r}",
-                                 param_hint="--gammas") from None
-    if not all(math.isfinite(g) and 0 <= g <= MAX_GAMMA_SCALE for g in scales):
-        raise click.BadParameter(f"each scale must be a finite number in [0, "
-                                 f"{MAX_GAMMA_SCALE:g}], got {gammas!r}", param_hint="--gammas")
+        scales = gamma_scales(float(g) for g in gammas.split(","))
+    except ValueError as exc:
+        text = str(exc) if "scale" in str(exc) else "expected numbers separated by commas"
+        raise click.BadParameter(f"{text}, got {gammas!r}", param_hint="--gammas") from None
     noise = None
     if noise_items:
         noise = {}
-        states = list(spec_obj.plant.states)
-        if spec_obj.has_input_dynamics:
-            states.append(spec_obj.plant.input)
         for item in noise_items:
             key, _, val = item.partition("=")
             try:
-                sigma = float(val)
+                noise[key] = float(val)
             except ValueError:
                 raise click.BadParameter(f"expected STATE=SIGMA, got {item!r}",
                                          param_hint="--noise") from None
-            if key not in states:
-                raise click.BadParameter(f"{key!r} is not a measured state (states: "
-                                         f"{', '.join(states)})", param_hint="--noise")
-            if not (math.isfinite(sigma) and sigma >= 0):
-                raise click.BadParameter(f"σ must be a finite number ≥ 0, got {item!r}",
-                                         param_hint="--noise")
-            noise[key] = sigma
-    width = spec_obj.domain[spec_obj.plant.states[0]]
-    base = Scenario(name="compare", theta="random", delta="random", duration=duration,
-                    initial_error=0.02 * (width[1] - width[0]), seed=3)
-    outcome = run_compare(spec_obj, base, scales, noise, out_dir, runs)
+        try:
+            noise_setting(spec_obj, noise)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--noise") from None
+    outcome = api.compare(spec_obj, scales, noise, duration, runs, out_dir)
     click.echo(outcome.text, nl=False)
 
 
@@ -420,24 +372,19 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet, scheduler) -> N
     Exit status 1 when no design exists: the binding constraint, the best accuracy
     reachable at this sample time and the longest sample time that reaches E are printed.
     """
-    path = _resolve_spec(spec)
-    spec_obj = _load(str(path))
-    from dcarc_gen.tune import report_text, tradeoff_plot, tuned_yaml
-    from dcarc_gen.tune import tune as run_tune
-
+    spec_obj = _load(spec)
     if out is not None:
         _writable_parent(out, "-o/--out")
-    result = run_tune(spec_obj, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
+    result = api.tune(spec_obj, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
                       progress=not quiet, scheduler=scheduler)
-    click.echo(report_text(result, accuracy, rate, u_max), nl=False)
+    click.echo(result.text, nl=False)
     if not result.feasible:
         click.echo(f"error: no design reaches |e_1| ≤ {accuracy:g} at T = "
                    f"{result.spec.controller.sample_time:g} s (binding: {result.binding})",
                    err=True)
         raise SystemExit(1)
     if out is not None:
-        out.write_text(tuned_yaml(path.read_text(), result))
-        tradeoff_plot(result, out.with_suffix(".png"))
+        result.save(out)
         click.echo(f"tuned spec: {out}")
 
 
@@ -465,23 +412,18 @@ def demo(out_dir: Path, force: bool) -> None:
 
     from dcarc_gen.resources import example_path
 
-    path = example_path("linear_motor")
-    spec_obj = _load(str(path))
+    spec_obj = _load(str(example_path("linear_motor")))
     _writable_folder(out_dir, "--out")
     from dcarc_gen.codegen import build
-    from dcarc_gen.codegen.render import CConfig
-    from dcarc_gen.codegen.render import generate as gen
-    from dcarc_gen.verify.harness import default_scenarios, simulate_scenarios
 
     d = _design(spec_obj)
-    folder = gen(d, path.read_bytes(), out_dir, CConfig(), force)
+    folder = api.generate(d, out_dir, force=force)
     with tempfile.TemporaryDirectory() as tmp:
         build.compile_shared(folder, Path(tmp) / "libdemo.so")
-    scenarios = list(spec_obj.scenarios or default_scenarios(d))
-    outcome = simulate_scenarios(d, scenarios, "c", out_dir / "report")
+    outcome = api.simulate(d, out=out_dir / "report")
     click.echo(f"design: {'CERTIFIED' if d.certified else 'NOT CERTIFIED'}, guaranteed final "
                f"|e_1| <= {d.e1_final_bound:.3g}; generated C in {folder} (compiled)")
-    for r in outcome.results:
+    for r in outcome.runs:
         m = r.metrics
         click.echo(f"  {r.name}: {'PASS' if r.passed else 'FAIL'}, max |e_1| after the "
                    f"transient {m['max_abs_e1_after_transient']:.3g} (guaranteed "

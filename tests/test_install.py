@@ -86,8 +86,10 @@ def installed(release, tmp_path_factory):
     interpreter's)."""
     env_dir = tmp_path_factory.mktemp("install") / "venv"
     py = _nested_venv(env_dir)
-    cmd = [str(py), "-m", "pip", "install", "--no-deps", "--no-index", "--quiet",
-           str(release[1])]
+    # --ignore-installed: a dcarc-gen installed in the outer environment (which the
+    # nested venv sees) must not count as already there
+    cmd = [str(py), "-m", "pip", "install", "--no-deps", "--no-index", "--ignore-installed",
+           "--quiet", str(release[1])]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     return env_dir

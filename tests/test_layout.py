@@ -1,7 +1,10 @@
-"""The package's layout shows the pipeline: spec → design → codegen → verify → tune → cli.
+"""The package's layout shows the pipeline: spec → design → codegen → verify → tune →
+(api, cli).
 
 No module imports a later stage (walked over every ``import`` statement, also
-the ones inside functions), and every stage is a subpackage.
+the ones inside functions), and every stage is a subpackage. The one exception: the
+package root re-exports the API (``dcarc_gen.load_spec`` …), imported inside a function
+on first use, never at import time.
 """
 
 from __future__ import annotations
@@ -13,7 +16,8 @@ import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "dcarc_gen"
 STAGES = {"errors": 0, "resources": 0, "spec": 1, "design": 2, "codegen": 3, "verify": 4,
-          "tune": 5, "cli": 6, "__main__": 6}
+          "tune": 5, "api": 6, "cli": 6, "__main__": 6}
+ROOT_LAZY = {"dcarc_gen.api"}  # what the package root may import inside functions
 
 
 def stage_of(module: str) -> int:
@@ -83,6 +87,8 @@ def test_stages_are_subpackages():
 def test_no_module_imports_a_later_stage(path):
     mine = stage_of(module_name(path))
     for line, mod in imported_modules(path):
+        if path == PKG / "__init__.py" and mod in ROOT_LAZY:
+            continue  # checked by test_the_root_imports_the_api_lazily
         theirs = stage_of(mod)
         assert theirs <= mine, (f"{path.relative_to(PKG.parent)}:{line} imports {mod} "
                                 f"(stage {theirs}) from stage {mine}")
@@ -94,3 +100,23 @@ def test_the_walk_sees_imports(tmp_path):
     mods = {m for _, m in imported_modules(f)}
     assert any(m.startswith("dcarc_gen.codegen") for m in mods)
     assert stage_of("dcarc_gen.codegen.render") > stage_of("dcarc_gen.design.pipeline")
+
+
+def test_the_root_imports_the_api_lazily():
+    """``import dcarc_gen`` loads no stage and no API: its imports of the API are inside
+    functions, and importing it pulls in neither numpy nor CasADi."""
+    import subprocess
+    import sys
+
+    tree = ast.parse((PKG / "__init__.py").read_text(encoding="utf-8"))
+    top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    for node in top:
+        names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module]
+        assert not any(n and n.startswith("dcarc_gen.api") for n in names), ast.dump(node)
+    lazy = {m for _, m in imported_modules(PKG / "__init__.py")} - {"dcarc_gen.errors"}
+    assert lazy == ROOT_LAZY
+    code = ("import sys, dcarc_gen; print(sorted(m for m in sys.modules if m in "
+            "('numpy', 'casadi', 'dcarc_gen.api', 'dcarc_gen.design')))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=PKG.parent, check=True)
+    assert res.stdout.strip() == "[]"

@@ -188,6 +188,19 @@ class SlidingDesign:
         return F_e, F_c
 
 
+def sliding_polynomials(lin: SlidingDesign) -> tuple[FloatArray, FloatArray]:
+    """Numerator and denominator of G_ξ(s) [26], coefficients by falling powers of s.
+
+    G_ξ(s) = 1 / (s^(n−1) + l_{n−1} s^(n−2) + … + l_1 + G_c(s)), G_c = C_c (sI − A_c)⁻¹ B_c,
+    times det(sI − A_c) above and below: the numerator is det(sI − A_c), the
+    denominator det(sI − A_ξ) (the characteristic-polynomial identity of theory §3).
+    It is also C_ξ (sI − A_ξ)⁻¹ B_ξ (+ 1 for n = 1, where e_1 = ξ − C_c x_c) [29].
+    """
+    num: FloatArray = np.real(np.poly(lin.A_c)) if lin.n_c else np.ones(1)
+    den: FloatArray = np.real(np.poly(lin.A_xi)) if lin.m else np.ones(1)
+    return num, den
+
+
 def lyapunov(A: FloatArray, Q: FloatArray) -> FloatArray:
     """P with AᵀP + PA = −Q [30], symmetrised.
 

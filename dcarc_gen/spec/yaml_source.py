@@ -39,6 +39,7 @@ class SourceMap:
     source: str = "spec"
     lines: dict = field(default_factory=dict)
     numbers: dict = field(default_factory=dict)  # path -> number the user wrote there
+    text: str | None = None  # the text the spec was read from (copied into generated folders)
 
     def line_of(self, path) -> int | None:
         """Line of ``path`` or of its nearest ancestor that has one."""
@@ -171,7 +172,7 @@ def load_yaml_text(text: str, source: str = "spec") -> tuple[dict, SourceMap]:
     except Exception as exc:  # the parser choked on an exotic construct (e.g. a mapping key)
         raise SpecError((), f"YAML error: unsupported construct ({type(exc).__name__}: "
                         f"{' '.join(str(exc).split())[:120]})", None, source) from None
-    smap = SourceMap(source=source)
+    smap = SourceMap(source=source, text=text)
     if doc is None:
         raise SpecError((), "the spec is empty; expected a mapping with name, plant, "
                         "reference and controller", None, source)

@@ -66,6 +66,7 @@ class Outcome:
     text: str = ""
     rows: list = field(default_factory=list)
     designs: dict = field(default_factory=dict)  # compare: (law, Γ scale) -> Design
+    logs: list = field(default_factory=list)  # scenario runs: the RunLog of each result
 
     @property
     def passed(self) -> bool:
@@ -173,7 +174,7 @@ def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
     """
     stems = _file_stems(scenarios)  # before any run: a bad name must not cost a simulation
     thm = theorem_of(d)
-    results, files, lines = [], [], [f"# dcarc-gen verification: {d.name}", "",
+    results, logs, files, lines = [], [], [], [f"# dcarc-gen verification: {d.name}", "",
                                      f"law {d.law}, T = {d.sample_time:g} s, backend {backend}, "
                                      f"checked against {thm.label}: λ_V = {d.lambda_V:.4g}, "
                                      f"guaranteed final |e₁| ≤ {d.e1_final_bound:.4g}", "",
@@ -184,6 +185,7 @@ def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
     for sc, stem in zip(scenarios, stems):
         rs, log, r = run_one(d, sc, 0, backend)  # the simulator is built and cached per Δ
         results.append(r)
+        logs.append(log)
         lines += [f"## {rs.name}: {'PASS' if r.passed else 'FAIL'}", "",
                   f"true θ = {np.array2string(rs.theta, precision=4)}, {_delta_text(rs)}, "
                   f"noise σ = {np.array2string(rs.noise_sigma, precision=3)}, "
@@ -210,7 +212,7 @@ def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
         files.append(out_dir / "results.json")
         (out_dir / "report.md").write_text(text)
         files.append(out_dir / "report.md")
-    return Outcome(results, files, text)
+    return Outcome(results, files, text, logs=logs)
 
 
 # ----------------------------------------------------------- Monte Carlo

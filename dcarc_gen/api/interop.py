@@ -1,0 +1,135 @@
+"""python-control interop: G_ξ as a transfer function, the spec's plant as a discrete-time
+system for the generated controller's ``Controller.to_iosystem()``.
+
+python-control is optional (``pip install 'dcarc-gen[control]'``); nothing else of the
+tool imports it.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import control
+
+    from dcarc_gen.api.design import Design
+
+EXTRA_HINT = ("python-control is not installed: pip install 'dcarc-gen[control]' (or pip "
+              "install control)")
+
+
+def require_control() -> Any:
+    """The ``control`` module, or an ImportError that names the extra to install."""
+    try:
+        import control
+    except ImportError as exc:
+        raise ImportError(EXTRA_HINT) from exc
+    return control
+
+
+def sliding_tf(design: Design) -> control.TransferFunction:
+    """G_ξ(s) [26] of a design as a ``control.TransferFunction`` (continuous time).
+
+    e_1(s) = G_ξ(s) ξ(s): the numerator is det(sI − A_c), the denominator
+    det(sI − A_ξ) (see :func:`dcarc_gen.design.linear.sliding_polynomials`).
+
+    Examples
+    --------
+    >>> import dcarc_gen
+    >>> G = dcarc_gen.design("linear_motor").sliding_tf()
+    >>> G.ninputs, G.noutputs, G.isctime()
+    (1, 1, True)
+    >>> bool(abs(G(0)) > 0)            # the DC gain of G_ξ
+    True
+    """
+    ct = require_control()
+    from dcarc_gen.design.linear import sliding_polynomials
+
+    num, den = sliding_polynomials(design.core.lin)
+    return ct.tf(num, den, inputs="xi", outputs="e1", name=f"G_xi_{design.name}")
+
+
+def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = None,
+                   name: str = "plant") -> control.NonlinearIOSystem:
+    """The true plant of a scenario, sampled at T: a discrete-time NonlinearIOSystem.
+
+    x[k+1] is ``substeps`` classical RK4 steps of the plant [22] ([42] with input
+    dynamics) from x[k] with u held over the sample: the integrator of the tool's own
+    closed-loop simulation (:func:`dcarc_gen.verify.simulate.rk4_function`), with the
+    scenario's true θ and Δ. Input ``u`` (``v`` with input dynamics, the input of the
+    actuator), outputs the whole state (what ``Controller.to_iosystem()`` reads as x).
+
+    Parameters
+    ----------
+    design : Design
+    scenario : Scenario or mapping, optional
+        Its true θ, Δ (and Δ_u) and substeps are used (default: the nominal scenario
+        ``theta: initial``, Δ ≡ 0). Random choices are resolved with the scenario's
+        seed, as :func:`dcarc_gen.simulate` resolves them.
+    substeps : int, optional
+        RK4 steps per sample (default the scenario's).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        dt = T; states and outputs named after the measured states.
+
+    The initial state of a scenario is :attr:`x0` of its resolution; the system's
+    ``params`` are not used.
+    """
+    ct = require_control()
+    from dcarc_gen.codegen.cprinter import prepare
+    from dcarc_gen.verify.scenarios import resolve
+    from dcarc_gen.verify.simulate import plant_function, rk4_function
+
+    rs = resolve(scenario_of(design, scenario), design.core)
+    deltas = rs.delta_expr if isinstance(rs.delta_expr, tuple) else (rs.delta_expr, None)
+    rk4 = prepare(rk4_function(plant_function(design.core, *deltas)))
+    T = design.sample_time
+    steps = int(substeps or rs.substeps)
+    h = T / steps
+    theta, modes = rs.theta, rs.delta_modes
+    states = measured_names(design)
+
+    def update(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
+        u0 = float(np.asarray(u).ravel()[0])
+        for j in range(steps):
+            x = np.array(rk4(t + j * h, x, u0, theta, modes, h), dtype=float).ravel()
+        return x
+
+    def output(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
+        return np.asarray(x, dtype=float)
+
+    inp = "v" if design.core.backstepping is not None else "u"
+    return ct.nlsys(update, output, inputs=[inp], outputs=states, states=states, dt=T,
+                    name=name)
+
+
+def measured_names(design: Design) -> list[str]:
+    """The controller's measured inputs: the states, then u with input dynamics."""
+    names = list(design.states)
+    if design.core.backstepping is not None:
+        names.append(design.spec.plant.input)
+    return names
+
+
+def scenario_of(design: Design, scenario: Any) -> Any:
+    """A Scenario from a Scenario, a mapping or None (the nominal: θ = θ̂(0), Δ ≡ 0)."""
+    from dcarc_gen.spec.scenario import Scenario
+
+    if scenario is None:
+        return Scenario(name="nominal", theta="initial")
+    if isinstance(scenario, Scenario):
+        return scenario
+    from dcarc_gen.api.steps import load_scenarios
+
+    return load_scenarios([scenario], design.spec)[0]
+
+
+def initial_state(design: Design, scenario: Any = None) -> np.ndarray:
+    """x(0) of a scenario as :func:`plant_iosystem` and :func:`dcarc_gen.simulate` use it."""
+    from dcarc_gen.verify.scenarios import resolve
+
+    return np.asarray(resolve(scenario_of(design, scenario), design.core).x0, dtype=float)
