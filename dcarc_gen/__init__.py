@@ -24,8 +24,8 @@ __version__ = "0.1.0"
 from dcarc_gen.errors import DcarcError, SpecError
 
 API_NAMES = ("Comparison", "Design", "Run", "Simulation", "Tuning", "compare", "design",
-             "generate", "initial_state", "load_scenarios", "load_spec", "plant_iosystem",
-             "simulate", "tune")
+             "generate", "initial_state", "load_driver", "load_scenarios", "load_spec",
+             "plant_iosystem", "simulate", "tune")
 STAGE_AND_API = ("design", "tune")  # a stage module and an API function of the same name
 
 __all__ = ["__version__", "DcarcError", "SpecError", *API_NAMES]

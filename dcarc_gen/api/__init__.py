@@ -3,7 +3,7 @@
 >>> import dcarc_gen
 >>> d = dcarc_gen.design("linear_motor")          # or dcarc_gen.load_spec(path) first
 >>> d.certified, round(d.lambda_V, 3)
-(True, 3.334)
+(True, 40.0)
 
 Every name here is also an attribute of :mod:`dcarc_gen` (imported on first use, so
 ``import dcarc_gen`` stays cheap). The API sits on top of the pipeline, beside the command
@@ -17,6 +17,7 @@ from dcarc_gen.api.steps import (
     compare,
     design,
     generate,
+    load_driver,
     load_scenarios,
     load_spec,
     simulate,
@@ -24,6 +25,6 @@ from dcarc_gen.api.steps import (
     tune,
 )
 
-__all__ = ["Comparison", "Design", "Run", "Simulation", "Tuning", "compare", "design",
-           "generate", "initial_state", "load_scenarios", "load_spec", "plant_iosystem",
+__all__ = ["Comparison", "Design", "Run", "Simulation", "Tuning", "compare", "design", "generate",
+           "initial_state", "load_driver", "load_scenarios", "load_spec", "plant_iosystem",
            "simulate", "spec_path", "tune"]

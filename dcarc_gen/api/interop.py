@@ -129,7 +129,26 @@ def scenario_of(design: Design, scenario: Any) -> Any:
 
 
 def initial_state(design: Design, scenario: Any = None) -> np.ndarray:
-    """x(0) of a scenario as :func:`plant_iosystem` and :func:`dcarc_gen.simulate` use it."""
+    """x(0) of a scenario as :func:`plant_iosystem` and :func:`dcarc_gen.simulate` use it.
+
+    Parameters
+    ----------
+    design : Design
+    scenario : Scenario or mapping, optional
+        Default: the nominal scenario (θ = θ̂(0), Δ ≡ 0, no initial error).
+
+    Returns
+    -------
+    ndarray
+        The initial state (x, then u with input dynamics).
+
+    Examples
+    --------
+    >>> import dcarc_gen
+    >>> d = dcarc_gen.design("linear_motor")
+    >>> dcarc_gen.initial_state(d, {"name": "off", "initial_error": 0.01})
+    array([0.01, 0.  ])
+    """
     from dcarc_gen.verify.scenarios import resolve
 
     return np.asarray(resolve(scenario_of(design, scenario), design.core).x0, dtype=float)

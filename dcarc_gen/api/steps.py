@@ -81,8 +81,25 @@ def load_spec(path_or_name: PathLike) -> Spec:
 
 def load_scenarios(source: PathLike | Sequence[Scenario | Mapping[str, Any]],
                    spec: Spec) -> list[Scenario]:
-    """Scenarios checked against a spec: a YAML file with a ``scenarios:`` list, or a list
-    of :class:`~dcarc_gen.spec.scenario.Scenario` or of mappings with the same keys."""
+    """Scenarios checked against a spec.
+
+    Parameters
+    ----------
+    source : str, path or list
+        A YAML file with a ``scenarios:`` list, or a list of
+        :class:`~dcarc_gen.spec.scenario.Scenario` or of mappings with the same keys (those
+        of a spec's ``scenarios:``, ``docs/verification.md``).
+    spec : Spec
+
+    Returns
+    -------
+    list of Scenario
+
+    Raises
+    ------
+    SpecError
+        The first problem, with its field (and line, from a file).
+    """
     from dcarc_gen.errors import SpecError
     from dcarc_gen.spec.scenario import (
         Scenario,
@@ -129,7 +146,7 @@ def design(spec: Spec | PathLike) -> Design:
     >>> import dcarc_gen
     >>> d = dcarc_gen.design("linear_motor")
     >>> d.certified, d.n, d.sample_time
-    (True, 2, 0.001)
+    (True, 2, 0.0001)
     >>> bool(d.e1_final_bound < 0.01)
     True
     >>> print(d.report().splitlines()[0])
@@ -209,6 +226,40 @@ def generate(design: Design, out: PathLike, precision: str = "double",
     return gen(design.core, design.spec_text, out, config, force)
 
 
+def load_driver(folder: PathLike) -> Any:
+    """The Python driver of a generated folder (``<folder>/<name>.py``) as a module.
+
+    Its ``Controller()`` builds the C library once (with ``$CC``, default ``cc``) and runs
+    it through ctypes; ``Controller.to_iosystem()`` is the python-control view.
+
+    Examples
+    --------
+    >>> import dcarc_gen, tempfile
+    >>> folder = dcarc_gen.generate(dcarc_gen.design("linear_motor"), tempfile.mkdtemp())
+    >>> driver = dcarc_gen.load_driver(folder)
+    >>> c = driver.Controller()
+    >>> c.init([0.0, 0.0], c.reference(0.0))
+    >>> u = c.step(0.0, [0.001, 0.0], c.reference(0.0))
+    >>> driver.NX, driver.NYD, c.steps
+    (2, 3, 1)
+    """
+    import importlib.util
+    import sys
+
+    folder = Path(folder)
+    path = folder / f"{folder.name}.py"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no driver here (is {folder} a folder dcarc-gen "
+                                "generated?)")
+    name = f"dcarc_driver_{folder.name}_{abs(hash(str(path.resolve()))):x}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # the driver's dataclasses and ctypes types resolve by module
+    spec.loader.exec_module(module)
+    return module
+
+
 def _runs(outcome: Any, logs: Sequence[Any] | None = None) -> list[Run]:
     logs = list(logs) if logs else [None] * len(outcome.results)
     return [Run.of(r, log) for r, log in zip(outcome.results, logs)]
@@ -248,11 +299,11 @@ def simulate(design: Design, scenarios: Any = None, backend: str = "c",
     --------
     >>> import dcarc_gen
     >>> d = dcarc_gen.design("linear_motor")
-    >>> sim = dcarc_gen.simulate(d, [{"name": "step", "theta": "random", "duration": 0.5,
+    >>> sim = dcarc_gen.simulate(d, [{"name": "step", "theta": "random", "duration": 0.2,
     ...                               "initial_error": 0.01}])
     >>> run = sim["step"]
     >>> run.passed, run.t.shape, run.x.shape, run.u.shape
-    (True, (501,), (501, 2), (500,))
+    (True, (2001,), (2001, 2), (2000,))
     >>> bool(abs(run.e[-1, 0]) < 0.01)
     True
     """

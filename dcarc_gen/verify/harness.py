@@ -200,6 +200,11 @@ def simulate_scenarios(d: Design, scenarios: list[Scenario], backend: str = "c",
                     files.append(f)
                     lines.append(f"![{f.stem}]({f.name})")
                 lines.append("")
+    if out_dir is not None and plot:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        files.append(plots.sliding_bode(d, out_dir / "sliding_bode.png"))
+        lines += ["## Sliding dynamics", "", "G_ξ(s) [26], e₁ = G_ξ ξ: the poles the design "
+                  "placed.", "", "![G_ξ Bode plot](sliding_bode.png)", ""]
     text = "\n".join(lines) + "\n"
     if out_dir is not None:
         data = {"name": d.name, "law": d.law, "theorem": thm.label, "backend": backend,

@@ -165,6 +165,40 @@ def monte_carlo_plot(results: list, out: Path, thm: Theorem | None = None) -> Pa
     return _save(fig, out, plt)
 
 
+def sliding_response(design, w: np.ndarray) -> np.ndarray:
+    """G_ξ(jω) [26] at the frequencies ``w`` [rad/s] (complex)."""
+    from dcarc_gen.design.linear import sliding_polynomials
+
+    num, den = sliding_polynomials(design.lin)
+    s = 1j * np.asarray(w, dtype=float)
+    return np.polyval(num, s) / np.polyval(den, s)
+
+
+def sliding_bode(design, out: Path) -> Path:
+    """Bode plot of G_ξ(s) [26] (e_1 = G_ξ ξ, the sliding dynamics the poles place), from
+    a decade below its slowest pole to a decade above its fastest, with the Nyquist
+    frequency π/T of the sampled loop marked."""
+    plt = _plt()
+    poles = np.abs(np.asarray(design.lin.poles))
+    lo, hi = (float(poles.min()), float(poles.max())) if poles.size else (1.0, 1.0)
+    w = np.logspace(np.log10(lo) - 2, np.log10(hi) + 2, 400)
+    g = sliding_response(design, w)
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    axes[0].semilogx(w, 20 * np.log10(np.abs(g)), label="|G_ξ(jω)|")
+    axes[0].set_ylabel("magnitude [dB]")
+    axes[0].set_title(f"G_ξ(s) [26] of {design.name}: e₁ = G_ξ ξ")
+    axes[1].semilogx(w, np.degrees(np.unwrap(np.angle(g))), label="arg G_ξ(jω)")
+    axes[1].set_ylabel("phase [deg]")
+    axes[1].set_xlabel("ω [rad/s]")
+    nyquist = np.pi / design.sample_time
+    for ax in axes:
+        if nyquist <= w[-1]:
+            ax.axvline(nyquist, color="r", ls="--", label="π/T (Nyquist)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    return _save(fig, out, plt)
+
+
 def figure_texts(fig) -> list[str]:
     """Every title, axis label and legend entry of a figure, in axes order."""
     out: list[str] = []
