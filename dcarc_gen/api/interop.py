@@ -58,8 +58,10 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
     x[k+1] is ``substeps`` classical RK4 steps of the plant [22] ([42] with input
     dynamics) from x[k] with u held over the sample: the integrator of the tool's own
     closed-loop simulation (:func:`dcarc_gen.verify.simulate.rk4_function`), with the
-    scenario's true θ and Δ. Input ``u`` (``v`` with input dynamics, the input of the
-    actuator), outputs the whole state (what ``Controller.to_iosystem()`` reads as x).
+    scenario's true θ and Δ. Its input is named as the spec names the plant's input
+    (with input dynamics: the actuator's input, e.g. ``v``; the actuator state is then a
+    state), its outputs are the whole state: the names ``Controller.to_iosystem()`` uses,
+    so that ``control.interconnect`` connects them by name.
 
     Parameters
     ----------
@@ -81,6 +83,8 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
     """
     ct = require_control()
     from dcarc_gen.codegen.cprinter import prepare
+    from dcarc_gen.codegen.render import measured_names
+    from dcarc_gen.verify.metrics import command_name
     from dcarc_gen.verify.scenarios import resolve
     from dcarc_gen.verify.simulate import plant_function, rk4_function
 
@@ -91,7 +95,7 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
     steps = int(substeps or rs.substeps)
     h = T / steps
     theta, modes = rs.theta, rs.delta_modes
-    states = measured_names(design)
+    states = measured_names(design.core)
 
     def update(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
         u0 = float(np.asarray(u).ravel()[0])
@@ -102,17 +106,8 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
     def output(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
         return np.asarray(x, dtype=float)
 
-    inp = "v" if design.core.backstepping is not None else "u"
-    return ct.nlsys(update, output, inputs=[inp], outputs=states, states=states, dt=T,
-                    name=name)
-
-
-def measured_names(design: Design) -> list[str]:
-    """The controller's measured inputs: the states, then u with input dynamics."""
-    names = list(design.states)
-    if design.core.backstepping is not None:
-        names.append(design.spec.plant.input)
-    return names
+    return ct.nlsys(update, output, inputs=[command_name(design.core)], outputs=states,
+                    states=states, dt=T, name=name)
 
 
 def scenario_of(design: Design, scenario: Any) -> Any:
