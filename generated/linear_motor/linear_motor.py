@@ -15,7 +15,8 @@ in ``<library>.build``, is checked before every load.
     u = c.step(t, x, c.reference(t))   # or u = c.step_k(k, x) at t = k*T
 
 ``Controller(diag=True)`` builds the library with ``-DDCARC_DIAG`` and exposes what the
-law computed in the last OK step as ``c.diag``.
+law computed in the last OK step as ``c.diag``. After ``init``, ``c.to_iosystem()`` is the
+compiled controller as a discrete-time python-control ``NonlinearIOSystem`` (dt = T).
 """
 
 from __future__ import annotations
