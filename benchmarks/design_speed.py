@@ -34,6 +34,7 @@ import os
 import platform
 import re
 import shutil
+import site
 import subprocess
 import sys
 import tempfile
@@ -89,6 +90,13 @@ def make_venv(venv: Path, old: Path, cwd: Path) -> Path:
     py = venv / "bin" / "python"
     if not py.exists():
         run([sys.executable, "-m", "venv", "--system-site-packages", venv], cwd)
+        # --system-site-packages shows the base interpreter's packages only: run from a
+        # venv, add this interpreter's site-packages (plain paths: their .pth files, such
+        # as an editable install of the current tree, are not run)
+        purelib = run([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                      cwd).stdout.strip()
+        outer = [p for p in site.getsitepackages() if Path(p).is_dir()]
+        Path(purelib, "_outer_site.pth").write_text("\n".join(outer) + "\n")
     pip = [py, "-m", "pip", "install", "-q", "--no-deps", "--force-reinstall"]
     if run(pip + ["--no-build-isolation", old], cwd, check=False).returncode != 0:
         print("--no-build-isolation failed; retrying with build isolation", file=sys.stderr)
