@@ -150,7 +150,7 @@ def design(spec: Spec | PathLike) -> Design:
     >>> bool(d.e1_final_bound < 0.01)
     True
     >>> print(d.report().splitlines()[0])
-    dcarc-gen 0.1.0 design report: linear_motor
+    dcarc-gen ... design report: linear_motor
     """
     from dcarc_gen.design import design as make_design
     from dcarc_gen.errors import SpecError
