@@ -57,6 +57,7 @@ def test_docstring_examples_run(module, tmp_path, monkeypatch):
     mod = importlib.import_module(module)
     finder = doctest.DocTestFinder()
     tests = [t for t in finder.find(mod) if t.examples]
+    assert tests, f"{module} has no examples"
     for t in tests:
         run_doctest(t)
 

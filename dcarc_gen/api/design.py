@@ -65,6 +65,17 @@ class Design:
         The validated spec.
     core : dcarc_gen.design.Design
         The pipeline's design (for :mod:`dcarc_gen.codegen` and :mod:`dcarc_gen.verify`).
+
+    Examples
+    --------
+    >>> import dcarc_gen
+    >>> d = dcarc_gen.design("third_order_integral")   # n = 3 with integral action
+    >>> d.n, d.n_c, d.A_xi.shape
+    (3, 1, (3, 3))
+    >>> bool(abs(d.final_bound - d.epsilon_V / d.lambda_V) < 1e-12)   # V → ε_V/λ_V [38]
+    True
+    >>> d.k_s1[0] == d.k_s1[1]                 # k_s1 of [34]: one number over the domain
+    True
     """
 
     core: CoreDesign = field(repr=False)
