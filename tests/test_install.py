@@ -49,7 +49,7 @@ def _release(src: Path, out: Path) -> tuple[Path, Path]:
     return sdist, wheel
 
 
-def _nested_venv(env_dir: Path) -> Path:
+def _nested_venv(env_dir: Path, with_pip: bool = True) -> Path:
     """A venv that sees the packages of the interpreter running the tests.
 
     ``system_site_packages=True`` alone shows the *base* interpreter's packages: run
@@ -59,7 +59,7 @@ def _nested_venv(env_dir: Path) -> Path:
     the ``.pth`` files inside them, such as an editable install of the checkout, are not
     run, so the nested venv imports what was installed into it).
     """
-    venv.create(env_dir, with_pip=True, system_site_packages=True)
+    venv.create(env_dir, with_pip=with_pip, system_site_packages=True)
     py = env_dir / "bin" / "python"
     res = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
                          capture_output=True, text=True, check=True)
@@ -157,7 +157,7 @@ def test_wheel_built_from_the_sdist_ships_templates_and_examples(release):
 def test_nested_venv_sees_the_running_interpreter(tmp_path):
     """The install tests' venv imports what the interpreter running the tests has (also
     when that is itself a venv), so the README's test command passes inside a venv."""
-    py = _nested_venv(tmp_path / "venv")
+    py = _nested_venv(tmp_path / "venv", with_pip=False)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     res = subprocess.run([str(py), "-c", "import casadi, numpy, click, jinja2; "
                           "print(casadi.__file__)"], capture_output=True, text=True, env=env,
