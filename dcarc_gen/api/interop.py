@@ -90,24 +90,38 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
 
     rs = resolve(scenario_of(design, scenario), design.core)
     deltas = rs.delta_expr if isinstance(rs.delta_expr, tuple) else (rs.delta_expr, None)
-    rk4 = prepare(rk4_function(plant_function(design.core, *deltas)))
-    T = design.sample_time
-    steps = int(substeps or rs.substeps)
-    h = T / steps
+    sample = prepare(sample_function(rk4_function(plant_function(design.core, *deltas)),
+                                     design.sample_time, int(substeps or rs.substeps)))
     theta, modes = rs.theta, rs.delta_modes
     states = measured_names(design.core)
 
     def update(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
         u0 = float(np.asarray(u).ravel()[0])
-        for j in range(steps):
-            x = np.array(rk4(t + j * h, x, u0, theta, modes, h), dtype=float).ravel()
-        return x
+        return np.array(sample(t, x, u0, theta, modes), dtype=float).ravel()
 
     def output(t: float, x: np.ndarray, u: np.ndarray, params: Any) -> np.ndarray:
         return np.asarray(x, dtype=float)
 
     return ct.nlsys(update, output, inputs=[command_name(design.core)], outputs=states,
-                    states=states, dt=T, name=name)
+                    states=states, dt=design.sample_time, name=name)
+
+
+def sample_function(rk4: Any, T: float, substeps: int) -> Any:
+    """(t, x, u, θ, pd) -> x after one sample: ``substeps`` RK4 steps of length T/substeps
+    from t + j·T/substeps, u held, as the simulation loop takes them (one CasADi call a
+    sample instead of one a substep; the same operations, so the same numbers)."""
+    import casadi as ca
+
+    h = T / substeps
+    t, u = ca.SX.sym("t"), ca.SX.sym("u")
+    x = ca.SX.sym("x", rk4.size1_in(1))
+    theta = ca.SX.sym("theta", rk4.size1_in(3))
+    pd = ca.SX.sym("pd", rk4.size1_in(4))
+    xs = x
+    for j in range(substeps):
+        xs = rk4(t + j * h, xs, u, theta, pd, h)
+    return ca.Function("sample", [t, x, u, theta, pd], [xs], ["t", "x", "u", "theta", "pd"],
+                       ["x_next"])
 
 
 def scenario_of(design: Design, scenario: Any) -> Any:
