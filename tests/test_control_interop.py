@@ -150,3 +150,26 @@ print("ok")
                          cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "ok"
+
+
+def test_one_sample_is_the_simulations_substeps():
+    """plant_iosystem's one call a sample is the loop of RK4 substeps the Python backend
+    takes, number for number."""
+    from dcarc_gen.api.interop import sample_function
+    from dcarc_gen.codegen.cprinter import prepare
+    from dcarc_gen.verify.simulate import plant_function, rk4_function
+
+    d = dcarc_gen.design("pendulum_actuator")
+    rk4 = rk4_function(plant_function(d.core, "0.01*sin(3*t)"))
+    step, sample = prepare(rk4), prepare(sample_function(rk4, d.sample_time, 7))
+    rng = np.random.default_rng(1)
+    h = d.sample_time / 7
+    for _ in range(20):
+        t, u = rng.uniform(0, 5), rng.uniform(-1, 1)
+        x = rng.uniform(-0.1, 0.1, d.nx)
+        th = rng.uniform(d.theta_min, d.theta_max)
+        pd = rng.uniform(0, 1, rk4.size1_in(4))
+        want = x
+        for j in range(7):
+            want = np.array(step(t + j * h, want, u, th, pd, h)).ravel()
+        assert np.array_equal(np.array(sample(t, x, u, th, pd)).ravel(), want)
