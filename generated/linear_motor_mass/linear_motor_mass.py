@@ -15,7 +15,8 @@ in ``<library>.build``, is checked before every load.
     u = c.step(t, x, c.reference(t))   # or u = c.step_k(k, x) at t = k*T
 
 ``Controller(diag=True)`` builds the library with ``-DDCARC_DIAG`` and exposes what the
-law computed in the last OK step as ``c.diag``.
+law computed in the last OK step as ``c.diag``. After ``init``, ``c.to_iosystem()`` is the
+compiled controller as a discrete-time python-control ``NonlinearIOSystem`` (dt = T).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ NC = 0
 SAMPLE_TIME = 0.0005
 PRECISION = "double"
 STATES = ['x1', 'x2']
+COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['M', 'B', 'Asc', 'Ars', 'Arc', 'd']
 SPEC_SHA256 = "c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83"
 TABLE_ROWS = 0
@@ -338,6 +340,70 @@ class Controller:
         out = np.zeros(NYD, dtype=_DTYPE)
         self._reference(_REAL(float(t)), _ptr(out))
         return out
+
+    @property
+    def iostate(self) -> np.ndarray:
+        """θ̂ then x_c: the state of :meth:`to_iosystem` (its initial state after init)."""
+        return np.concatenate([self.theta_hat, self.xc]).astype(float)
+
+    def to_iosystem(self, name: str = "controller"):
+        """This controller as a discrete-time python-control ``NonlinearIOSystem``.
+
+        dt = SAMPLE_TIME; states θ̂ (``theta_hat[i]``, NP) then x_c (``xc[i]``, NC); inputs
+        the measured x (named as in STATES) then y_d, y_d', … (``yd[0]`` … ``yd[NYD-1]``);
+        output u, named COMMAND (the plant's input; with input dynamics the actuator's). Each sample runs the compiled C ``step`` at the system's time on a copy
+        of this controller's state with θ̂ and x_c set to the system's state (call
+        :meth:`init` first; :attr:`iostate` is then the initial state). The copy forgets
+        the last measurement before each call (no rate check: python-control evaluates the
+        outputs of an interconnection more than once a sample, from a first guess of the
+        inputs). For inputs the C step refuses the output is NaN and the state update
+        raises :class:`DcarcError` with the status. Needs python-control
+        (``pip install control``).
+        """
+        try:
+            import control
+        except ImportError as exc:
+            raise ImportError("Controller.to_iosystem needs python-control: pip install "
+                              "'dcarc-gen[control]' (or pip install control)") from exc
+        if not self.initialised:
+            raise RuntimeError("call init(x0, yd0) before to_iosystem(): the C step refuses "
+                               "a state init never accepted")
+        template = type(self.state).from_buffer_copy(self.state)
+        scratch = type(self.state)()
+        u = _REAL(0)
+        last: dict = {}
+
+        def evaluate(t, z, inputs) -> dict:
+            z = np.asarray(z, dtype=float).ravel()
+            inputs = np.asarray(inputs, dtype=float).ravel()
+            key = (float(t), z.tobytes(), inputs.tobytes())
+            if last.get("key") != key:
+                ctypes.pointer(scratch)[0] = template
+                scratch.theta_hat[:] = z[:NP].tolist()
+                scratch.xc[:NC] = z[NP:].tolist()
+                scratch.last_api = 0
+                x = _array(inputs[:NX], NX, "x")
+                yd = _array(inputs[NX:], NYD, "yd")
+                code = self._step(ctypes.byref(scratch), _REAL(float(t)), _ptr(x), _ptr(yd),
+                                  ctypes.byref(u))
+                nxt = np.array(scratch.theta_hat[:] + scratch.xc[:NC], dtype=float)
+                last.update(key=key, code=code, u=float(u.value) if code == 0 else np.nan,
+                            next=nxt)
+            return last
+
+        def update(t, z, inputs, params=None):
+            result = evaluate(t, z, inputs)
+            if result["code"]:
+                raise DcarcError(result["code"], "step")
+            return result["next"]
+
+        def output(t, z, inputs, params=None):
+            return np.array([evaluate(t, z, inputs)["u"]])
+
+        return control.nlsys(
+            update, output, name=name, dt=SAMPLE_TIME, outputs=[COMMAND],
+            inputs=[*STATES, *(f"yd[{i}]" for i in range(NYD))],
+            states=[*(f"theta_hat[{i}]" for i in range(NP)), *(f"xc[{i}]" for i in range(NC))])
 
     @property
     def initialised(self) -> bool:
