@@ -12,6 +12,7 @@ import pytest
 from helpers import ROOT
 
 import dcarc_gen
+from dcarc_gen.api.interop import resolved
 from dcarc_gen.spec.scenario import Scenario
 from dcarc_gen.verify import plots
 
@@ -64,12 +65,19 @@ def test_the_report_has_a_bode_plot_of_g_xi(tmp_path):
     assert np.allclose(np.abs(plots.sliding_response(d.core, w)), mag, rtol=1e-9)
 
 
+def c_reference(c, t):
+    return c.reference(t)
+
+
 def _closed_loop(d, driver, sc, steps):
     """The interconnection of the compiled controller and the sampled plant, run by
     python-control over ``steps`` samples."""
     x0 = dcarc_gen.initial_state(d, sc)
+    core, _ = resolved(d, sc)  # over an envelope the scenario brings the trajectory
+    reference = (c_reference if d.core.model.envelope is None else
+                 lambda c, t: np.array(core.functions["reference"](t), dtype=float).ravel())
     c = driver.Controller()
-    c.init(x0, c.reference(0.0))
+    c.init(x0, reference(c, 0.0))
     ctrl, plant = c.to_iosystem(), dcarc_gen.plant_iosystem(d, sc)
     assert ctrl.isdtime(strict=True) and ctrl.dt == d.sample_time == plant.dt
     assert ctrl.nstates == d.n_p + d.n_c and ctrl.ninputs == d.nx + d.nyd
@@ -78,7 +86,7 @@ def _closed_loop(d, driver, sc, steps):
     loop = ct.interconnect([plant, ctrl], inplist=[f"controller.yd[{i}]" for i in range(d.nyd)],
                            outlist=[*states, f"controller.{driver.COMMAND}"])
     T = np.arange(steps + 1) * d.sample_time
-    yd = np.array([c.reference(t) for t in T]).T
+    yd = np.array([reference(c, t) for t in T]).T
     resp = ct.input_output_response(loop, T, yd, X0=np.concatenate([x0, c.iostate]))
     n = len(states)
     return resp.outputs[:n].T, resp.outputs[n][:steps], resp.states[n:n + d.n_p].T
@@ -86,15 +94,20 @@ def _closed_loop(d, driver, sc, steps):
 
 @pytest.mark.parametrize("name", ["linear_motor",
                                   pytest.param("third_order_integral", marks=pytest.mark.slow),
-                                  pytest.param("linear_motor_force", marks=pytest.mark.slow)])
+                                  pytest.param("linear_motor_force", marks=pytest.mark.slow),
+                                  pytest.param("linear_motor_mass", marks=pytest.mark.slow),
+                                  pytest.param("linear_motor_envelope", marks=pytest.mark.slow)])
 def test_interconnection_is_the_tools_closed_loop(name, tmp_path):
     """control.interconnect(plant_iosystem, Controller.to_iosystem()) reproduces
     `simulate`'s C run (true θ, random Δ, the same RK4) to 1e-9 (linear_motor_force:
-    with input dynamics, the actuator state measured)."""
+    with input dynamics, the actuator state measured; linear_motor_mass: an unknown
+    inertia; linear_motor_envelope: a scenario's trajectory inside an envelope)."""
     d = dcarc_gen.design(name)
     driver = dcarc_gen.load_driver(dcarc_gen.generate(d, tmp_path))
     sc = Scenario(name="loop", theta="random", delta="random", duration=0.1,
                   initial_error=0.01, seed=4)
+    if d.core.model.envelope is not None:  # the example's own trajectory inside the envelope
+        sc = sc.model_copy(update={"reference": d.spec.scenarios[0].reference})
     run = dcarc_gen.simulate(d, [sc])["loop"]
     assert np.all(run.codes == 0)
     x, u, th = _closed_loop(d, driver, sc, run.u.size)

@@ -85,10 +85,9 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
     from dcarc_gen.codegen.cprinter import prepare
     from dcarc_gen.codegen.render import measured_names
     from dcarc_gen.verify.metrics import command_name
-    from dcarc_gen.verify.scenarios import resolve
     from dcarc_gen.verify.simulate import plant_function, rk4_function
 
-    rs = resolve(scenario_of(design, scenario), design.core)
+    _, rs = resolved(design, scenario)
     deltas = rs.delta_expr if isinstance(rs.delta_expr, tuple) else (rs.delta_expr, None)
     sample = prepare(sample_function(rk4_function(plant_function(design.core, *deltas)),
                                      design.sample_time, int(substeps or rs.substeps)))
@@ -137,6 +136,18 @@ def scenario_of(design: Design, scenario: Any) -> Any:
     return load_scenarios([scenario], design.spec)[0]
 
 
+def resolved(design: Design, scenario: Any) -> tuple[Any, Any]:
+    """The pipeline design a scenario runs (over an envelope: with the scenario's
+    trajectory as its reference) and the scenario resolved against it, as
+    :func:`dcarc_gen.simulate` resolves it."""
+    from dcarc_gen.verify.scenarios import resolve
+    from dcarc_gen.verify.trajectory import for_scenario
+
+    sc = scenario_of(design, scenario)
+    core = for_scenario(design.core, sc)
+    return core, resolve(sc, core)
+
+
 def initial_state(design: Design, scenario: Any = None) -> np.ndarray:
     """x(0) of a scenario as :func:`plant_iosystem` and :func:`dcarc_gen.simulate` use it.
 
@@ -158,6 +169,4 @@ def initial_state(design: Design, scenario: Any = None) -> np.ndarray:
     >>> dcarc_gen.initial_state(d, {"name": "off", "initial_error": 0.01})
     array([0.01, 0.  ])
     """
-    from dcarc_gen.verify.scenarios import resolve
-
-    return np.asarray(resolve(scenario_of(design, scenario), design.core).x0, dtype=float)
+    return np.asarray(resolved(design, scenario)[1].x0, dtype=float)
