@@ -214,7 +214,7 @@ def check(spec: str, as_json: bool) -> None:
               help="Measure Cortex-M4 text/data/bss and stack (arm-none-eabi-gcc), and the "
                    "instructions and cycles per step on an emulated Cortex-M4F (unicorn), "
                    "into the README.")
-@click.option("--clock", type=click.FloatRange(min=0, min_open=True), default=168e6,
+@click.option("--clock", type=POSITIVE, default=168e6,
               show_default=True, metavar="HZ",
               help="With --footprint: core clock for the largest sample rate that fits a "
                    "50 % CPU budget.")
@@ -236,6 +236,10 @@ def generate(spec: str, out_dir: Path, precision: str, table_end: float | None,
     """
     spec_obj = _load(spec)
     _writable_folder(out_dir, "-o/--out")
+    ctx = click.get_current_context()
+    if not footprint and ctx.get_parameter_source("clock") != click.core.ParameterSource.DEFAULT:
+        raise click.UsageError("--clock sets the clock of --footprint's sample-rate figure; "
+                               "give --footprint too")
     from dcarc_gen.codegen.render import float32_notes
 
     d = _design(spec_obj)

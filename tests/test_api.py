@@ -113,6 +113,19 @@ def test_design_attributes_are_the_report_numbers():
     assert d.report() == CliRunner().invoke(main, ["check", "linear_motor_force"]).output
 
 
+def test_parameters_line_up_with_their_numbers_with_an_unknown_inertia():
+    """The inertia is theta_hat[0]: the names and every per-parameter array have its entry,
+    as in `check --json`, and the JSON-only blocks are attributes too."""
+    d = dcarc_gen.design("linear_motor_mass")
+    js = json.loads(CliRunner().invoke(main, ["check", "--json", "linear_motor_mass"]).output)
+    assert d.parameters == tuple(js["parameters"]) and d.parameters[0] == "M"
+    assert len(d.parameters) == d.n_p == len(d.theta_min) == len(d.gamma) == len(d.theta0)
+    assert d.inertia == js["inertia"] and d.inertia["min"] == 0.025
+    assert dcarc_gen.design("linear_motor_envelope").reference_envelope[2] == [-15.0, 15.0]
+    with pytest.raises(AttributeError):
+        _ = d.no_such_number
+
+
 def test_generate_is_the_cli_generate(tmp_path):
     """Same bytes from the API and from `dcarc-gen generate`, the spec copy included."""
     spec = ROOT / "examples" / "third_order_integral.yaml"

@@ -260,6 +260,14 @@ def test_footprint_rate_at_a_slow_clock_does_not_fit(tmp_path):
     text = (tmp_path / "linear_motor" / "README.md").read_text()
     assert "**it does NOT fit**" in text
     _check_emulated_section(text, 1e6, 1e4)
-    bad = CliRunner().invoke(main, ["generate", "linear_motor", "-o", str(tmp_path / "b"),
-                                    "--footprint", "--clock", "0"])
-    assert bad.exit_code == 2 and "--clock" in bad.output
+    for clock in ("0", "nan", "inf", "-1e6"):
+        bad = CliRunner().invoke(main, ["generate", "linear_motor", "-o", str(tmp_path / "b"),
+                                        "--footprint", "--clock", clock])
+        assert bad.exit_code == 2 and "--clock" in bad.output, (clock, bad.output)
+    alone = CliRunner().invoke(main, ["generate", "linear_motor", "-o", str(tmp_path / "c"),
+                                      "--clock", "72e6"])
+    assert alone.exit_code == 2 and "give --footprint too" in alone.output
+    from dcarc_gen.codegen.emulate import largest_rate
+
+    with pytest.raises(ValueError, match="clock"):
+        largest_rate(1000.0, float("inf"))

@@ -318,3 +318,35 @@ def test_footprint_of_an_envelope_controller_says_why_steps_are_not_emulated(d):
     readme = files["README.md"].decode()
     assert "not counted: the emulated steps follow the controller's reference" in readme
     assert "text" in readme  # the footprint itself is measured
+
+
+def test_feedforward_over_the_envelope_with_an_unknown_inertia():
+    """With M·ẋ_2 = u + …, α_a = M̂ y_d'' + b̂ y_d' + f̂_c tanh(y_d'/0.5) + d̂ (theory §10);
+    by hand its peak over the envelope × Ω_ϑ is 4·15 + 2·1.2 + 1·tanh(2.4) + 1, and a
+    u_limit below it is reported with that number."""
+    data = _data()
+    data["plant"]["inertia"] = {"name": "M", "min": 2.0, "max": 4.0}
+    data["controller"]["gamma"] = {"M": 50, **data["controller"]["gamma"]}
+    data["controller"]["u_limit"] = 40
+    spec = load_spec_text(to_yaml(data))
+    hand = 4 * 15 + 2 * 1.2 + math.tanh(1.2 / 0.5) + 1
+    from dcarc_gen.design.envelope import within_envelope_feedforward
+
+    dd = design(spec)
+    lo, hi = within_envelope_feedforward(dd.model, dd.adaptation, spec.time_window())
+    assert hand <= hi <= hand * (1 + 1e-3) and -hi <= lo <= -hand * (1 - 1e-3) + 0.0
+    (warning,) = [w for w in dd.warnings if w.startswith("u_limit = 40")]
+    assert f"{hand:.4g}" in warning
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.yaml")),
+                         ids=lambda p: p.stem)
+def test_bundled_scenarios_stay_inside_their_envelope(path):
+    """Every scenario a bundled envelope example ships is a valid run of it (proved)."""
+    d = design(load_spec(path))
+    if d.model.envelope is None:
+        return
+    assert d.spec.scenarios, "an envelope example brings scenarios with trajectories"
+    for i, sc in enumerate(d.spec.scenarios):
+        dd = trajectory.for_scenario(d, sc, i)
+        assert trajectory.envelope_violations(dd, sc.duration) == [], sc.name

@@ -139,6 +139,12 @@ def test_every_example_gives_a_valid_fmu(path, tmp_path):
     md = read_model_description(str(target))
     inputs = [v.name for v in md.modelVariables if v.causality == "input"]
     assert len(inputs) == d.nx + d.nyd
+    # one output per entry of theta_hat, in its order (an unknown inertia is theta_hat[0])
+    estimates = [v for v in md.modelVariables if v.name.startswith("theta_hat.")]
+    assert [v.name for v in estimates] == [f"theta_hat.{q}" for q in d.param_names]
+    assert len(estimates) == len(d.adaptation.theta_min)
+    if d.spec.plant.inertia is not None:
+        assert estimates[0].name == f"theta_hat.{d.spec.plant.inertia.name}"
 
 
 @pytest.mark.parametrize("example, precision", [("linear_motor", "double"),

@@ -152,6 +152,16 @@ def test_V_below_theorem_3_bound_at_box_ends(example, M):
     assert r.metrics["max_Delta_over_delta"] > 0.3   # the run did have a Δ
 
 
+@pytest.mark.parametrize("M", [0.0, -0.05])
+def test_a_true_mass_outside_the_box_is_an_invalid_scenario(example, M):
+    """M = 0 (no Lyapunov weight at all) or M < 0 is reported as an invalid scenario,
+    not an internal error."""
+    sc = Scenario(name="bad-mass", theta={"M": M, **TRUE}, duration=0.01)
+    rs, log, r = run_one(example, sc)
+    assert not r.valid_scenario
+    assert any("outside Ω_θ" in v for v in r.violations), r.violations
+
+
 def test_mass_estimate_converges(example):
     """Δ = 0 and the reference's acceleration (persistent for θ_0): θ̂_0 within 5 % of the
     true mass after 2 s (4 periods; ~2 % after 1 s in this run) and e_1 → 0."""

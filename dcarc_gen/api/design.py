@@ -61,6 +61,9 @@ class Design:
     certificate, warnings, notes : tuple of str
         Why it is (not) certified; the report's warnings; notes on the spec that are
         not the design's (e.g. a sample time that looks like milliseconds).
+    inertia, reference_envelope, ... : JSON data
+        Every other key of ``check --json`` (e.g. the unknown inertia's block, the
+        envelope's bounds; None where the spec has none), as the JSON holds it.
     spec : Spec
         The validated spec.
     core : dcarc_gen.design.Design
@@ -110,10 +113,14 @@ class Design:
     def __getattr__(self, name: str) -> Any:
         if name in _FROM_CORE:
             return _FROM_CORE[name](self.core)
+        if not name.startswith("_") and name not in ("core", "spec_text", "notes"):
+            data = self.to_dict()
+            if name in data:   # every other key of check --json, as JSON data
+                return data[name]
         raise AttributeError(f"'Design' object has no attribute {name!r}")
 
     def __dir__(self) -> list[str]:
-        return sorted(set(super().__dir__()) | set(_FROM_CORE))
+        return sorted(set(super().__dir__()) | set(_FROM_CORE) | set(self.to_dict()))
 
     def __repr__(self) -> str:
         verdict = "CERTIFIED" if self.certified else "NOT CERTIFIED"
@@ -134,7 +141,7 @@ _FROM_CORE = {
     "name": lambda d: d.name, "law": lambda d: d.law, "n": lambda d: d.n,
     "n_c": lambda d: d.n_c, "n_p": lambda d: d.n_p, "nx": lambda d: d.nx,
     "nyd": lambda d: d.nyd,
-    "parameters": lambda d: tuple(d.model.param_names),
+    "parameters": lambda d: tuple(d.param_names),
     "states": lambda d: tuple(d.model.state_names),
     "sample_time": lambda d: float(d.sample_time),
     "theta_min": lambda d: _array(d.theta_min), "theta_max": lambda d: _array(d.theta_max),

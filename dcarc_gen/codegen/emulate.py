@@ -29,6 +29,7 @@ not been checked against hardware here (no Cortex-M board on this machine).
 
 from __future__ import annotations
 
+import math
 import shutil
 import statistics
 import struct
@@ -444,7 +445,7 @@ def largest_rate(cycles_per_step: float, clock: float = DEFAULT_CLOCK,
     float
         ``budget · clock / cycles_per_step``.
     """
-    if not (clock > 0 and 0 < budget <= 1 and cycles_per_step > 0):
+    if not (0 < clock < math.inf and 0 < budget <= 1 and 0 < cycles_per_step < math.inf):
         raise ValueError(f"clock = {clock:g} Hz, budget = {budget:g} and cycles_per_step = "
                          f"{cycles_per_step:g} must be positive (budget ≤ 1)")
     return budget * clock / cycles_per_step

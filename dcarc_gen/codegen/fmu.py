@@ -99,7 +99,7 @@ def variables(d: Design, names_x: list[str], output: str, yd0: list[float],
         out.append(Variable(f"yd.{j}", 1 + d.nx + j, "Real", "input", "continuous", None,
                             repr(yd0[j]), f"y_d derivative {j} (read with "
                             "dcarc.internal_reference = false)"))
-    for p, name in enumerate(d.model.param_names):
+    for p, name in enumerate(d.param_names):
         out.append(Variable(f"theta_hat.{name}", 1 + d.nx + d.nyd + p, "Real", "output",
                             "discrete", "calculated", None,
                             f"the estimate of {name} the current sample uses"))

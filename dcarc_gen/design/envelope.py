@@ -53,14 +53,19 @@ def envelope_box(model: SymbolicModel) -> tuple[list[tuple[str, ca.SX]], Box]:
 def within_envelope_feedforward(model: SymbolicModel, adaptation: Adaptation,
                       window: tuple[float, float]) -> tuple[float, float]:
     """Proved enclosure of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the envelope × Ω_θ (the
-    envelope counterpart of :func:`dcarc_gen.design.sampled_check.feedforward_range`)."""
+    envelope counterpart of :func:`dcarc_gen.design.sampled_check.feedforward_range`); with
+    an unknown inertia α_a = θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 over ϑ̂ ∈ Ω_ϑ (theory §10)."""
     n = model.n
     yd = ca.vertcat(*model.yd)
-    th = ca.SX.sym("theta_hat", model.p)
+    th = ca.SX.sym("theta_hat", len(adaptation.names))
     phi_d = ca.substitute(model.phi, model.x, yd[:n])
-    a = yd[n] - ca.substitute(model.f0, model.x, yd[:n]) - ca.dot(phi_d, th)
+    f0_d = ca.substitute(model.f0, model.x, yd[:n])
+    if adaptation.inertia:
+        a = th[0] * yd[n] - f0_d - ca.dot(phi_d, th[1:])
+    else:
+        a = yd[n] - f0_d - ca.dot(phi_d, th)
     syms, box = envelope_box(model)
-    names = [f"theta_hat.{q}" for q in model.param_names]
+    names = [f"theta_hat.{q}" for q in adaptation.names]
     syms = syms + [("t", model.t)] + [(q, th[j]) for j, q in enumerate(names)]
     box["t"] = window
     box.update({q: (float(lo), float(hi)) for q, lo, hi in

@@ -99,7 +99,13 @@ def lambda_V(lambda_V_x: float, k_xi: float, terms: InertiaTerms | None) -> floa
 
 
 def e1_gain(lin: linear.SlidingDesign, weight: float = 1.0) -> float:
-    """max e_1²/(2V) with V ≥ ½x_ξᵀP_ξx_ξ + ½·weight·ξ² (weight θ_0,min; 1 without inertia)."""
+    """max e_1²/(2V) with V ≥ ½x_ξᵀP_ξx_ξ + ½·weight·ξ² (weight θ_0,min; 1 without inertia).
+
+    A weight ≤ 0 (a true θ_0 outside its box, which the scenario check flags) bounds
+    nothing: the gain is infinite.
+    """
+    if not weight > 0:
+        return float("inf")
     m = lin.m
     W = np.zeros((m + 1, m + 1))
     W[:m, :m] = lin.P_xi

@@ -215,9 +215,11 @@ def lyapunov_signals(design: Design, log: RunLog, theta: np.ndarray | None = Non
     lam, eps = design.lambda_V, design.epsilon_V
     decay = np.exp(-lam * (log.t - log.t[0]))
     bound = decay * V[0] + (eps / lam) * (1.0 - decay)
+    gain = lin.e1_gain if design.inertia is None else unknown_inertia.e1_gain(lin, theta0)
+    # an infinite gain (a true θ_0 ≤ 0: an invalid scenario) bounds nothing
+    e1_bound = np.sqrt(2 * bound * gain) if np.isfinite(gain) else np.full_like(bound, np.inf)
     return {"e": e, "xi": xi, "V": V, "bound": bound,
-            "e1_bound": np.sqrt(2 * bound * (lin.e1_gain if design.inertia is None else
-                                             unknown_inertia.e1_gain(lin, theta0))),
+            "e1_bound": e1_bound,
             "yd": yd, "z_u": z_u}
 
 
