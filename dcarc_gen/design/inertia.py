@@ -185,8 +185,9 @@ def loop_check(lin: linear.SlidingDesign, T: float, terms: InertiaTerms,
         return LoopCheck(rho_at_min=max(r.rho_at_min for r in res),
                          rho_at_max=max(r.rho_at_max for r in res),
                          rho_worst=max(r.rho_worst for r in res),
-                         gain_bearable=float(np.nanmin(bear)) if not all(np.isnan(bear))
-                         else float("nan"), swept=all(r.swept for r in res))
+                         # nan at one end: no gain ≥ g_lo is bearable there, so none is
+                         gain_bearable=float("nan") if any(np.isnan(bear))
+                         else float(min(bear)), swept=all(r.swept for r in res))
 
     return check
 

@@ -181,8 +181,14 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     gain, req, h, total = vals[:4]
     g_lo, g_hi = _range(total)
     if not (math.isfinite(g_lo) and math.isfinite(g_hi)):
-        raise source_map(spec).error(("controller",), "the feedback gain is not finite "
-                                     "somewhere in the domain")
+        smap = source_map(spec)
+        found = smap.extreme_number()   # the likely culprit, if the spec has one
+        if found is not None:
+            raise smap.error(found[0], f"the feedback gain is not finite somewhere in the "
+                             f"domain with this value ({found[1]:g}); check the number and "
+                             "its unit")
+        raise smap.error(("controller",), "the feedback gain is not finite "
+                         "somewhere in the domain")
     T = spec.controller.sample_time
     symbols, box, outs = stage_box(stage, spec)
     prog = IntervalProgram(ca.vertcat(outs[1], outs[2], outs[3]), symbols)
@@ -300,9 +306,12 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
     auto = stage.gain_given is None
     path = ("controller", "sample_time") if auto else stage.gain_path
     hint = stage.hint_auto if auto else stage.hint_given
+    light = "" if stage.gain_scale == 1.0 else (
+        f"; the loop gain is the total gain{stage.gain_scale_text} (a light load is the "
+        "critical case, theory §10): check plant.inertia.min")
     raise source_map(spec).error(path, f"{problem}: the loop sampled at T = "
                                  f"{c.sample_time:g} s diverges{bear_txt}; "
-                                 f"{_knob_hint(r, hint)}")
+                                 f"{_knob_hint(r, hint)}{light}")
 
 
 def _knob_hint(r: GainReport, hint: str) -> str:
