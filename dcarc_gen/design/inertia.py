@@ -198,7 +198,8 @@ def certificate_line(terms: InertiaTerms, lam: float, lambda_V_x: float, k_xi: f
             f"θ_0,n = {terms.nominal:g} in α_s1, mismatch Δθ_0 = {terms.mismatch:g} adds "
             f"{terms.extra_delta_x:.6g} to δ_x and {terms.extra_delta_xi:.6g} to δ_ξ [32]")
     return (f"unknown inertia {terms.name} ∈ [{terms.minimum:g}, {terms.maximum:g}] "
-            f"(theory §10): estimated as theta_hat[0]; {what}; V = ½x_ξᵀP_ξx_ξ + "
+            f"(theory §10): " + ("held fixed in theta_hat[0] (DRC, Γ = 0)" if terms.law == "drc"
+                                 else "estimated as theta_hat[0]") + f"; {what}; V = ½x_ξᵀP_ξx_ξ + "
             f"½{terms.name}ξ², λ_V = min{{{lambda_V_x:.6g}, 2k_ξ/{terms.name}_max = "
             f"{2 * k_xi / terms.maximum:.6g}}} = {lam:.6g}; the sampled loop's gain on ξ is "
             f"divided by {terms.name}_min = {terms.minimum:g}.")

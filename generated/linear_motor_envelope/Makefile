@@ -1,4 +1,4 @@
-# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e; do not edit
+# generated from templates/Makefile.j2 by dcarc-gen 0.1.0, spec sha256 af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a; do not edit
 # Builds the static and the shared library of this controller.
 #   make            -> libdcarc_linear_motor_envelope.a and libdcarc_linear_motor_envelope.so
 #   make CC=arm-none-eabi-gcc CFLAGS="-mcpu=cortex-m4 -mthumb -O2" libdcarc_linear_motor_envelope.a

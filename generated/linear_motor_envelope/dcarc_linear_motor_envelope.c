@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.c.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e */
+ * spec sha256 af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a */
 #include <math.h>
 #ifdef DCARC_DIAG
 #include <string.h>
@@ -13,7 +13,7 @@
 
 /* The value init writes into s->magic (from the spec's SHA-256: a state of another
  * controller, or of another version of this one, is not valid here). */
-#define DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC 0x1364D4F2u
+#define DCARC_LINEAR_MOTOR_ENVELOPE__MAGIC 0xAF164681u
 
 /* 1 when x (and yd, unless NULL) lie within the plausibility limits */
 static int dcarc_plausible(const dcarc_real x[], const dcarc_real yd[])

@@ -1,5 +1,5 @@
 /* generated from templates/dcarc.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e */
+ * spec sha256 af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a */
 #ifndef DCARC_LINEAR_MOTOR_ENVELOPE_H
 #define DCARC_LINEAR_MOTOR_ENVELOPE_H
 
@@ -77,7 +77,7 @@ typedef double dcarc_real;
 
 /* Which design this is: the SHA-256 of the spec it was generated from. */
 #define DCARC_LINEAR_MOTOR_ENVELOPE_SPEC_SHA256 \
-    "1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e"
+    "af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a"
 #define DCARC_LINEAR_MOTOR_ENVELOPE_TOOL_VERSION "dcarc-gen 0.1.0"
 
 #ifdef DCARC_DIAG

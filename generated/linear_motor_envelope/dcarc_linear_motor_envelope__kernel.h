@@ -1,5 +1,5 @@
 /* generated from templates/kernel.h.j2 by dcarc-gen 0.1.0; do not edit
- * spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e */
+ * spec sha256 af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a */
 #ifndef DCARC_LINEAR_MOTOR_ENVELOPE__KERNEL_H
 #define DCARC_LINEAR_MOTOR_ENVELOPE__KERNEL_H
 

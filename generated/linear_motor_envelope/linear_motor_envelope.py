@@ -1,4 +1,4 @@
-# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e; do not edit
+# generated from templates/wrapper.py.j2 by dcarc-gen 0.1.0, spec sha256 af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a; do not edit
 """Python driver of the generated C controller ``dcarc_linear_motor_envelope`` (ctypes).
 
 Builds ``libdcarc_linear_motor_envelope.so`` from the C sources beside this file with the system
@@ -41,7 +41,7 @@ PRECISION = "double"
 STATES = ['x1', 'x2']
 COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['b', 'fc', 'd']
-SPEC_SHA256 = "1364d4f2b5ceabbea77f7e66912d3c6047a5d523886decc654168262921fd25e"
+SPEC_SHA256 = "af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a"
 TABLE_ROWS = 0
 SOURCES = ['dcarc_linear_motor_envelope.c', 'dcarc_linear_motor_envelope__kernel.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
@@ -56,7 +56,7 @@ U_LIMIT = None
 PERIOD_SAMPLES = 0
 K_RANGE = None
 DIAG_FIELDS = [('tau', 3), ('xi', 1), ('x_xi', 1), ('alpha_a', 1), ('alpha_s1', 1), ('alpha_s2', 1), ('k_s1', 1), ('k_s1_required', 1), ('h', 1), ('gain_total', 1), ('phi_d', 3), ('phi_x', 3)]
-_MAGIC = 0x1364D4F2
+_MAGIC = 0xAF164681
 _K_MAX = 2 ** 64 - 1  # step_k takes a uint64_t
 
 _HERE = Path(__file__).resolve().parent

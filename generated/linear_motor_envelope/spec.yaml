@@ -57,8 +57,8 @@ scenarios:
     initial_error: 0.004
     duration: 2.0
     seed: 1
-  - name: point-to-point    # a smooth move of 0.2 m in 0.5 s and back
-    reference: "0.1*tanh(6*(t - 0.5)) - 0.1*tanh(6*(t - 1.5))"
+  - name: point-to-point    # a smooth move of 0.14 m around t = 0.5 s and back at t = 1.5 s
+    reference: "0.07*tanh(6*(t - 0.5)) - 0.07*tanh(6*(t - 1.5))"
     theta: random
     delta: 0
     duration: 2.0
