@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -183,7 +184,9 @@ def test_intermittent_sensor_faults_then_recovery(stem):
     N = int(round(rs.duration / d.sample_time))
     clean = simulate.run_c(d, rs, noise=np.zeros((N + 1, d.nx)))
     noise = np.zeros((N + 1, d.nx))
-    fault_steps = list(range(2000, 6000, 397))
+    # faults between 0.2 s and 0.6 s (samples 2000..6000 at 10 kHz)
+    scale = 1e-4 / d.sample_time
+    fault_steps = sorted({int(k * scale) for k in range(2000, 6000, 397)})
     kinds = [np.nan, np.inf, -np.inf, 1e300, -1e300]
     for j, k in enumerate(fault_steps):
         noise[k, j % d.nx] = kinds[j % len(kinds)]
@@ -242,7 +245,7 @@ def test_output_independent_of_working_directory(tmp_path):
     outs = []
     for cwd in (tmp_path / "a", tmp_path / "b" / "deeper"):
         cwd.mkdir(parents=True)
-        res = subprocess.run(["python3", "-m", "dcarc_gen", "generate",
+        res = subprocess.run([sys.executable, "-m", "dcarc_gen", "generate",
                               str(ROOT / "examples" / "linear_motor.yaml"), "-o", "out"],
                              cwd=cwd, capture_output=True, text=True,
                              env=dict(os.environ, PYTHONPATH=str(ROOT)))

@@ -181,8 +181,14 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     gain, req, h, total = vals[:4]
     g_lo, g_hi = _range(total)
     if not (math.isfinite(g_lo) and math.isfinite(g_hi)):
-        raise source_map(spec).error(("controller",), "the feedback gain is not finite "
-                                     "somewhere in the domain")
+        smap = source_map(spec)
+        found = smap.extreme_number()   # the likely culprit, if the spec has one
+        if found is not None:
+            raise smap.error(found[0], f"the feedback gain is not finite somewhere in the "
+                             f"domain with this value ({found[1]:g}); check the number and "
+                             "its unit")
+        raise smap.error(("controller",), "the feedback gain is not finite "
+                         "somewhere in the domain")
     T = spec.controller.sample_time
     symbols, box, outs = stage_box(stage, spec)
     prog = IntervalProgram(ca.vertcat(outs[1], outs[2], outs[3]), symbols)
@@ -198,6 +204,7 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     k = int(np.argmax(total))
     parts = [float(gain[k])] + [float(v[k]) for v in vals[4:]]
     breakdown = tuple((label, knob, v) for (label, knob), v in zip(stage.terms, parts))
+    T = T * stage.gain_scale  # the loop gain (÷ θ_0,min with an unknown inertia)
     return GainReport(gain=_range(gain), required=_range(req), h=_range(h),
                       gain_total=(g_lo, g_hi), gain_T=g_hi * T, samples=count,
                       grid=grid_label(stage, time_dep), required_upper=req_up, h_upper=h_up,
@@ -258,9 +265,9 @@ def warnings_for(stage: LawStage, spec: Spec, lin: SlidingDesign) -> list[str]:
     assert r is not None
     out: list[str] = []
     if r.gain_T > c.limits.warn_gain_T:
-        out.append(f"total gain on {stage.error} × T = {r.gain_T:.3g} exceeds "
-                   f"{c.limits.warn_gain_T:g}: the continuous-time guarantee may not carry "
-                   "over to the sampled loop")
+        out.append(f"total gain on {stage.error} × T{stage.gain_scale_text} = "
+                   f"{r.gain_T:.3g} exceeds {c.limits.warn_gain_T:g}: the continuous-time "
+                   "guarantee may not carry over to the sampled loop")
     slow = slowest_rate(spec, lin)
     rate = decay_rate(r.rho_at_max, c.sample_time)
     if r.rho_at_max < 1 and rate < NEAR_INSTABILITY * slow:
@@ -284,7 +291,7 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
             f", {stage.condition} asks for {r.required[0]:.4g} .. {r.required[1]:.4g}"
         problem = (f"total feedback gain on {stage.error} reaches {r.gain_total[1]:.4g} "
                    f"({stage.gain_name} up to {r.gain[1]:.4g}{asks}, h up to {r.h[1]:.4g}); "
-                   f"× T = {r.gain_T:.3g} > {c.limits.max_gain_T:g}")
+                   f"× T{stage.gain_scale_text} = {r.gain_T:.3g} > {c.limits.max_gain_T:g}")
     elif r.rho_worst >= 1:
         problem = (f"the sampled loop is unstable over the gain range "
                    f"{r.gain_total[0]:.4g}..{r.gain_total[1]:.4g} on {stage.error} (spectral "
@@ -299,9 +306,12 @@ def refuse_if_unbearable(stage: LawStage, spec: Spec) -> str | None:
     auto = stage.gain_given is None
     path = ("controller", "sample_time") if auto else stage.gain_path
     hint = stage.hint_auto if auto else stage.hint_given
+    light = "" if stage.gain_scale == 1.0 else (
+        f"; the loop gain is the total gain{stage.gain_scale_text} (a light load is the "
+        "critical case, theory §10): check plant.inertia.min")
     raise source_map(spec).error(path, f"{problem}: the loop sampled at T = "
                                  f"{c.sample_time:g} s diverges{bear_txt}; "
-                                 f"{_knob_hint(r, hint)}")
+                                 f"{_knob_hint(r, hint)}{light}")
 
 
 def _knob_hint(r: GainReport, hint: str) -> str:
@@ -315,17 +325,20 @@ def _knob_hint(r: GainReport, hint: str) -> str:
 
 def feedforward_range(spec: Spec, model: SymbolicModel, adaptation: Adaptation,
                       samples: int) -> tuple[float, float]:
-    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ."""
+    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ
+    (with an unknown inertia α_a = −f_0 − ψ_dᵀϑ̂, ψ_d = [−y_d^(n); φ_d], theory §10)."""
     n = model.n
     t0, t1 = spec.time_window()
     ts = np.linspace(t0, t1, samples)
     yd = ca.vertcat(*model.yd)
     phi_d = ca.substitute(model.phi, model.x, yd[:n])
     base = yd[n] - ca.substitute(model.f0, model.x, yd[:n])
+    if adaptation.inertia:
+        phi_d, base = ca.vertcat(-yd[n], phi_d), base - yd[n]
     f = ca.Function("ud", [model.t], [base, phi_d])
     b, P = (np.array(v, dtype=float) for v in f.map(ts.size)(ca.DM(ts).T))
     b = b.ravel()
-    P = P.reshape(model.p, ts.size)
+    P = P.reshape(len(adaptation.names), ts.size)
     lo_th, hi_th = adaptation.theta_min[:, None], adaptation.theta_max[:, None]
     lo_t = -np.maximum(P * hi_th, P * lo_th).sum(axis=0)
     hi_t = -np.minimum(P * hi_th, P * lo_th).sum(axis=0)

@@ -36,6 +36,7 @@ from dcarc_gen.spec.expressions import (
     parse_expression,
     to_casadi,
 )
+from dcarc_gen.spec.inertia import Inertia
 from dcarc_gen.spec.names import spec_name_problem, symbol_problem
 from dcarc_gen.spec.scenario import Scenario, ScenarioContext, scenario_problem
 from dcarc_gen.spec.validation import PathError, did_you_mean, first_error
@@ -130,6 +131,8 @@ class Plant(_Model):
     delta: ExprText = Field(0.0, description="δ(x, t) ≥ |Δ(x, t)| [2]")
     input_dynamics: Optional[InputDynamics] = Field(None, description="first-order input "
                                                     "dynamics [42]: DCARC backstepping (theory §4)")
+    inertia: Optional[Inertia] = Field(None, description="unknown inertia θ_0 of θ_0·ẋ_n = "
+                                       "u + dynamics + Δ (theory §10)")
 
     @field_validator("states")
     @classmethod
@@ -175,6 +178,9 @@ class Plant(_Model):
         named = [(x, "a state", ("plant", "states", i)) for i, x in enumerate(self.states)]
         named += [(self.input, "the input", ("plant", "input"))]
         named += [(q, "a parameter", ("plant", "parameters", q)) for q in self.parameters]
+        if self.inertia is not None:
+            _check_inertia(self)
+            named.append((self.inertia.name, "the inertia", ("plant", "inertia", "name")))
         if self.input_dynamics is not None:
             named.append((self.input_dynamics.input, "the new input",
                           ("plant", "input_dynamics", "input")))
@@ -486,9 +492,9 @@ class Spec(_Model):
 
     def _check_controller(self) -> None:
         c = self.controller
-        params = list(self.plant.parameters)
+        params = self.adapted_names()
         if isinstance(c.gamma, dict):
-            extra = [k for k in c.gamma if k not in self.plant.parameters]
+            extra = [k for k in c.gamma if k not in params]
             if extra:
                 raise PathError(("controller", "gamma", extra[0]), "not a parameter "
                                 f"(parameters: {', '.join(params)})"
@@ -498,8 +504,10 @@ class Spec(_Model):
                 raise PathError(("controller", "gamma"), "no adaptation rate for "
                                 f"{', '.join(absent)}")
         if isinstance(c.gamma, list) and len(c.gamma) != len(params):
+            order = (f" ({', '.join(params)}: the inertia first)"
+                     if self.plant.inertia is not None else "")
             raise PathError(("controller", "gamma"), f"{len(c.gamma)} rates for "
-                            f"{len(params)} parameters")
+                            f"{len(params)} parameters{order}")
         n = self.plant.order
         if isinstance(c.delta_phi, list) and len(c.delta_phi) != n:
             raise PathError(("controller", "delta_phi"), f"expected {n} entries (one per "
@@ -575,10 +583,15 @@ class Spec(_Model):
     def has_input_dynamics(self) -> bool:
         return self.plant.input_dynamics is not None
 
+    def adapted_names(self) -> list[str]:
+        """The estimated parameters in order: the inertia θ_0 first (theory §10), then θ."""
+        inertia = self.plant.inertia
+        return ([inertia.name] if inertia is not None else []) + list(self.plant.parameters)
+
     def gamma_vector(self) -> list[float]:
-        """Γ as a list in parameter order."""
+        """Γ as a list in the order of :meth:`adapted_names`."""
         g = self.controller.gamma
-        names = list(self.plant.parameters)
+        names = self.adapted_names()
         if isinstance(g, dict):
             return [float(g[k]) for k in names]
         if isinstance(g, list):
@@ -588,6 +601,17 @@ class Spec(_Model):
     def time_window(self) -> tuple[float, float]:
         t = self.domain.get("t")
         return (float(t[0]), float(t[1])) if t else (0.0, 10.0)
+
+
+def _check_inertia(plant: Plant) -> None:
+    """The inertia's name; no input dynamics with it (theory §10)."""
+    assert plant.inertia is not None
+    _symbol_name(plant.inertia.name, "inertia name", ("plant", "inertia", "name"))
+    if plant.input_dynamics is not None:
+        raise PathError(("plant", "inertia"), "an unknown inertia with input dynamics is not "
+                        "supported: the backstepping design of [42]-[55] assumes ẋ_n = f + u; "
+                        "remove 'inertia' (divide the dynamics by a nominal mass) or the "
+                        "input dynamics")
 
 
 def _periodicity_problem(text, P: float, t0: float, count: int) -> str | None:
@@ -624,6 +648,10 @@ def _check_expression(spec: Spec, path: tuple, text, allowed) -> None:
     except ExpressionError as exc:
         sym = exc.symbol
         plant = spec.plant
+        if sym is not None and plant.inertia is not None and sym == plant.inertia.name:
+            raise PathError(path, f"the inertia '{sym}' cannot appear in this expression: "
+                            f"it multiplies ẋ_n ({sym}·ẋ_n = u + dynamics + Δ, "
+                            "theory §10)") from None
         if sym is not None and sym == plant.input and path == ("plant", "dynamics"):
             raise PathError(path, f"the input '{sym}' must not appear: the plant is ẋ_n = "
                             "f(x, θ, t) + Δ + u with u added by the form [22]") from None

@@ -67,13 +67,16 @@ def _lipschitz(design: Any) -> float | None:
     xs = ca.SX.sym("x", plant.size1_in(1))
     w = ca.SX.sym("w")
     pd = ca.SX.sym("pd", plant.size1_in(4))
-    xdot = plant(m.t, xs, w, m.theta, pd)[0]
+    theta = ca.SX.sym("theta", plant.size1_in(3))  # with an unknown inertia θ_0 first
+    xdot = plant(m.t, xs, w, theta, pd)[0]
     jac = ca.jacobian(xdot, xs)
     names = list(m.state_names) + ([design.spec.plant.input] if m.u is not None else [])
     symbols = [(n, xs[i]) for i, n in enumerate(names)]
-    symbols += [(n, m.theta[j]) for j, n in enumerate(m.param_names)]
+    symbols += [(f"theta{j}", theta[j]) for j in range(theta.numel())]
     symbols += [("t", m.t), ("w", w)] + [(f"pd{i}", pd[i]) for i in range(pd.numel())]
     box = dict(interval_box(m, design.spec, u=m.u is not None))
+    for j in range(theta.numel()):  # Ω_θ of the design (the inertia's range included)
+        box[f"theta{j}"] = (float(design.theta_min[j]), float(design.theta_max[j]))
     k = scenarios.N_DELTA_MODES
     for i in range(pd.numel()):
         kind = (i % (3 * k)) // k  # amplitude, frequency, phase of a family
