@@ -404,7 +404,8 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
               help="Wanted guaranteed final |e_1| (Theorem 3/4, through P_ξ).")
 @click.option("--rate", type=POSITIVE, default=None, metavar="R", help="Minimum λ_V.")
 @click.option("--u-max", "u_max", type=POSITIVE, default=None, metavar="U",
-              help="Limit on |u| along the reference for every θ in the box.")
+              help="Limit on |u| along the reference for every θ in the box, and on the "
+                   "simulated command of the tuned design.")
 @click.option("-o", "--out", "out", type=click.Path(path_type=Path),
               default=None, help="Write the tuned spec here (and a trade-off plot beside it).")
 @click.option("--seed", type=int, default=0, show_default=True)
@@ -414,8 +415,20 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Design the candidates on the Dask distributed cluster whose scheduler is "
                    "at ADDRESS (tcp://host:8786); the search and its result are the same.")
-def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet, scheduler) -> None:
-    """Search poles, k_ξ and ε for a design certified to |e_1| ≤ E that the sampled loop bears.
+@click.option("--cpu", type=click.Choice(["cortex-m4", "cortex-m0plus"]), default=None,
+              help="With --clock: the step's emulated cycles must fit 50 % of the sample "
+                   "time on this core.")
+@click.option("--clock", type=POSITIVE, default=None, metavar="HZ",
+              help="Core clock of --cpu [Hz].")
+@click.option("--initial-error", "initial_error", type=click.FloatRange(min=0), default=None,
+              metavar="E0", help="Worst-case |e_1(0)| of the closed-loop check (default: the "
+                                 "scenarios' largest, at least 2 % of the x_1 domain).")
+@click.option("--no-verify", "no_verify", is_flag=True,
+              help="Skip the closed-loop simulation of the finalists.")
+def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet, scheduler, cpu=None,
+         clock=None, initial_error=None, no_verify=False) -> None:
+    """Search poles, k_ξ, ε, Q_ξ (and Γ, ε_u, g_u) for a design certified to |e_1| ≤ E that
+    the sampled loop bears and that passes its closed-loop runs (docs/tuning.md).
 
     Exit status 1 when no design exists: the binding constraint, the best accuracy
     reachable at this sample time and the longest sample time that reaches E are printed.
@@ -427,8 +440,12 @@ def tune(spec, accuracy, rate, u_max, out, seed, maxiter, quiet, scheduler) -> N
 
     if out is not None:
         _writable_parent(out, "-o/--out")
+    if (cpu is None) != (clock is None):
+        raise click.UsageError("--cpu and --clock go together")
+    extra = {} if cpu is None else {"cpu": cpu, "clock": clock}
     result = run_tune(spec_obj, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
-                      progress=not quiet, scheduler=scheduler)
+                      progress=not quiet, scheduler=scheduler, verify=not no_verify,
+                      initial_error=initial_error, **extra)
     click.echo(report_text(result, accuracy, rate, u_max), nl=False)
     if not result.feasible:
         click.echo(f"error: no design reaches |e_1| ≤ {accuracy:g} at T = "

@@ -342,6 +342,28 @@ def estimate_cycles(mix: Counter[str] | dict[str, int]) -> dict[str, int]:
     return out
 
 
+def estimate_cycles_m0plus(mix: Counter[str] | dict[str, int]) -> dict[str, int]:
+    """Cortex-M0+ cycle estimate of an instruction mix (soft float: no FPU classes occur).
+
+    From the ARM *Cortex-M0+ Technical Reference Manual*, "Instruction set summary":
+    data processing 1, single load/store 2, LDM/STM/PUSH/POP 1+N (POP with PC 3+N),
+    branches 1 not taken and 2 taken (a two-stage pipeline: P = 1), BL 3, BX/BLX 2, and
+    MULS 1 with the single-cycle multiplier or 32 with the small one (an implementation
+    option). No divide instruction exists (the library's division routines are counted
+    instruction by instruction). ``cycles_low`` and ``cycles`` assume the fast multiplier,
+    ``cycles_high`` the small one and every branch and call taken; none includes flash
+    wait states (zero-wait memory, as the M4 figures).
+    """
+    def g(key: str) -> int:
+        return int(mix.get(key, 0))
+
+    base = (g("alu") + g("other") + 2 * (g("load") + g("store")) + g("load_store_multiple")
+            + g("load_store_multiple_units") + 2 * g("load_store_multiple_taken"))
+    low = base + g("mul") + g("branch") + g("branch_taken") + g("call") + g("call_taken") * 2
+    high = base + 32 * g("mul") + 2 * g("branch") + 3 * g("call") + 2 * g("div")
+    return {"cycles_low": low, "cycles": low, "cycles_high": high}
+
+
 def mix_summary(mix: Counter[str]) -> dict[str, int]:
     """Instruction counts per class (without the bookkeeping ``*_units``/``*_taken``)."""
     return {c: int(mix[c]) for c in CLASSES if mix.get(c)}
@@ -403,7 +425,8 @@ def profile(folder: Path, precision: str, x0: Sequence[float], yd0: Sequence[flo
         init = emu.init(x0, yd0)
         steps = [emu.step_k(k0 + i, x) for i, x in enumerate(xs)]
     counts = [s.instructions for s in steps]
-    cycles = [estimate_cycles(s.mix) for s in steps]
+    table = estimate_cycles_m0plus if target == "m0plus" else estimate_cycles
+    cycles = [table(s.mix) for s in steps]
     mid = [c["cycles"] for c in cycles]
     total: Counter[str] = Counter()
     for s in steps:

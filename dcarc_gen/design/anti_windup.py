@@ -96,10 +96,11 @@ def command_bound(spec: Spec, control: ca.Function, reference: ca.Function | Non
                   theta_min: FloatArray, theta_max: FloatArray, box: FloatArray,
                   param_names: list[str],
                   envelope: tuple[list[tuple[str, ca.SX]], dict[str, tuple[float, float]]]
-                  = ([], {})) -> float:
+                  = ([], {}), max_boxes: int = 300) -> float:
     """A proved bound of |u| over x in the domain, x_c in its box, θ̂ in Ω_θ and t in the
     window (and y_d .. y_d^(n) in the envelope, without a reference function): the
-    largest command even with the axis jammed anywhere in the domain."""
+    largest command even with the axis jammed anywhere in the domain (branch and bound
+    with at most ``max_boxes`` boxes: fewer give a looser, still proved, bound)."""
     from dcarc_gen.design import proofs
 
     t, x, xc, th = (control.sx_in(i) for i in range(4))
@@ -116,5 +117,5 @@ def command_bound(spec: Spec, control: ca.Function, reference: ca.Function | Non
           **{f"theta_hat.{q}": (float(lo), float(hi))
              for q, lo, hi in zip(param_names, theta_min, theta_max)}, **envelope[1]}
     symbols += envelope[0]
-    m = proofs.maximum(ca.fabs(u), symbols, bx, rtol=0.1, max_boxes=300)
+    m = proofs.maximum(ca.fabs(u), symbols, bx, rtol=0.1, max_boxes=max_boxes)
     return m.upper if math.isfinite(m.upper) else math.inf

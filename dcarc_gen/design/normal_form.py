@@ -56,8 +56,9 @@ ROBUST_LABEL = {"quadratic": "robust term h²/(4ε)", "tanh": "robust term κh²
 
 
 def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
-                     m: int) -> RegressorBounds:
-    """δ_φ [23] (auto by interval bounds, explicit, or 0 for ARC) and [32]."""
+                     m: int, known_auto: list[AutoBound] | None = None) -> RegressorBounds:
+    """δ_φ [23] (auto by interval bounds, explicit, or 0 for ARC) and [32]; ``known_auto``
+    is an automatic δ_φ already computed for this spec (it does not depend on K)."""
     smap = source_map(spec)
     c = spec.controller
     n = spec.n
@@ -68,7 +69,8 @@ def regressor_bounds(spec: Spec, model: SymbolicModel, law: str, K_norm: float,
         const = np.zeros(n)
     elif c.delta_phi == "auto":
         try:
-            auto = auto_delta_phi(model, spec, c.known_term == "desired")
+            auto = known_auto if known_auto is not None else auto_delta_phi(
+                model, spec, c.known_term == "desired")
         except ValueError as exc:
             # δ_φ is not written: the bound fails on what φ (and f_0) are made of
             raise smap.error(_phi_field(spec, c.known_term == "desired"),

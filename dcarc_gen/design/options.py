@@ -52,6 +52,13 @@ class DesignOptions:
         linear loop's spectral radius is computed.
     frozen_time_points : int
         Times of the frozen-time linearisation of the backstepping loop.
+    proof_boxes : int or None
+        Interval boxes of each proved gain maximum (None: the full budget of
+        :mod:`dcarc_gen.design.proofs`). A smaller budget gives a looser, still sound,
+        bound: ``tune`` searches with it and proves its winners with the full one.
+    q_scale : float
+        Factor on the automatic Q_ξ (``Q_xi: auto``; a searched knob of ``tune``, which
+        writes the resulting Q_ξ into the tuned spec).
     """
 
     grid_xi: GridOptions = field(default_factory=GridOptions)
@@ -60,8 +67,12 @@ class DesignOptions:
     feedforward_samples: int = 801
     gain_sweep: int = 25
     frozen_time_points: int = 9
+    proof_boxes: int | None = None
+    q_scale: float = 1.0
 
     @classmethod
     def coarse(cls) -> DesignOptions:
-        """A cheaper design for searches (``tune``): grids of 256 points × 16 times."""
-        return cls(grid_xi=GridOptions(256, 41, 16), grid_zu=GridOptions(256, 25, 8))
+        """A cheaper design for searches (``tune``): grids of 256 points × 16 times, gain
+        maxima proved with 2 interval boxes."""
+        return cls(grid_xi=GridOptions(256, 41, 16), grid_zu=GridOptions(256, 25, 8),
+                   gain_sweep=5, proof_boxes=2)

@@ -33,6 +33,8 @@ from dcarc_gen.design.envelope import (
     reference_function,
     within_envelope_feedforward,
 )
+from dcarc_gen.design.bounds import AutoBound
+from dcarc_gen.design.fixed_part import FixedPart, fixed_key
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds
 from dcarc_gen.design.options import DesignOptions
@@ -197,8 +199,10 @@ class LinearChoice:
     inertia: unknown_inertia.InertiaTerms | None = None
 
 
-def linear_part(spec: Spec, model: SymbolicModel, law: str) -> LinearChoice:
-    """Poles or l → K = [C_c, l] [26], the compensator realisation, and δ_φ with [32]."""
+def linear_part(spec: Spec, model: SymbolicModel, law: str,
+                known_auto: list[AutoBound] | None = None) -> LinearChoice:
+    """Poles or l → K = [C_c, l] [26], the compensator realisation, and δ_φ with [32]
+    (``known_auto``: the automatic δ_φ when already computed, :mod:`.fixed_part`)."""
     smap = source_map(spec)
     n = spec.n
     A_c, B_c, C_given, realisation = linear_spec.compensator_from_spec(spec)
@@ -215,7 +219,7 @@ def linear_part(spec: Spec, model: SymbolicModel, law: str) -> LinearChoice:
         scaling = linear.best_scaling(n, A_c, B_c, C_c, l)
         A_c, B_c, C_c = linear.rescale(A_c, B_c, C_c, scaling)
     K_norm = float(np.linalg.norm(np.concatenate([C_c.ravel(), l])))
-    bounds = regressor_bounds(spec, model, law, K_norm, m)
+    bounds = regressor_bounds(spec, model, law, K_norm, m, known_auto)
     terms = unknown_inertia.inertia_terms(spec, law, A_c, B_c, C_c, l)
     bounds = unknown_inertia.augment_bounds(bounds, terms)   # [32] with θ_0's mismatch
     return LinearChoice(A_c, B_c, C_c, l, scaling, realisation, req_poles, bounds, terms)
@@ -238,7 +242,7 @@ def lyapunov_part(spec: Spec, model: SymbolicModel, choice: LinearChoice,
         if Q is None:
             dx = sampled_check.max_over_domain(choice.bounds.delta_x, model, spec,
                                                options.grid_xi)
-            Q = linear_spec.auto_q(n, A_c, B_c, C_c, l, dx, spec)
+            Q = options.q_scale * linear_spec.auto_q(n, A_c, B_c, C_c, l, dx, spec)
         lam_q = float(np.linalg.eigvalsh(Q).min())
         if c.k0 == "auto":
             k0 = 0.5 * lam_q
@@ -318,7 +322,8 @@ CONTINUOUS_TIME_NOTE = ("The guarantee is for continuous time and holds while th
                         "in the operating domain; the sampled loop is checked separately.")
 
 
-def design(spec: Spec, options: DesignOptions | None = None) -> Design:
+def design(spec: Spec, options: DesignOptions | None = None,
+           fixed: FixedPart | None = None) -> Design:
     """Compute the DCARC (or ARC/DRC) design of a spec.
 
     Parameters
@@ -327,6 +332,10 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
         A validated spec (:func:`dcarc_gen.spec.load_spec`).
     options : DesignOptions, optional
         Grid sizes and search limits (default :class:`DesignOptions`).
+    fixed : FixedPart, optional
+        The knob-independent part computed before for a spec with the same plant,
+        reference, domain and sample time (:func:`.fixed_part.fixed_part`; a search
+        shares it between candidates). Refused when it belongs to another spec.
 
     Returns
     -------
@@ -341,15 +350,22 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     c = spec.controller
     law = c.law
     warnings: list[str] = []
-    model = build_model(spec)
-    # expressions undefined or leaving the domain are reported at their own fields,
-    # before the bounds built on them fail at another one
-    unproved = domain_checks.check_reference_in_domain(spec, model, options.reference_samples)
-    unproved += domain_checks.check_plant_values(spec, model, options.grid_xi)
-    domain_checks.check_input_dynamics_values(spec, model, options.grid_xi)
+    if fixed is not None and fixed.key != fixed_key(spec):
+        raise ValueError("design: the fixed part was computed for another plant, reference, "
+                         "domain or sample time")
+    if fixed is None:
+        model = build_model(spec)
+        # expressions undefined or leaving the domain are reported at their own fields,
+        # before the bounds built on them fail at another one
+        unproved = domain_checks.check_reference_in_domain(spec, model,
+                                                           options.reference_samples)
+        unproved += domain_checks.check_plant_values(spec, model, options.grid_xi)
+        domain_checks.check_input_dynamics_values(spec, model, options.grid_xi)
+    else:
+        model, unproved = fixed.model, list(fixed.unproved)
     adapt = Adaptation.from_spec(spec, law)
 
-    choice = linear_part(spec, model, law)
+    choice = linear_part(spec, model, law, fixed.auto_phi if fixed is not None else None)
     bounds = choice.bounds
     if bounds.auto is None and law != "arc":  # before Q_ξ and the gains are built on it
         unproved += domain_checks.check_explicit_delta_phi(spec, model, bounds.delta_phi,
@@ -372,7 +388,7 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
     if len(stages) > 1:
         check_input_domain(spec, model, adapt, options.feedforward_samples)
     for stage in stages:
-        stage.gains = sampled_check.gain_report(stage, spec)
+        stage.gains = sampled_check.gain_report(stage, spec, options.proof_boxes)
     certified, lines = certificate(law, bounds, stages)
     if choice.inertia is not None:
         lines.insert(1, unknown_inertia.certificate_line(choice.inertia, stages[0].lambda_V,
@@ -404,8 +420,11 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
                             f"needs (|α_a| up to {peak:.4g} for θ̂ in Ω_θ): the limit will be "
                             "reached and the guarantee does not apply")
 
-    peaks = domain_checks.reference_peaks(spec, model)
-    steps = domain_checks.sensor_steps(spec, model)
+    if fixed is None:
+        peaks = domain_checks.reference_peaks(spec, model)
+        steps = domain_checks.sensor_steps(spec, model)
+    else:
+        peaks, steps = fixed.peaks.copy(), fixed.steps.copy()
     if choice.inertia is not None:   # ẋ_n = (f + u)/θ_0: fastest at θ_0,min
         steps[spec.n - 1] /= choice.inertia.minimum
     d = Design(spec=spec, model=model, lin=lin, loop=loop, adaptation=adapt, bounds=bounds,
@@ -421,7 +440,8 @@ def design(spec: Spec, options: DesignOptions | None = None) -> Design:
             u_bound=anti_windup.command_bound(spec, functions["control"], reference,
                                               adapt.theta_min, adapt.theta_max, box,
                                               list(adapt.names),
-                                              envelope_box(model)))
+                                              envelope_box(model),
+                                              max_boxes=options.proof_boxes or 300))
     vacuous = vacuous_guarantee(d)
     if vacuous:
         d.certificate.append(vacuous)

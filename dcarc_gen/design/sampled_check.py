@@ -174,9 +174,10 @@ def grid_label(stage: LawStage, time_dependent: bool) -> str:
     return "×".join([str(per)] * len(stage.grid_axes)) + f" states × {times} times"
 
 
-def gain_report(stage: LawStage, spec: Spec) -> GainReport:
+def gain_report(stage: LawStage, spec: Spec, max_boxes: int | None = None) -> GainReport:
     """The stage's gains over the domain grid, proved bounds of their maxima over the whole
-    domain × window, the condition ([34] or [55]) decided, and the sampled-loop check."""
+    domain × window (with at most ``max_boxes`` interval boxes each; None: the default
+    budgets), the condition ([34] or [55]) decided, and the sampled-loop check."""
     vals, count = eval_on_grid(stage.grid_function, spec, stage.grid_axes, stage.grid)
     gain, req, h, total = vals[:4]
     g_lo, g_hi = _range(total)
@@ -186,11 +187,12 @@ def gain_report(stage: LawStage, spec: Spec) -> GainReport:
     T = spec.controller.sample_time
     symbols, box, outs = stage_box(stage, spec)
     prog = IntervalProgram(ca.vertcat(outs[1], outs[2], outs[3]), symbols)
-    bounds = proofs.maxima(prog, box)
+    budget = {} if max_boxes is None else {"max_boxes": max_boxes}
+    bounds = proofs.maxima(prog, box, **budget)
     boxes = bounds.boxes
     condition, at = "by construction", {}
     if stage.gain_given is not None:
-        claim = proofs.maximum(outs[1], symbols, box, limit=stage.gain_given)
+        claim = proofs.maximum(outs[1], symbols, box, limit=stage.gain_given, **budget)
         condition, at, boxes = claim.status, claim.at, boxes + claim.boxes
     req_up, h_up, tot_up = (max(u, s) for u, s in zip(bounds.upper, (req.max(), h.max(),
                                                                      total.max())))

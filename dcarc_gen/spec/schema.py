@@ -350,6 +350,35 @@ class Controller(_Model):
         return v
 
 
+TUNE_KNOBS = ("poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u")
+"""The knobs ``dcarc-gen tune`` can search (docs/tuning.md: which it searches by default)."""
+
+
+class TuneSection(_Model):
+    """What ``dcarc-gen tune`` may change (the design itself ignores this section).
+
+    By default tune searches poles, k_ξ and ε (the spec's values are where a user
+    starts), the scale of Q_ξ when it is ``auto``, and ε_u and g_u of the input dynamics
+    when the spec does not give them; everything the spec gives otherwise is kept
+    (Γ, an explicit Q_ξ, ε_u, g_u). ``free`` adds knobs the spec gives, ``fixed`` keeps
+    default-searched ones as written.
+    """
+
+    free: list[Literal["poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u"]] = \
+        Field(default_factory=list, description="knobs tune searches although the spec "
+              "gives them: gamma, Q_xi, epsilon_u, g_u (poles, k_xi, epsilon are searched "
+              "anyway)")
+    fixed: list[Literal["poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u"]] = \
+        Field(default_factory=list, description="knobs tune keeps as the spec gives them")
+
+    @model_validator(mode="after")
+    def _disjoint(self):
+        both = [k for k in self.free if k in self.fixed]
+        if both:
+            raise PathError(("tune", "fixed"), f"'{both[0]}' is both free and fixed")
+        return self
+
+
 class Reference(_Model):
     """The reference with its period: ``reference: {expr: ..., period: P}``."""
 
@@ -399,6 +428,8 @@ class Spec(_Model):
     controller: Controller
     scenarios: Optional[list[Scenario]] = Field(None, description="closed-loop runs for "
                                                 "`dcarc-gen simulate` / `compare`")
+    tune: Optional[TuneSection] = Field(None, description="which knobs `dcarc-gen tune` "
+                                        "searches or keeps (docs/tuning.md)")
     _source_map: Optional[SourceMap] = PrivateAttr(None)
     _reference_period: Optional[float] = PrivateAttr(None)
     _reference_mapping: bool = PrivateAttr(False)  # written as {expr, period}
