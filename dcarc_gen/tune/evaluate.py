@@ -30,7 +30,7 @@ from dcarc_gen.tune import knobs
 FAIL = -20.0  # margin of a design that cannot be built
 GAIN_T_LIMIT = 0.5     # the searched designs keep (total gain)·T at most this
 SAMPLED_DECAY = 0.5    # the sampled loop decays at least this × the designed rate
-ADAPT_FRACTION = 0.25  # γ·D/gain ≥ this: θ̂ removes ≈ 1 − e^−0.25 ≈ 22 % of its error in D
+ADAPT_FRACTION = 1.0   # γ·D/gain ≥ this: θ̂ removes ≈ 1 − e^−1 ≈ 63 % of its error in D
 SEARCH_OPTIONS = DesignOptions.coarse()  # candidates are designed on coarse grids
 
 
@@ -184,20 +184,22 @@ def margins_of(d: Design, ctx: Context, x, accuracy: float, rate: float | None,
         ratios = [r / p for r, p in zip(ctx.room, peaks) if p > 0]
         margins["domain"] = math.log(max(min(ratios), 1e-300)) if ratios else 0.0
     if u_max is not None:
+        if d.spec.controller.robust_term == "tanh":   # |α_s2| ≤ h: only k_s1 acts linearly
+            du = du * d.gains.gain[1] / max(gain, 1e-300) + d.gains.h[1]
         lo, hi = ctx.feedforward
         margins["u_max"] = math.log(u_max / max(max(abs(lo), abs(hi)) + du, 1e-300))
     notes = []
     v = ctx.space.values(x)
     if "gamma" in v:
         # θ̃' ≈ −Γφφᵀθ̃/gain with ξ ≈ −φᵀθ̃/gain: a rate γ/gain for every parameter
-        need = ADAPT_FRACTION * math.sqrt(max(low, 1e-300) * gain) / ctx.duration
+        need = ADAPT_FRACTION * gain / ctx.duration   # at the largest gain: conservative
         reach = 10.0 ** ctx.space.axes[ctx.space.names.index("gamma")].hi
         if reach >= need:
             margins["adaptation"] = math.log(v["gamma"] / need)
         else:
             notes.append(f"adaptation too slow to matter: θ̂ would need γ ≥ {need:.3g} to "
                          f"move within {ctx.duration:g} s against a loop gain of "
-                         f"{math.sqrt(max(low, 1e-300) * gain):.3g}, but ω_a·T ≤ "
+                         f"{gain:.3g}, but ω_a·T ≤ "
                          f"{knobs.ADAPT_T:g} allows γ ≤ {reach:.3g}; the robust term does "
                          "the work (a longer run, a shorter T or a larger ε lets it act)")
     return margins, notes

@@ -103,11 +103,14 @@ def report_text(result: TuneResult, accuracy, rate, u_max) -> str:
         lines.append("  " + result.cpu.text(result.spec.controller.sample_time))
     for note in result.notes:
         lines.append(f"  note: {note}")
-    if "gamma" in result.kept and result.sim is not None and result.sim.theta_motion and \
-            max(result.sim.theta_motion.values()) < 0.1:
-        lines.append("  note: θ̂ moved less than a tenth of its box: Γ is kept as given; "
-                     "`tune: {free: [gamma]}` in the spec lets tune scale it by the "
-                     "regressors")
+    slow = [q for q, v in (result.sim.theta_motion.items() if result.sim else ()) if v < 0.1]
+    if "gamma" in result.kept and slow:
+        lines.append(f"  note: θ̂ of {', '.join(slow)} moved less than a tenth of its box: Γ "
+                     "is kept as given; `tune: {free: [gamma]}` in the spec lets tune scale "
+                     "it by the regressors")
+    elif "gamma" in result.searched and slow:
+        lines.append(f"  note: adaptation too slow to matter for {', '.join(slow)}: θ̂ moved "
+                     "less than a tenth of its box in the runs (the robust term does the work)")
     if not result.feasible:
         lines.append(f"  NO DESIGN: the binding constraint is '{result.binding}'")
         T = result.spec.controller.sample_time

@@ -329,8 +329,20 @@ def _why_not(ctx, out: TuneResult, ev, seed, maxiter, popsize, progress, workers
         out.sample_time_reason = (
             f"no searched design reaches |e_1| ≤ {accuracy:g} at any sample time: even "
             f"without the sampled-loop limits '{bad}' stays unmet (margin "
-            f"{c3.margins.get(bad, math.nan):+.3f}); the bound ε/λ_V is limited by the "
-            "plant's uncertainty (δ, the θ box) and the domain, not by T")
+            f"{c3.margins.get(bad, math.nan):+.3f}): " + _limited_by(ctx.spec, ctx.space))
+
+
+def _limited_by(spec: Spec, sp: knobs.Space) -> str:
+    """What holds the guaranteed bound when a shorter T does not help."""
+    held = [k for k in sp.kept if k not in ("gamma",)]
+    c = spec.controller
+    if spec.has_input_dynamics and c.backstepping.k_su != "auto":
+        held.append(f"k_su = {c.backstepping.k_su:g} (a constant; auto is the gain of [55])")
+    if held:
+        return ("the bound is held by what the spec keeps as given: " + ", ".join(held) +
+                " (list them under tune: free to search them)")
+    return ("the bound ε/λ_V is limited by the plant's uncertainty (δ, the θ box) and the "
+            "domain, not by T")
 
 
 def _tradeoff(cands, T) -> list:
