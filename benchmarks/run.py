@@ -473,6 +473,80 @@ def bench_emulated(work, n_steps, examples=None) -> dict:
 
 # ------------------------------------------------------------------ output
 
+TUNE_EXTRA = [HERE / "servo_arm.yaml"]   # a new normal-form spec beside the examples
+TUNE_START = "<!-- tune-times:start -->"
+TUNE_END = "<!-- tune-times:end -->"
+TUNE_HEADING = "## Tuning time per example (`dcarc-gen tune`, issue 17)"
+
+
+def bench_tune(smoke: bool, examples=None) -> dict:
+    """Wall time of ``tune(spec, E)`` with the defaults (search, full proof of the
+    finalists, closed-loop runs of the generated C) for every example and
+    benchmarks/servo_arm.yaml; E = half the bundled design's guaranteed |e_1| (the
+    servo: 1e-2). Smoke: first_order only, 2 generations of 2 per knob."""
+    from dcarc_gen.tune import tune
+
+    out = {}
+    for p in list(EXAMPLES) + TUNE_EXTRA:
+        if smoke and p.stem != "first_order":
+            continue
+        if examples is not None and p.stem not in examples:
+            continue
+        spec = load_spec(p)
+        target = 1e-2 if p.stem == "servo_arm" else 0.5 * design(spec).e1_final_bound
+        kw = {"maxiter": 2, "popsize": 2} if smoke else {}
+        t0 = time.perf_counter()
+        r = tune(spec, target, **kw)
+        wall = time.perf_counter() - t0
+        sim = r.sim
+        out[p.stem] = {
+            "seconds": wall, "law": "backstepping" if spec.has_input_dynamics else
+            "normal form", "target": target, "feasible": bool(r.feasible),
+            "binding": r.binding or r.best.binding, "evaluations": r.evaluations,
+            "generations": r.generations, "searched": list(r.searched),
+            "guaranteed_e1": r.best.e1,
+            "simulated": None if sim is None else {"passed": sim.passed, "runs": sim.runs,
+                                                   "peak_u": sim.peak_u,
+                                                   "max_e1_after": sim.max_e1_after}}
+        print(f"  tune {p.stem}: {wall:.1f} s", flush=True)
+    return out
+
+
+def tune_markdown(res: dict) -> str:
+    m = res["machine"]
+    L = [f"Machine: {m['cpu']}, {m['cores']} cores (shared with other jobs while measured), "
+         f"{m['date']}; mode {res['mode']}. Targets: < 60 s normal form, < 3 min "
+         "backstepping. E = half the bundled design's guaranteed |e₁| (servo_arm: 0.01); "
+         "the time includes the search, the full proof of the finalists and their "
+         "closed-loop runs through the generated C (compiled once per design).", "",
+          "| spec | law | searched | E | time [s] | designs | generations | result | "
+          "simulated (runs, peak \\|u\\|) |",
+          "|---|---|---|---|---|---|---|---|---|"]
+    for k, v in res["tune"].items():
+        sim = v["simulated"]
+        simtxt = "—" if sim is None else (f"{'PASS' if sim['passed'] else 'FAIL'} "
+                                          f"({sim['runs']}, {sim['peak_u']:.4g})")
+        result = (f"tuned, \\|e₁\\| ≤ {v['guaranteed_e1']:.3g}" if v["feasible"] else
+                  f"no design (binding: {v['binding']})")
+        L.append(f"| {k} | {v['law']} | {', '.join(v['searched'])} | {v['target']:.3g} | "
+                 f"{v['seconds']:.1f} | {v['evaluations']} | {v['generations']} | {result} | "
+                 f"{simtxt} |")
+    return "\n".join(L) + "\n"
+
+
+def update_tune_section(md: str) -> None:
+    """Insert or replace the tuning-time block of BENCHMARKS.md (the rest is left alone)."""
+    path = ROOT / "BENCHMARKS.md"
+    text = path.read_text() if path.is_file() else EXPLAIN
+    block = f"{TUNE_START}\n{md}{TUNE_END}"
+    if TUNE_START in text and TUNE_END in text:
+        text = text[: text.index(TUNE_START)] + block + text[text.index(TUNE_END) +
+                                                             len(TUNE_END):]
+    else:
+        text = text.rstrip("\n") + f"\n\n{TUNE_HEADING}\n\n{block}\n"
+    path.write_text(text)
+
+
 def markdown(res: dict) -> str:
     m = res["machine"]
     L = [f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, {m['gcc']}; "
@@ -615,7 +689,26 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=HERE / "results")
     ap.add_argument("--report-only", action="store_true",
                     help="rewrite results.md and BENCHMARKS.md from OUT/results.json")
+    ap.add_argument("--only", choices=["tune"], default=None,
+                    help="run one section only (tune: the tuning times), merge it into "
+                         "OUT/results.json and update its block of BENCHMARKS.md")
     a = ap.parse_args(argv)
+    if a.only == "tune":
+        a.out.mkdir(parents=True, exist_ok=True)
+        path = a.out / "results.json"
+        res = json.loads(path.read_text()) if path.is_file() else {}
+        res["tune_machine"] = machine()
+        res["tune_mode"] = "smoke" if a.smoke else "full"
+        res["tune"] = bench_tune(a.smoke)
+        if not a.smoke:
+            path.write_text(json.dumps(res, indent=2, default=str))
+        md = tune_markdown({"machine": res["tune_machine"], "mode": res["tune_mode"],
+                            "tune": res["tune"]})
+        (a.out / ("tune.md" if not a.smoke else "tune-smoke.md")).write_text(md)
+        if not a.smoke:
+            update_tune_section(md)
+        print(md)
+        return 0
     if a.report_only:
         res = json.loads((a.out / "results.json").read_text())
         md = markdown(res)
@@ -647,12 +740,15 @@ def main(argv=None) -> int:
     print("emulated Cortex-M ...", flush=True)
     res["emulated"] = bench_emulated(work, 20 if smoke else 500,
                                      ["linear_motor"] if smoke else None)
+    print("tune ...", flush=True)
+    res["tune"] = bench_tune(smoke)
     (out / "results.json").write_text(json.dumps(res, indent=2, default=str))
     md = markdown(res)
     (out / "results.md").write_text(md)
     plots(res, out)
     if not smoke:
         write_benchmarks_md(md)
+        update_tune_section(tune_markdown(res))
     print(md)
     shutil.rmtree(work, ignore_errors=True)
     return 0

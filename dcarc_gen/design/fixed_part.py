@@ -9,7 +9,7 @@ and hands them to every candidate's :func:`dcarc_gen.design.pipeline.design`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from dcarc_gen.design import domain_checks
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi
@@ -34,6 +34,8 @@ class FixedPart:
     auto_phi: list[AutoBound] | None
     peaks: FloatArray
     steps: FloatArray
+    adaptation_rates: dict = field(default_factory=dict, compare=False)
+    """ω_a of theory §6 by Γ (it depends on Γ alone): filled as candidates are designed."""
 
 
 def fixed_key(spec: Spec) -> str:

@@ -234,12 +234,13 @@ def normal_form_stage(spec: Spec, model: SymbolicModel, lin: SlidingDesign,
     z, axes = gain_axes(model, x, on_ref)
     grid_function = ca.Function("gains_xi", [t, z], on_ref)
     given = None if c.k_s1 == "auto" else float(c.k_s1)
-    check = linear_loop_check(loop, options.gain_sweep)
+    check = linear_loop_check(loop, options.gain_sweep, options.bearable_gain)
     info: dict[str, object] = {"xc_box": box}
     scale, scale_text = 1.0, ""
     if inertia is not None:
         check = unknown_inertia.loop_check(lin, c.sample_time, inertia,
-                                           lambda lp: linear_loop_check(lp, options.gain_sweep))
+                                           lambda lp: linear_loop_check(lp, options.gain_sweep,
+                                                                             options.bearable_gain))
         info["inertia"] = inertia
         scale, scale_text = 1.0 / inertia.minimum, f" / {inertia.name}_min"
     return LawStage(

@@ -56,6 +56,9 @@ class DesignOptions:
         Interval boxes of each proved gain maximum (None: the full budget of
         :mod:`dcarc_gen.design.proofs`). A smaller budget gives a looser, still sound,
         bound: ``tune`` searches with it and proves its winners with the full one.
+    bearable_gain : bool
+        Search the largest total gain the sampled linear loop bears (for the refusal's
+        message; a search does without it).
     q_scale : float
         Factor on the automatic Q_ξ (``Q_xi: auto``; a searched knob of ``tune``, which
         writes the resulting Q_ξ into the tuned spec).
@@ -68,6 +71,7 @@ class DesignOptions:
     gain_sweep: int = 25
     frozen_time_points: int = 9
     proof_boxes: int | None = None
+    bearable_gain: bool = True
     q_scale: float = 1.0
 
     @classmethod
@@ -75,4 +79,4 @@ class DesignOptions:
         """A cheaper design for searches (``tune``): grids of 256 points × 16 times, gain
         maxima proved with 2 interval boxes."""
         return cls(grid_xi=GridOptions(256, 41, 16), grid_zu=GridOptions(256, 25, 8),
-                   gain_sweep=5, proof_boxes=2)
+                   gain_sweep=5, proof_boxes=2, bearable_gain=False)

@@ -403,7 +403,13 @@ def design(spec: Spec, options: DesignOptions | None = None,
     if unbearable:
         warnings.append(unbearable)
         certified = False
-    rate = adaptation_rate(spec, model, adapt, law)
+    if fixed is None:
+        rate = adaptation_rate(spec, model, adapt, law)
+    else:                       # ω_a depends on Γ alone: shared between candidates
+        g_key = tuple(float(g) for g in adapt.gamma)
+        if g_key not in fixed.adaptation_rates:
+            fixed.adaptation_rates[g_key] = adaptation_rate(spec, model, adapt, law)
+        rate = fixed.adaptation_rates[g_key]
     slow = check_adaptation_rate(spec, rate)
     if slow:
         warnings.append(slow)

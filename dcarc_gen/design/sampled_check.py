@@ -137,16 +137,18 @@ def bearable_gain(loop: SampledLoop, g_lo: float) -> float:
     return lo
 
 
-def linear_loop_check(loop: SampledLoop, sweep: int) -> Callable[[float, float], LoopCheck]:
+def linear_loop_check(loop: SampledLoop, sweep: int,
+                      bearable: bool = True) -> Callable[[float, float], LoopCheck]:
     """The ξ stage's check: ρ of the sampled linear loop over ``sweep`` gains, and the
-    largest bearable gain."""
+    largest bearable gain (nan without ``bearable``: a search does not need it)."""
 
     def check(g_lo: float, g_hi: float) -> LoopCheck:
         gains = np.geomspace(max(g_lo, MIN_GAIN), max(g_hi, MIN_GAIN), sweep)
         rhos = [loop.spectral_radius(g) for g in gains]
         start = g_lo if max(rhos) < 1 else MIN_GAIN
         return LoopCheck(rho_at_min=rhos[0], rho_at_max=rhos[-1], rho_worst=max(rhos),
-                         gain_bearable=bearable_gain(loop, start), swept=True)
+                         gain_bearable=bearable_gain(loop, start) if bearable else math.nan,
+                         swept=True)
 
     return check
 

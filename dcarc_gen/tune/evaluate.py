@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
-from scipy.linalg import expm
 
 from dcarc_gen.design import sampled_check as sampled
 from dcarc_gen.design.adaptation import Adaptation
@@ -120,6 +119,22 @@ def context(spec: Spec, options: DesignOptions = SEARCH_OPTIONS,
 TRANSIENT_POINTS = 400   # time points of the linear transient (closed form, expm steps)
 
 
+def _expm(A: np.ndarray) -> np.ndarray:
+    """e^A by scaling and squaring of a degree-12 Taylor series (small A: cheaper than
+    scipy's Padé for the few-state loops here, to double precision)."""
+    norm = float(np.max(np.sum(np.abs(A), axis=1))) if A.size else 0.0
+    s = max(0, int(math.ceil(math.log2(norm / 0.25))) if norm > 0.25 else 0)
+    B = A / 2.0 ** s
+    E = np.eye(A.shape[0])
+    term = np.eye(A.shape[0])
+    for k in range(1, 13):
+        term = term @ B / k
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
 def linear_transient(d: Design, gain: float, e0: float) -> tuple[np.ndarray, float]:
     """Peaks of |e_i| and of |ė_n| (the feedback part of u) after e_1(0) = e0, in the
     linear loop of theory §3: ẋ_ξ = A_ξ x_ξ + B_ξ ξ, ξ̇ = −g ξ, e = C_e [x_ξ; ξ], with
@@ -140,7 +155,7 @@ def linear_transient(d: Design, gain: float, e0: float) -> tuple[np.ndarray, flo
     z = np.concatenate([xc0, e_init[: n - 1], [xi0]])
     slow = max(min(gain, sampled.slowest_rate(d.spec, lin)), 1e-9)
     horizon = min(8.0 / slow, d.spec.time_window()[1] - d.spec.time_window()[0])
-    step = expm(M * horizon / TRANSIENT_POINTS)
+    step = _expm(M * horizon / TRANSIENT_POINTS)
     Z = np.empty((TRANSIENT_POINTS + 1, m + 1))
     Z[0] = z
     for k in range(TRANSIENT_POINTS):

@@ -46,7 +46,7 @@ from dcarc_gen.tune.evaluate import (
 
 T_SAFETY = 0.9         # the longest workable sample time is reported with this margin
 PATIENCE = 4           # generations without improvement before the search stops
-STALL_TOL = 1e-3       # an improvement of the best margin smaller than this is none
+STALL_TOL = 5e-3       # an improvement of the best margin smaller than this is none
 DISTINCT = 0.05        # finalists differ by at least this (box-normalised distance)
 
 
