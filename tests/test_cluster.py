@@ -114,8 +114,8 @@ def test_tune_on_a_cluster_takes_the_same_steps(scheduler):
     assert _same(a.longest_sample_time, b.longest_sample_time)
     # what a process worker receives: the pickled evaluation gives the same candidate
     f = _Evaluate(spec, acc, None, None)
-    x = a.best.x
-    assert pickle.loads(pickle.dumps(f))(x).margins == f(x).margins == a.best.margins
+    x = a.search_best.x
+    assert pickle.loads(pickle.dumps(f))(x).margins == f(x).margins == a.search_best.margins
 
 
 def test_scheduler_needs_runs():

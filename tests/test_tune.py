@@ -19,8 +19,7 @@ from dcarc_gen.design.fixed_part import fixed_part
 from dcarc_gen.design.options import DesignOptions
 from dcarc_gen.spec import load_spec, load_spec_text
 from dcarc_gen.spec.scenario import Scenario
-from dcarc_gen.tune import report_text, tune, tuned_yaml
-from dcarc_gen.tune import knobs
+from dcarc_gen.tune import knobs, report_text, tune, tuned_yaml
 from dcarc_gen.tune import search as tune_search
 from dcarc_gen.verify import run_one
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from dcarc_gen.design import domain_checks
+from dcarc_gen.design.adaptation_check import AdaptationRate
 from dcarc_gen.design.bounds import AutoBound, auto_delta_phi
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.options import DesignOptions
@@ -34,7 +35,8 @@ class FixedPart:
     auto_phi: list[AutoBound] | None
     peaks: FloatArray
     steps: FloatArray
-    adaptation_rates: dict = field(default_factory=dict, compare=False)
+    adaptation_rates: dict[tuple[float, ...], AdaptationRate] = field(default_factory=dict,
+                                                                    compare=False)
     """ω_a of theory §6 by Γ (it depends on Γ alone): filled as candidates are designed."""
 
 

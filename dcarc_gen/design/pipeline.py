@@ -27,13 +27,13 @@ from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.adaptation_check import AdaptationRate, adaptation_rate, check_adaptation_rate
 from dcarc_gen.design.backstepping import backstepping_stage, check_input_domain, check_smooth
+from dcarc_gen.design.bounds import AutoBound
 from dcarc_gen.design.envelope import (
     certificate_lines,
     envelope_box,
     reference_function,
     within_envelope_feedforward,
 )
-from dcarc_gen.design.bounds import AutoBound
 from dcarc_gen.design.fixed_part import FixedPart, fixed_key
 from dcarc_gen.design.model import SymbolicModel, build_model
 from dcarc_gen.design.normal_form import RegressorBounds, normal_form_stage, regressor_bounds

@@ -350,7 +350,7 @@ class Controller(_Model):
         return v
 
 
-TUNE_KNOBS = ("poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u")
+TUNE_KNOBS = ("poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u", "k_su")
 """The knobs ``dcarc-gen tune`` can search (docs/tuning.md: which it searches by default)."""
 
 
@@ -364,12 +364,21 @@ class TuneSection(_Model):
     default-searched ones as written.
     """
 
-    free: list[Literal["poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u"]] = \
-        Field(default_factory=list, description="knobs tune searches although the spec "
-              "gives them: gamma, Q_xi, epsilon_u, g_u (poles, k_xi, epsilon are searched "
-              "anyway)")
-    fixed: list[Literal["poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u"]] = \
-        Field(default_factory=list, description="knobs tune keeps as the spec gives them")
+    free: list[str] = Field(default_factory=list, description="knobs tune searches although "
+                            "the spec gives them: gamma, Q_xi, epsilon_u, g_u, and k_su (a "
+                            "constant replaced by auto, the gain of [55]); poles, k_xi, "
+                            "epsilon are searched anyway")
+    fixed: list[str] = Field(default_factory=list, description="knobs tune keeps as the spec "
+                             "gives them")
+
+    @field_validator("free", "fixed")
+    @classmethod
+    def _knobs(cls, v):
+        for k in v:
+            if k not in TUNE_KNOBS:
+                raise ValueError(f"unknown knob '{k}': tune searches "
+                                 f"{', '.join(TUNE_KNOBS)}" + did_you_mean(k, TUNE_KNOBS))
+        return v
 
     @model_validator(mode="after")
     def _disjoint(self):

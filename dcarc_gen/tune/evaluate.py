@@ -203,6 +203,13 @@ def margins_of(d: Design, ctx: Context, x, accuracy: float, rate: float | None,
             du = du * d.gains.gain[1] / max(gain, 1e-300) + d.gains.h[1]
         lo, hi = ctx.feedforward
         margins["u_max"] = math.log(u_max / max(max(abs(lo), abs(hi)) + du, 1e-300))
+    for stage in d.stages:              # a constant k_s1/k_su must dominate [34]/[55]
+        if stage.gain_given is not None and stage.gains is not None:
+            # on the grid: the coarse proof budget is too loose to decide; the finalists'
+            # full design proves it (or is rejected as not CERTIFIED)
+            need = stage.gains.required[1]
+            margins[stage.gain_name] = (math.log(stage.gain_given / need)
+                                        if 0 < need < math.inf else FAIL)
     notes = []
     v = ctx.space.values(x)
     if "gamma" in v:

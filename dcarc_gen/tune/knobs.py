@@ -8,7 +8,8 @@ Which knobs are searched (docs/tuning.md):
   explicit Q_ξ that ``tune.free`` names (the given matrix times 10^s);
 * ε_u and g_u of the backstepping step [51], [55]: with input dynamics, when the spec
   does not give them or ``tune.free`` names them. k_su stays as given: ``auto`` is the
-  gain of [55] (by construction; g_u is its knob), a constant is the user's;
+  gain of [55] (by construction; g_u is its knob), a constant is the user's unless
+  ``tune.free`` names ``k_su``: then the candidates use ``auto``;
 * Γ: only when ``tune.free`` names ``gamma`` (it does not enter the guarantee).
   Γ_i = γ/φ̄_i² with φ̄_i the largest |φ_i| over the domain (÷ √θ_0,min with an
   unknown inertia, whose regressor is y_d^(n)), so that every parameter adapts alike
@@ -51,6 +52,7 @@ class Space:
     axes: tuple[Axis, ...]
     m: int                          # dimension of x_ξ (n − 1 + n_c): number of poles
     gamma_weights: tuple[float, ...] = ()   # 1/φ̄_i² (0: the parameter keeps its Γ_i)
+    auto_k_su: bool = False                 # a constant k_su replaced by auto ([55])
     kept: tuple[str, ...] = field(default_factory=tuple)   # knobs kept as the spec gives
 
     @property
@@ -97,7 +99,9 @@ def free_knobs(spec: Spec) -> set[str]:
             out.add("g_u")
     out |= free
     if not spec.has_input_dynamics:
-        out -= {"epsilon_u", "g_u"}
+        out -= {"epsilon_u", "g_u", "k_su"}
+    elif c.backstepping.k_su == "auto":
+        out.discard("k_su")
     if c.law == "drc":
         out.discard("gamma")
     if n_xi(spec) == 0:
@@ -153,7 +157,10 @@ def space(spec: Spec, fixed: FixedPart) -> Space:
         raise source_map(spec).error(("tune",), "every knob is fixed: nothing to tune")
     kept = tuple(k for k in ("poles", "k_xi", "epsilon", "Q_xi", "gamma", "epsilon_u", "g_u")
                  if k not in free and _applies(spec, k))
-    return Space(tuple(axes), m, weights, kept)
+    if spec.has_input_dynamics and spec.controller.backstepping.k_su != "auto" and \
+            "k_su" not in free:
+        kept += ("k_su",)
+    return Space(tuple(axes), m, weights, kept=kept, auto_k_su="k_su" in free)
 
 
 def _applies(spec: Spec, knob: str) -> bool:
@@ -207,7 +214,9 @@ def candidate(spec: Spec, sp: Space, x, enforce: bool = False) -> tuple[Spec, fl
             upd["Q_xi"] = _scaled_q(c.Q_xi, v["q_scale"])
     if "gamma" in v:
         upd["gamma"] = gamma_vector(spec, sp, v["gamma"])
-    bs = {k: v[k] for k in ("epsilon_u", "g_u") if k in v}
+    bs: dict = {k: v[k] for k in ("epsilon_u", "g_u") if k in v}
+    if sp.auto_k_su:
+        bs["k_su"] = "auto"
     if bs:
         upd["backstepping"] = c.backstepping.model_copy(update=bs)
     if not enforce:

@@ -39,6 +39,9 @@ def tuned_yaml(original_text: str, result: TuneResult) -> str:
         if k in searched:
             bs = ctrl.setdefault("backstepping", {})
             bs[k] = float(f"{getattr(c.backstepping, k):.6g}")
+    if "k_su" not in result.kept and c.backstepping.k_su == "auto" and \
+            isinstance(ctrl.get("backstepping"), dict) and "k_su" in ctrl["backstepping"]:
+        ctrl["backstepping"]["k_su"] = "auto"
     buf = io.StringIO()
     y.dump(doc, buf)
     return buf.getvalue()

@@ -81,6 +81,9 @@ class TuneResult:
     notes: list = field(default_factory=list)
     generations: int = 0
     seconds: float = 0.0
+    search_best: Candidate | None = None
+    """The search's best point as the coarse search evaluated it (``best`` holds the
+    margins of the full design once a finalist was proved)."""
 
 
 def _key(x) -> tuple:
@@ -201,7 +204,7 @@ def _tune(ctx, accuracy, rate, u_max, seed, maxiter, popsize, progress, cache, w
     out = TuneResult(feasible=False, best=best, spec=knobs.candidate(spec, ctx.space,
                                                                      res.x)[0],
                      searched=tuple(ctx.space.names), kept=ctx.space.kept,
-                     generations=int(res.nit))
+                     generations=int(res.nit), search_best=best)
     out.notes = list(best.notes)
     if best.worst >= 0:
         _finish(ctx, out, list(cache.values()), accuracy, rate, u_max, verify, initial_error,
@@ -256,8 +259,9 @@ def _finish(ctx, out: TuneResult, cands, accuracy, rate, u_max, verify, initial_
         margins, notes = margins_of(d, ctx, c.x, accuracy, rate, u_max)
         proved = Candidate(c.x, margins, d.e1_final_bound, c.gain, d.lambda_V, notes)
         if proved.worst < 0 or not d.certified:
-            why = "not CERTIFIED" if d.certified is False and proved.worst >= 0 else \
-                f"margin '{proved.binding}' {proved.margins[proved.binding]:+.3f}"
+            bad = [ln for ln in d.certificate if "NOT" in ln]
+            why = f"margin '{proved.binding}' {proved.margins[proved.binding]:+.3f}" \
+                if proved.worst < 0 else "not CERTIFIED" + (f" ({bad[0]})" if bad else "")
             out.rejected.append((values, f"full design: {why}"))
             continue
         if cpu is not None and out.cpu is None:
@@ -334,10 +338,11 @@ def _why_not(ctx, out: TuneResult, ev, seed, maxiter, popsize, progress, workers
 
 def _limited_by(spec: Spec, sp: knobs.Space) -> str:
     """What holds the guaranteed bound when a shorter T does not help."""
-    held = [k for k in sp.kept if k not in ("gamma",)]
+    held = [k for k in sp.kept if k not in ("gamma", "k_su")]
     c = spec.controller
-    if spec.has_input_dynamics and c.backstepping.k_su != "auto":
-        held.append(f"k_su = {c.backstepping.k_su:g} (a constant; auto is the gain of [55])")
+    if "k_su" in sp.kept:
+        held.append(f"k_su = {c.backstepping.k_su:g} (a constant; tune: {{free: [k_su]}} "
+                    "uses auto, the gain of [55])")
     if held:
         return ("the bound is held by what the spec keeps as given: " + ", ".join(held) +
                 " (list them under tune: free to search them)")
