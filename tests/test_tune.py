@@ -274,3 +274,16 @@ def test_backstepping_full_search_is_tuned_or_explained():
     out = report_text(res, target, None, None)
     assert "nan" not in out
     assert res.feasible or "NO DESIGN: the binding constraint is" in out
+
+
+@pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None, reason="no arm-none-eabi-gcc")
+def test_cpu_budget_that_fits_reports_the_fastest_rate():
+    pytest.importorskip("unicorn")
+    spec = load_spec(FIRST)
+    res = tune(spec, 0.01, maxiter=3, popsize=3, verify=False, cpu="cortex-m4", clock=168e6)
+    assert res.feasible and res.cpu is not None and res.cpu.fits
+    T = spec.controller.sample_time
+    # the fastest rate is budget × clock / cycles, and the spec's rate is below it
+    assert res.cpu.fastest_rate == pytest.approx(0.5 * 168e6 / res.cpu.cycles)
+    assert res.cpu.fastest_rate >= 1.0 / T
+    assert "fastest rate that fits" in report_text(res, 0.01, None, None)

@@ -48,6 +48,7 @@ T_SAFETY = 0.9         # the longest workable sample time is reported with this 
 PATIENCE = 4           # generations without improvement before the search stops
 STALL_TOL = 5e-3       # an improvement of the best margin smaller than this is none
 DISTINCT = 0.05        # finalists differ by at least this (box-normalised distance)
+PENALTY = 100.0        # weight of the unmet margins in the accuracy and sample-time searches
 
 
 @dataclass
@@ -215,7 +216,7 @@ def _tune(ctx, accuracy, rate, u_max, seed, maxiter, popsize, progress, cache, w
         if not out.binding:
             out.binding = best.binding
         if out.binding not in ("cpu", "simulation"):
-            _why_not(ctx, out, ev, seed, maxiter, popsize, progress, workers, accuracy)
+            _why_not(ctx, out, ev, cache, seed, maxiter, popsize, progress, workers, accuracy)
     return out
 
 
@@ -293,7 +294,7 @@ def _finish(ctx, out: TuneResult, cands, accuracy, rate, u_max, verify, initial_
             "every certified finalist was rejected (" + out.rejected[0][1] + ")")
 
 
-def _why_not(ctx, out: TuneResult, ev, seed, maxiter, popsize, progress, workers,
+def _why_not(ctx, out: TuneResult, ev, cache, seed, maxiter, popsize, progress, workers,
              accuracy) -> None:
     """The best accuracy at this T and the longest T that reaches E, or why none exists."""
     T = ctx.spec.controller.sample_time
@@ -304,12 +305,13 @@ def _why_not(ctx, out: TuneResult, ev, seed, maxiter, popsize, progress, workers
     def acc_obj(x):
         c = ev(x)
         pen = sum(min(v, 0.0) for k, v in c.margins.items() if k != "accuracy")
-        return (math.log(c.e1) if math.isfinite(c.e1) else 50.0) - 10 * pen, c
+        return (math.log(c.e1) if math.isfinite(c.e1) else 50.0) - PENALTY * pen, c
 
     r2, _ = _search(ctx, acc_obj, seed + 1, maxiter, popsize, progress, "accuracy", workers)
     c2 = ev(r2.x)
-    if others_ok(c2, {"accuracy"}) and math.isfinite(c2.e1):
-        out.best_accuracy = c2.e1
+    ok2 = [c for c in cache.values() if others_ok(c, {"accuracy"}) and math.isfinite(c.e1)]
+    if ok2:
+        out.best_accuracy = min(c.e1 for c in ok2)
     else:
         out.best_accuracy_reason = (
             f"no searched design meets the other constraints at T = {T:g} s (closest: "
@@ -319,13 +321,15 @@ def _why_not(ctx, out: TuneResult, ev, seed, maxiter, popsize, progress, workers
         c = ev(x)
         pen = sum(min(v, 0.0) for k, v in c.margins.items()
                   if k not in ("gain_T", "sampled"))
-        return (math.log(c.gain) if math.isfinite(c.gain) else 50.0) - 10 * pen, c
+        return (math.log(c.gain) if math.isfinite(c.gain) else 50.0) - PENALTY * pen, c
 
     r3, _ = _search(ctx, gain_obj, seed + 2, maxiter, popsize, progress, "sample time",
                     workers)
     c3 = ev(r3.x)
-    if others_ok(c3, {"gain_T", "sampled"}) and math.isfinite(c3.gain) and c3.gain > 0:
-        out.longest_sample_time = GAIN_T_LIMIT / c3.gain * T_SAFETY
+    ok3 = [c for c in cache.values() if others_ok(c, {"gain_T", "sampled"})
+           and math.isfinite(c.gain) and c.gain > 0]
+    if ok3:
+        out.longest_sample_time = GAIN_T_LIMIT / min(c.gain for c in ok3) * T_SAFETY
     else:
         skip = {"gain_T", "sampled"}
         bad = min((k for k in c3.margins if k not in skip), key=c3.margins.get,
