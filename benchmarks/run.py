@@ -474,6 +474,8 @@ def bench_emulated(work, n_steps, examples=None) -> dict:
 # ------------------------------------------------------------------ output
 
 TUNE_EXTRA = [HERE / "servo_arm.yaml"]   # a new normal-form spec beside the examples
+ENVELOPES = [p for p in sorted((ROOT / "examples").glob("*.yaml"))
+             if load_spec(p).reference_envelope is not None]
 TUNE_START = "<!-- tune-times:start -->"
 TUNE_END = "<!-- tune-times:end -->"
 TUNE_HEADING = "## Tuning time per example (`dcarc-gen tune`, issue 17)"
@@ -483,11 +485,15 @@ def bench_tune(smoke: bool, examples=None) -> dict:
     """Wall time of ``tune(spec, E)`` with the defaults (search, full proof of the
     finalists, closed-loop runs of the generated C) for every example and
     benchmarks/servo_arm.yaml; E = half the bundled design's guaranteed |e_1| (the
-    servo: 1e-2). Smoke: first_order only, 2 generations of 2 per knob."""
+    servo: 1e-2), with a cold simulator cache. Smoke: first_order only, 2 generations of 2
+    per knob."""
     from dcarc_gen.tune import tune
 
     out = {}
-    for p in list(EXAMPLES) + TUNE_EXTRA:
+    cache = Path(tempfile.mkdtemp(prefix="dcarc-tune-cache-"))
+    old_cache = os.environ.get("DCARC_GEN_CACHE")
+    os.environ["DCARC_GEN_CACHE"] = str(cache)  # cold: every simulator compiled in the run
+    for p in list(EXAMPLES) + TUNE_EXTRA + ENVELOPES:
         if smoke and p.stem != "first_order":
             continue
         if examples is not None and p.stem not in examples:
@@ -509,6 +515,11 @@ def bench_tune(smoke: bool, examples=None) -> dict:
                                                    "peak_u": sim.peak_u,
                                                    "max_e1_after": sim.max_e1_after}}
         print(f"  tune {p.stem}: {wall:.1f} s", flush=True)
+    if old_cache is None:
+        os.environ.pop("DCARC_GEN_CACHE", None)
+    else:
+        os.environ["DCARC_GEN_CACHE"] = old_cache
+    shutil.rmtree(cache, ignore_errors=True)
     return out
 
 
@@ -518,7 +529,9 @@ def tune_markdown(res: dict) -> str:
          f"{m['date']}; mode {res['mode']}. Targets: < 60 s normal form, < 3 min "
          "backstepping. E = half the bundled design's guaranteed |e₁| (servo_arm: 0.01); "
          "the time includes the search, the full proof of the finalists and their "
-         "closed-loop runs through the generated C (compiled once per design).", "",
+         "closed-loop runs through the generated C (compiled once per design, cold cache). "
+         "The two backstepping examples keep a constant k_su and ε_u, which hold their "
+         "bound: tune says so (`tune: {free: [epsilon_u, k_su]}` searches them).", "",
           "| spec | law | searched | E | time [s] | designs | generations | result | "
           "simulated (runs, peak \\|u\\|) |",
           "|---|---|---|---|---|---|---|---|---|"]

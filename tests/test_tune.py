@@ -144,6 +144,17 @@ def test_gamma_left_to_tune_moves_the_estimates():
     assert "tune: {free: [gamma]}" in report_text(res2, target, None, None)
 
 
+def test_adaptation_too_slow_to_matter_is_reported():
+    """At T = 20 ms a 0.2 s run is too short for any γ the sampled loop allows."""
+    text = (GRAVITY.replace("sample_time: 1.0e-3", "sample_time: 2.0e-2")
+            .replace("duration: 2.0", "duration: 0.2") + "tune:\n  free: [gamma]\n")
+    spec = load_spec_text(text, "slow.yaml")
+    res = tune(spec, 0.3, maxiter=2, popsize=3, verify=False)
+    assert any("adaptation too slow to matter" in n for n in res.notes)
+    assert "adaptation" not in res.best.margins       # not a constraint it could meet
+    assert "note: adaptation too slow to matter" in report_text(res, 0.3, None, None)
+
+
 def test_backstepping_spec_gets_a_tuned_or_explained_result():
     spec = load_spec(PENDULUM)
     target = 0.5 * design(spec).e1_final_bound

@@ -313,9 +313,11 @@ def _why_not(ctx, out: TuneResult, ev, cache, seed, maxiter, popsize, progress, 
     if ok2:
         out.best_accuracy = min(c.e1 for c in ok2)
     else:
+        rest = {k: v for k, v in c2.margins.items() if k != "accuracy"} or c2.margins
+        worst = min(rest, key=rest.get)
         out.best_accuracy_reason = (
             f"no searched design meets the other constraints at T = {T:g} s (closest: "
-            f"'{c2.binding}' at margin {c2.margins[c2.binding]:+.3f})")
+            f"'{worst}' at margin {rest[worst]:+.3f})")
 
     def gain_obj(x):
         c = ev(x)
