@@ -135,6 +135,10 @@ def test_gamma_left_to_tune_moves_the_estimates():
     moved, r = _motion(d, spec.scenarios[0])   # the spec's own scenario
     assert np.all(moved >= 0.1), moved
     assert r.passed
+    # the tuned YAML carries Γ by parameter (and the tune: section)
+    again = load_spec_text(tuned_yaml(GRAVITY + "tune:\n  free: [gamma]\n", res), "t.yaml")
+    assert np.allclose(again.gamma_vector(), d.adaptation.gamma, rtol=1e-5)
+    assert again.tune is not None and again.tune.free == ["gamma"]
     # kept as given, the tiny Γ barely moves θ̂ and the report says how to free it
     kept = load_spec_text(GRAVITY, "gravity.yaml")
     res2 = tune(kept, target)

@@ -255,11 +255,12 @@ class _Evaluate:
     accuracy: float
     rate: float | None
     u_max: float | None
+    initial_error: float | None = None
 
     def __call__(self, x) -> Candidate:
         ctx = self.__dict__.get("_ctx")
         if ctx is None:
-            ctx = context(self.spec)
+            ctx = context(self.spec, initial_error=self.initial_error)
             object.__setattr__(self, "_ctx", ctx)
         return evaluate_in(ctx, x, self.accuracy, self.rate, self.u_max)
 

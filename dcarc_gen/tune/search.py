@@ -178,7 +178,8 @@ def tune(spec: Spec, accuracy: float, rate: float | None = None, u_max: float | 
     if scheduler is not None:
         from dcarc_gen.verify.cluster import TuneMap
 
-        workers = TuneMap(scheduler, _Evaluate(spec, accuracy, rate, u_max), _key, cache)
+        workers = TuneMap(scheduler, _Evaluate(spec, accuracy, rate, u_max, initial_error),
+                          _key, cache)
     try:
         out = _tune(ctx, accuracy, rate, u_max, seed, maxiter, popsize, progress, cache,
                     workers or 1, verify, initial_error, cpu, clock, finalists)
