@@ -33,12 +33,13 @@ def test_benchmark_smoke(tmp_path):
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-4000:]
     data = json.loads((tmp_path / "results.json").read_text())
     for key in ("machine", "step_cost", "callgrind", "scaling", "harness", "footprint",
-                "emulated"):
+                "emulated", "tune"):
         assert key in data, key
     assert set(data["step_cost"]) >= {"linear_motor", "first_order"}
     lm = data["step_cost"]["linear_motor"]
     assert lm["c_ns"]["median"] > 0 and lm["hand_c_ns"]["median"] > 0
     assert "DCARC + table (step_k)" in data["callgrind"]
+    assert data["tune"]["first_order"]["seconds"] > 0
     assert all(math.isfinite(v) for v in _finite_numbers(data))
     for f in ("results.md", "step_cost.png", "scaling.png"):
         assert (tmp_path / f).stat().st_size > 0

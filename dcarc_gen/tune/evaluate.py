@@ -184,7 +184,7 @@ def margins_of(d: Design, ctx: Context, x, accuracy: float, rate: float | None,
                u_max: float | None) -> tuple[dict, list[str]]:
     """The margins of a design and notes (e.g. an adaptation too slow to matter)."""
     T = ctx.spec.controller.sample_time
-    gain, gT, rho, low = loop_numbers(d)
+    gain, gT, rho, _ = loop_numbers(d)
     margins = {"accuracy": math.log(accuracy / d.e1_final_bound),
                "gain_T": math.log(GAIN_T_LIMIT / max(gT, 1e-300))}
     slow = sampled.slowest_rate(d.spec, d.lin)
