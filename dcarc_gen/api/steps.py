@@ -396,9 +396,13 @@ def compare(spec: Spec | Design | PathLike, gammas: Sequence[float] = (0.1, 1.0,
 
 def tune(spec: Spec | PathLike, accuracy: float, rate: float | None = None,
          u_max: float | None = None, seed: int = 0, maxiter: int = 25,
-         progress: bool = False, scheduler: str | None = None) -> Tuning:
-    """Search the poles, k_ξ and ε for a design certified to |e_1| ≤ ``accuracy`` that the
-    sampled loop bears (seeded differential evolution, ``docs/tuning.md``).
+         progress: bool = False, scheduler: str | None = None, *, popsize: int = 8,
+         verify: bool = True, initial_error: float | None = None, cpu: str | None = None,
+         clock: float | None = None) -> Tuning:
+    """Search the poles, k_ξ, ε, the Q_ξ scale (and what the spec's ``tune:`` section
+    frees: Γ, ε_u, g_u, k_su) for a design certified to |e_1| ≤ ``accuracy`` that the
+    sampled loop bears and that passes its closed-loop runs (seeded differential
+    evolution, ``docs/tuning.md``).
 
     Parameters
     ----------
@@ -408,12 +412,20 @@ def tune(spec: Spec | PathLike, accuracy: float, rate: float | None = None,
     rate : float, optional
         A minimum λ_V.
     u_max : float, optional
-        A limit on |u| along the reference for every θ in the box.
-    seed, maxiter : int
-        The search's seed and generations.
+        A limit on |u| along the reference for every θ in the box, and on the simulated
+        command of the finalists.
+    seed, maxiter, popsize : int
+        The search's seed, generations (at most) and population per knob.
     scheduler : str, optional
         A Dask scheduler address: each generation's candidates are designed on that
         cluster (the ``cluster`` extra); the result is the local run's.
+    verify : bool
+        Simulate the finalists in closed loop (the generated C).
+    initial_error : float, optional
+        The worst-case |e_1(0)| of the closed-loop check.
+    cpu, clock : str and float, optional
+        ``cortex-m4`` or ``cortex-m0plus`` and its clock [Hz]: the emulated cycles per
+        step must fit 50 % of the sample time.
 
     Returns
     -------
@@ -428,7 +440,8 @@ def tune(spec: Spec | PathLike, accuracy: float, rate: float | None = None,
     if not hasattr(spec, "controller"):
         spec = load_spec(spec)
     result = run_tune(spec, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
-                      progress=progress, scheduler=scheduler)
+                      popsize=popsize, progress=progress, scheduler=scheduler, verify=verify,
+                      initial_error=initial_error, cpu=cpu, clock=clock)
     return Tuning(feasible=bool(result.feasible), spec=result.spec, binding=result.binding,
                   margins=dict(result.best.margins), best_accuracy=result.best_accuracy,
                   longest_sample_time=result.longest_sample_time,
