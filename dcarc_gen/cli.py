@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import errno
 import json
-import math
 import os
 import sys
 import traceback
@@ -39,13 +38,16 @@ class _FinitePositive(click.ParamType):
     name = "number"
 
     def convert(self, value, param, ctx):
+        from dcarc_gen.api.steps import ArgumentError, positive
+
         try:
             v = float(value)
         except (TypeError, ValueError):
             self.fail(f"{value!r} is not a number", param, ctx)
-        if not (math.isfinite(v) and v > 0):
-            self.fail(f"must be a finite number > 0, got {value!r}", param, ctx)
-        return v
+        try:
+            return positive(v, param.name if param is not None else "value")
+        except ArgumentError as exc:  # the API's check; click names the option
+            self.fail(exc.problem, param, ctx)
 
 
 POSITIVE = _FinitePositive()
@@ -60,25 +62,10 @@ def _writable_parent(path: Path, hint: str) -> None:
 
 def _writable_folder(path: Path, hint: str) -> None:
     """Refuse an output folder that cannot be created or written, before any work is
-    done (a simulation must not run only to fail at its first file)."""
-    target = Path(os.path.abspath(path))
-    probe = target
-    while not os.path.exists(probe) and probe != probe.parent:
-        probe = probe.parent  # the nearest existing ancestor
-    where = _short_path(path)
-    try:
-        name_max = os.pathconf(probe if probe.is_dir() else probe.parent, "PC_NAME_MAX")
-    except (OSError, ValueError):
-        name_max = 255
-    for part in target.relative_to(probe).parts:
-        if len(os.fsencode(part)) > name_max:
-            raise DcarcError(f"{where}: a name in this path is longer than {name_max} "
-                             f"bytes ({hint})")
-    inside = "" if probe == target else f"{_short_path(probe)} "
-    if not probe.is_dir():
-        raise DcarcError(f"{where}: {inside or 'it '}is not a folder ({hint})")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise DcarcError(f"{where}: {inside or 'it '}is not writable ({hint})")
+    done (the API's check, :func:`dcarc_gen.api.steps.writable_folder`)."""
+    from dcarc_gen.api.steps import writable_folder
+
+    writable_folder(path, hint)
 
 
 def _resolve_spec(spec: str) -> Path:
@@ -329,13 +316,15 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
     spec_obj = _load(spec)
     if out_dir is not None:
         _writable_folder(out_dir, "--out")
-    from dcarc_gen.api.steps import gamma_scales, noise_setting
+    from dcarc_gen.api.steps import ArgumentError, gamma_scales, noise_setting
 
     try:
         scales = gamma_scales(float(g) for g in gammas.split(","))
-    except ValueError as exc:
-        text = str(exc) if "scale" in str(exc) else "expected numbers separated by commas"
-        raise click.BadParameter(f"{text}, got {gammas!r}", param_hint="--gammas") from None
+    except ArgumentError as exc:
+        raise click.BadParameter(f"{exc.problem} ({gammas!r})", param_hint="--gammas") from None
+    except ValueError:
+        raise click.BadParameter(f"expected numbers separated by commas, got {gammas!r}",
+                                 param_hint="--gammas") from None
     noise = None
     if noise_items:
         noise = {}
@@ -348,8 +337,8 @@ def compare(spec, gammas, noise_items, duration, runs, out_dir) -> None:
                                          param_hint="--noise") from None
         try:
             noise_setting(spec_obj, noise)
-        except ValueError as exc:
-            raise click.BadParameter(str(exc), param_hint="--noise") from None
+        except ArgumentError as exc:
+            raise click.BadParameter(exc.problem, param_hint="--noise") from None
     outcome = api.compare(spec_obj, scales, noise, duration, runs, out_dir)
     click.echo(outcome.text, nl=False)
 

@@ -65,7 +65,8 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
 
     Parameters
     ----------
-    design : Design
+    design : Design, Spec, str or path
+        A design, or what :func:`dcarc_gen.design` takes (designed here).
     scenario : Scenario or mapping, optional
         Its true θ, Δ (and Δ_u) and substeps are used (default: the nominal scenario
         ``theta: initial``, Δ ≡ 0). Random choices are resolved with the scenario's
@@ -82,11 +83,13 @@ def plant_iosystem(design: Design, scenario: Any = None, substeps: int | None = 
     ``params`` are not used.
     """
     ct = require_control()
+    from dcarc_gen.api.steps import as_design
     from dcarc_gen.codegen.cprinter import prepare
     from dcarc_gen.codegen.render import measured_names
     from dcarc_gen.verify.metrics import command_name
     from dcarc_gen.verify.simulate import plant_function, rk4_function
 
+    design = as_design(design)
     _, rs = resolved(design, scenario)
     deltas = rs.delta_expr if isinstance(rs.delta_expr, tuple) else (rs.delta_expr, None)
     sample = prepare(sample_function(rk4_function(plant_function(design.core, *deltas)),
@@ -153,7 +156,8 @@ def initial_state(design: Design, scenario: Any = None) -> np.ndarray:
 
     Parameters
     ----------
-    design : Design
+    design : Design, Spec, str or path
+        A design, or what :func:`dcarc_gen.design` takes (designed here).
     scenario : Scenario or mapping, optional
         Default: the nominal scenario (θ = θ̂(0), Δ ≡ 0, no initial error).
 
@@ -169,4 +173,6 @@ def initial_state(design: Design, scenario: Any = None) -> np.ndarray:
     >>> dcarc_gen.initial_state(d, {"name": "off", "initial_error": 0.01})
     array([0.01, 0.  ])
     """
-    return np.asarray(resolved(design, scenario)[1].x0, dtype=float)
+    from dcarc_gen.api.steps import as_design
+
+    return np.asarray(resolved(as_design(design), scenario)[1].x0, dtype=float)

@@ -9,13 +9,15 @@ calls these and prints. The stages are imported inside the functions, so that
 from __future__ import annotations
 
 import math
+import operator
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dcarc_gen.api.design import Design
 from dcarc_gen.api.results import Comparison, Run, Simulation, Tuning
+from dcarc_gen.errors import DcarcError, abbreviate
 
 if TYPE_CHECKING:
     from dcarc_gen.spec.scenario import Scenario
@@ -23,6 +25,120 @@ if TYPE_CHECKING:
 
 PathLike = str | os.PathLike[str]
 MAX_GAMMA_SCALE = 1e6  # a larger scale of Γ only overflows the adaptation step
+MAX_RUNS = 100000  # Monte Carlo runs of one campaign (``simulate --runs``)
+MAX_COMPARE_RUNS = 1000  # paired runs per law, Γ and noise setting (``compare --runs``)
+SPEC_TYPES = "a Spec, a Design, a spec file or the name of a bundled example"
+
+
+class ArgumentError(DcarcError, ValueError):
+    """A bad value of an API argument: ``str(err)`` is ``argument: what is wrong``.
+
+    ``argument`` names it, ``problem`` is the rest (the command line prints that after
+    the option's name).
+    """
+
+    def __init__(self, argument: str, problem: str):
+        self.argument = argument
+        self.problem = problem
+        super().__init__(f"{argument}: {problem}")
+
+
+class ArgumentTypeError(DcarcError, TypeError):
+    """An API argument of a type the function does not take (``argument: expected ...``)."""
+
+    def __init__(self, argument: str, problem: str):
+        self.argument = argument
+        self.problem = problem
+        super().__init__(f"{argument}: {problem}")
+
+
+def count(value: Any, argument: str, low: int = 1, high: int | None = None) -> int:
+    """``value`` as an int in [low, high] (ArgumentError / ArgumentTypeError naming
+    ``argument`` otherwise)."""
+    if isinstance(value, bool):
+        raise ArgumentTypeError(argument, f"expected an integer, got {value!r}")
+    try:
+        n = operator.index(value)
+    except TypeError:
+        raise ArgumentTypeError(argument, f"expected an integer, got "
+                                f"{abbreviate(repr(value))}") from None
+    if n < low or (high is not None and n > high):
+        where = f"≥ {low}" if high is None else f"in [{low}, {high}]"
+        raise ArgumentError(argument, f"must be an integer {where}, got {n}")
+    return n
+
+
+def positive(value: Any, argument: str) -> float:
+    """``value`` as a finite float > 0 (ArgumentError / ArgumentTypeError naming
+    ``argument`` otherwise)."""
+    if isinstance(value, (bool, str, bytes)) or value is None:
+        raise ArgumentTypeError(argument, f"expected a number, got {abbreviate(repr(value))}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(argument, f"expected a number, got "
+                                f"{abbreviate(repr(value))}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ArgumentError(argument, f"must be a finite number > 0, got {v:g}")
+    return v
+
+
+def _short_path(path: Any) -> str:
+    """A path for a one-line message: each over-long component abbreviated."""
+    text = os.fsdecode(path) if isinstance(path, (bytes, os.PathLike)) else str(path)
+    return "/".join(abbreviate(part) for part in text.split("/"))
+
+
+def writable_folder(path: PathLike, hint: str) -> None:
+    """Refuse an output folder that cannot be created or written, before any work is
+    done (DcarcError naming the path and ``hint``, the argument or option).
+
+    A simulation must not run only to fail at its first file.
+    """
+    target = Path(os.path.abspath(path))
+    probe = target
+    while not os.path.exists(probe) and probe != probe.parent:
+        probe = probe.parent  # the nearest existing ancestor
+    where = _short_path(path)
+    try:
+        name_max = os.pathconf(probe if probe.is_dir() else probe.parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    for part in target.relative_to(probe).parts:
+        if len(os.fsencode(part)) > name_max:
+            raise DcarcError(f"{where}: a name in this path is longer than {name_max} "
+                             f"bytes ({hint})")
+    inside = "" if probe == target else f"{_short_path(probe)} "
+    if not probe.is_dir():
+        raise DcarcError(f"{where}: {inside or 'it '}is not a folder ({hint})")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise DcarcError(f"{where}: {inside or 'it '}is not writable ({hint})")
+
+
+def _is_spec(value: Any) -> bool:
+    from dcarc_gen.spec.schema import Spec
+
+    return isinstance(value, Spec)
+
+
+def as_spec(value: Any, argument: str = "spec") -> Spec:
+    """A Spec from a Spec, a Design (its spec), a spec file or a bundled example's name
+    (ArgumentTypeError naming ``argument`` for anything else)."""
+    if isinstance(value, Design):
+        return value.spec
+    if _is_spec(value):
+        return value
+    if isinstance(value, (str, os.PathLike)):
+        return load_spec(value)
+    raise ArgumentTypeError(argument, f"expected {SPEC_TYPES}, got {type(value).__name__}")
+
+
+def as_design(value: Any, argument: str = "design") -> Design:
+    """A Design as given, or designed from what :func:`as_spec` takes (ArgumentTypeError
+    naming ``argument`` for anything else)."""
+    if isinstance(value, Design):
+        return value
+    return design(as_spec(value, argument))
 
 
 def spec_path(path_or_name: PathLike) -> Path:
@@ -35,6 +151,9 @@ def spec_path(path_or_name: PathLike) -> Path:
     """
     from dcarc_gen.resources import example_names, example_path
 
+    if not isinstance(path_or_name, (str, os.PathLike)):
+        raise ArgumentTypeError("path_or_name", "expected a spec file or the name of a "
+                                f"bundled example, got {type(path_or_name).__name__}")
     p = Path(path_or_name)
     if p.is_file():
         return p
@@ -127,8 +246,8 @@ def design(spec: Spec | PathLike) -> Design:
 
     Parameters
     ----------
-    spec : Spec, str or path
-        A loaded spec, or what :func:`load_spec` takes.
+    spec : Spec, Design, str or path
+        A loaded spec (a Design: its spec), or what :func:`load_spec` takes.
 
     Returns
     -------
@@ -140,6 +259,8 @@ def design(spec: Spec | PathLike) -> Design:
     ------
     SpecError
         An inconsistent spec, or gains the sampled loop cannot bear (field and line).
+    TypeError
+        ``spec`` is none of those (an :class:`ArgumentTypeError` naming it).
 
     Examples
     --------
@@ -156,8 +277,7 @@ def design(spec: Spec | PathLike) -> Design:
     from dcarc_gen.errors import SpecError
     from dcarc_gen.spec.schema import sample_time_hint, source_map
 
-    if not hasattr(spec, "controller"):
-        spec = load_spec(spec)
+    spec = as_spec(spec)
     hint = sample_time_hint(spec)
     path = ("controller", "sample_time")
     try:
@@ -173,16 +293,18 @@ def design(spec: Spec | PathLike) -> Design:
     return Design(core=core, spec_text=text, notes=notes)
 
 
-def generate(design: Design, out: PathLike, precision: str = "double",
+def generate(design: Design | Spec | PathLike, out: PathLike, precision: str = "double",
              table: float | None = None, footprint: bool = False, clock: float = 168e6,
              fmu: bool = False, misra: bool = False, force: bool = False) -> Path:
     """Write the C controller, its build files, README and Python driver to ``out/<name>/``.
 
     Parameters
     ----------
-    design : Design
+    design : Design, Spec, str or path
+        A design, or what :func:`design` takes (designed here).
     out : str or path
-        The folder; the controller goes to ``out/<name>/``.
+        The folder; the controller goes to ``out/<name>/`` (a DcarcError when it is not a
+        folder or cannot be written).
     precision : {"double", "single"}
         The ``dcarc_real`` type, literals and maths functions.
     table : float, optional
@@ -220,7 +342,11 @@ def generate(design: Design, out: PathLike, precision: str = "double",
     from dcarc_gen.codegen.render import generate as gen
 
     if precision not in ("double", "single"):
-        raise ValueError(f"precision must be 'double' or 'single', got {precision!r}")
+        raise ArgumentError("precision", f"must be 'double' or 'single', got {precision!r}")
+    if not isinstance(out, (str, os.PathLike)):
+        raise ArgumentTypeError("out", f"expected a folder path, got {type(out).__name__}")
+    writable_folder(out, "out")
+    design = as_design(design)
     config = CConfig(precision=precision, table_end=table, footprint=footprint, clock=clock,
                      fmu=fmu, misra=misra)
     return gen(design.core, design.spec_text, out, config, force)
@@ -265,7 +391,7 @@ def _runs(outcome: Any, logs: Sequence[Any] | None = None) -> list[Run]:
     return [Run.of(r, log) for r, log in zip(outcome.results, logs)]
 
 
-def simulate(design: Design, scenarios: Any = None, backend: str = "c",
+def simulate(design: Design | Spec | PathLike, scenarios: Any = None, backend: str = "c",
              out: PathLike | None = None, *, runs: int | None = None, duration: float = 2.0,
              jobs: int | None = None, seed: int = 0, progress: bool = False,
              scheduler: str | None = None) -> Simulation:
@@ -273,7 +399,8 @@ def simulate(design: Design, scenarios: Any = None, backend: str = "c",
 
     Parameters
     ----------
-    design : Design
+    design : Design, Spec, str or path
+        A design, or what :func:`design` takes (designed here).
     scenarios : list or path, optional
         :class:`~dcarc_gen.spec.scenario.Scenario` objects or mappings (the keys of a
         spec's ``scenarios:``), or a YAML file with a ``scenarios:`` list; default the
@@ -283,8 +410,9 @@ def simulate(design: Design, scenarios: Any = None, backend: str = "c",
     out : str or path, optional
         Write signals (NPZ), plots (PNG), results.json and report.md here.
     runs : int, optional
-        Monte Carlo: this many random plants of the uncertainty set instead (C backend;
-        ``duration`` each, ``jobs`` processes, ``seed``); the runs keep no signals.
+        Monte Carlo: this many random plants of the uncertainty set instead (1 … 100000,
+        C backend; ``duration`` each, ``jobs`` processes, ``seed``); the runs keep no
+        signals.
     scheduler : str, optional
         With ``runs``: a Dask scheduler address to run the campaign on (the ``cluster``
         extra); the results are those of the local run with the same seed.
@@ -311,11 +439,15 @@ def simulate(design: Design, scenarios: Any = None, backend: str = "c",
 
     out_dir = Path(out) if out is not None else None
     if scheduler is not None and runs is None:
-        raise ValueError("scheduler= runs a Monte Carlo campaign: give runs=N")
+        raise ArgumentError("scheduler", "runs a Monte Carlo campaign: give runs=N")
     if runs is not None:
+        runs = count(runs, "runs", 1, MAX_RUNS)
+        duration = positive(duration, "duration")
         if backend != "c":
-            raise ValueError("Monte Carlo (runs=...) runs the compiled C controller; "
-                             "backend='python' is for scenario runs")
+            raise ArgumentError("backend", "Monte Carlo (runs=...) runs the compiled C "
+                                "controller; backend='python' is for scenario runs")
+    design = as_design(design)
+    if runs is not None:
         outcome = monte_carlo(design.core, runs, duration=duration, jobs=jobs, seed=seed,
                               progress=progress, out_dir=out_dir, scheduler=scheduler)
         return Simulation(_runs(outcome), outcome.text, list(outcome.files))
@@ -328,25 +460,40 @@ def simulate(design: Design, scenarios: Any = None, backend: str = "c",
 
 
 def noise_setting(spec: Spec, noise: Mapping[str, float]) -> dict[str, float]:
-    """σ per measured state, checked (ValueError naming the entry)."""
+    """σ per measured state, checked (ArgumentError naming ``noise`` and the entry)."""
+    if not isinstance(noise, Mapping):
+        raise ArgumentTypeError("noise", "expected a mapping of measured state to σ such as "
+                                f"{{'x2': 0.004}}, got {type(noise).__name__}")
     states = list(spec.plant.states)
     if spec.has_input_dynamics:
         states.append(spec.plant.input)
     out = {}
     for key, sigma in noise.items():
         if key not in states:
-            raise ValueError(f"{key!r} is not a measured state (states: {', '.join(states)})")
-        if not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma >= 0):
-            raise ValueError(f"σ must be a finite number ≥ 0, got '{key}={sigma:g}'")
+            raise ArgumentError("noise", f"{key!r} is not a measured state (states: "
+                                f"{', '.join(states)})")
+        if not (isinstance(sigma, (int, float)) and not isinstance(sigma, bool)
+                and math.isfinite(sigma) and sigma >= 0):
+            shown = f"{sigma:g}" if isinstance(sigma, (int, float)) else repr(sigma)
+            raise ArgumentError("noise", f"σ must be a finite number ≥ 0, got "
+                                f"'{key}={abbreviate(shown)}'")
         out[key] = float(sigma)
     return out
 
 
 def gamma_scales(values: Any) -> tuple[float, ...]:
-    """Scale factors on Γ, each a finite number in [0, 1e6] (ValueError otherwise)."""
+    """Scale factors on Γ: at least one, each a finite number in [0, 1e6] (ArgumentError
+    naming ``gammas`` otherwise; a ValueError of ``float`` passes through)."""
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        raise ArgumentTypeError("gammas", "expected a sequence of numbers, got "
+                                f"{type(values).__name__}")
     scales = tuple(float(g) for g in values)
-    if not all(math.isfinite(g) and 0 <= g <= MAX_GAMMA_SCALE for g in scales):
-        raise ValueError(f"each scale must be a finite number in [0, {MAX_GAMMA_SCALE:g}]")
+    if not scales:
+        raise ArgumentError("gammas", "give at least one scale factor on Γ")
+    bad = [g for g in scales if not (math.isfinite(g) and 0 <= g <= MAX_GAMMA_SCALE)]
+    if bad:
+        raise ArgumentError("gammas", f"each scale must be a finite number in "
+                            f"[0, {MAX_GAMMA_SCALE:g}], got {bad[0]:g}")
     return scales
 
 
@@ -366,7 +513,8 @@ def compare(spec: Spec | Design | PathLike, gammas: Sequence[float] = (0.1, 1.0,
     duration : float
         Seconds per run.
     runs : int
-        Paired runs per law, Γ and noise setting (seeds 3, 4, …); a verdict needs 2.
+        Paired runs per law, Γ and noise setting (1 … 1000; seeds 3, 4, …); a verdict
+        needs 2.
     out : str or path, optional
         Write comparison.csv, comparison.png and report.md here.
 
@@ -379,12 +527,11 @@ def compare(spec: Spec | Design | PathLike, gammas: Sequence[float] = (0.1, 1.0,
     from dcarc_gen.verify.harness import compare as run_compare
     from dcarc_gen.verify.harness import summary_rows
 
-    if isinstance(spec, Design):
-        spec = spec.spec
-    elif not hasattr(spec, "controller"):
-        spec = load_spec(spec)
     scales = gamma_scales(gammas)
-    checked = noise_setting(spec, noise) if noise else None
+    runs = count(runs, "runs", 1, MAX_COMPARE_RUNS)
+    duration = positive(duration, "duration")
+    spec = as_spec(spec)
+    checked = (noise_setting(spec, noise) or None) if noise is not None else None
     width = spec.domain[spec.plant.states[0]]
     base = Scenario(name="compare", theta="random", delta="random", duration=duration,
                     initial_error=0.02 * (width[1] - width[0]), seed=3)
@@ -402,13 +549,13 @@ def tune(spec: Spec | PathLike, accuracy: float, rate: float | None = None,
 
     Parameters
     ----------
-    spec : Spec, str or path
+    spec : Spec, Design, str or path
     accuracy : float
-        E, the wanted guaranteed final |e_1| (Theorem 3/4).
+        E, the wanted guaranteed final |e_1| (Theorem 3/4); finite, > 0.
     rate : float, optional
-        A minimum λ_V.
+        A minimum λ_V (finite, > 0).
     u_max : float, optional
-        A limit on |u| along the reference for every θ in the box.
+        A limit on |u| along the reference for every θ in the box (finite, > 0).
     seed, maxiter : int
         The search's seed and generations.
     scheduler : str, optional
@@ -425,8 +572,10 @@ def tune(spec: Spec | PathLike, accuracy: float, rate: float | None = None,
     from dcarc_gen.tune import report_text
     from dcarc_gen.tune import tune as run_tune
 
-    if not hasattr(spec, "controller"):
-        spec = load_spec(spec)
+    accuracy = positive(accuracy, "accuracy")
+    rate = None if rate is None else positive(rate, "rate")
+    u_max = None if u_max is None else positive(u_max, "u_max")
+    spec = as_spec(spec)
     result = run_tune(spec, accuracy, rate, u_max, seed=seed, maxiter=maxiter,
                       progress=progress, scheduler=scheduler)
     return Tuning(feasible=bool(result.feasible), spec=result.spec, binding=result.binding,
