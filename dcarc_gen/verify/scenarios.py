@@ -13,9 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.scenario import MAX_SIM_STEPS, SUBSTEPS_DEFAULT, Scenario
-from dcarc_gen.verify.trajectory import envelope_violations
+from dcarc_gen.verify.trajectory import envelope_violations, scenario_error
 
 N_DELTA_MODES = 3  # sinusoids in the random Δ family
 MODE_PARAMETERS = 3  # each mode is (a_i, ω_i, φ_i)
@@ -57,12 +56,12 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
     else:
         unknown = [k for k in sc.theta if k not in names]
         if unknown:
-            raise SpecError(("scenarios", sc.name, "theta", unknown[0]),
-                            f"not a parameter (parameters: {', '.join(names)})")
+            raise scenario_error(design, sc, ("theta", unknown[0]),
+                                 f"not a parameter (parameters: {', '.join(names)})")
         missing = [k for k in names if k not in sc.theta]
         if missing:
-            raise SpecError(("scenarios", sc.name, "theta"),
-                            f"no true value for {', '.join(missing)}")
+            raise scenario_error(design, sc, ("theta",),
+                                 f"no true value for {', '.join(missing)}")
         theta = np.array([float(sc.theta[k]) for k in names])
     def family(kind):
         if kind != "random":
@@ -83,8 +82,8 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
     yd0 = np.array(design.functions["reference"](0.0), dtype=float).ravel()
     if sc.x0 is not None:
         if len(sc.x0) != n:
-            raise SpecError(("scenarios", sc.name, "x0"), f"expected {n} values, got "
-                            f"{len(sc.x0)}")
+            raise scenario_error(design, sc, ("x0",), f"expected {n} values, got "
+                                 f"{len(sc.x0)}")
         x0 = np.array(sc.x0, dtype=float)
     else:
         x0 = yd0[:design.n].copy()
@@ -98,20 +97,21 @@ def resolve(sc: Scenario, design, index: int = 0) -> ResolvedScenario:
     for k, v in (sc.noise or {}).items():
         names = list(design.model.state_names) + ([design.spec.plant.input] if bs else [])
         if k not in names:
-            raise SpecError(("scenarios", sc.name, "noise", k), "not a measured state "
-                            f"(states: {', '.join(names)})")
+            raise scenario_error(design, sc, ("noise", k), "not a measured state "
+                                 f"(states: {', '.join(names)})")
         if not (math.isfinite(v) and v >= 0):
-            raise SpecError(("scenarios", sc.name, "noise", k), "σ must be a finite number ≥ 0")
+            raise scenario_error(design, sc, ("noise", k),
+                                 "σ must be a finite number ≥ 0")
         sigma[names.index(k)] = v
     steps = int(round(sc.duration / design.sample_time))
     if steps < 1:
-        raise SpecError(("scenarios", sc.name, "duration"), f"{sc.duration:g} s is shorter "
-                        f"than one sample (T = {design.sample_time:g} s)")
+        raise scenario_error(design, sc, ("duration",), f"{sc.duration:g} s is shorter "
+                             f"than one sample (T = {design.sample_time:g} s)")
     substeps = sc.substeps or SUBSTEPS_DEFAULT
     if steps * substeps > MAX_SIM_STEPS * 10 or steps > MAX_SIM_STEPS:
-        raise SpecError(("scenarios", sc.name, "duration"), f"{steps} samples × "
-                        f"{substeps} substeps is more than this tool simulates "
-                        f"({MAX_SIM_STEPS} samples)")
+        raise scenario_error(design, sc, ("duration",), f"{steps} samples × {substeps} "
+                             "substeps is more than this tool simulates "
+                             f"({MAX_SIM_STEPS} samples)")
     transient = sc.transient if sc.transient is not None else sc.duration / 5
     if sc.substeps is None:  # the fewest the integration budget allows
         from dcarc_gen.verify.integration import auto_substeps

@@ -7,12 +7,18 @@ is that trajectory (what the simulators and the metrics read). Before the run
 the trajectory is checked against the envelope over the scenario's duration:
 first sampled (a readable counter-example), then decided by interval branch and
 bound; a derivative that leaves, or cannot be proved to stay, is a violation of
-the scenario (the run is flagged, with the time and the derivative).
+the scenario (the run is flagged, with the time and the derivative). The bounds are
+closed up to :data:`ENVELOPE_RTOL` of the axis's magnitude (plus a few ulps), so that a
+trajectory touching a bound, such as ``0.15*sin(t)`` in [-0.15, 0.15], is proved inside
+despite the outward rounding of the interval arithmetic. A derivative that is not finite
+somewhere in the run (``sqrt(t)`` at t = 0) is refused before the run, at the
+scenario's ``reference``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import casadi as ca
 import numpy as np
@@ -23,8 +29,32 @@ from dcarc_gen.errors import SpecError
 from dcarc_gen.spec.envelope import axis_name
 from dcarc_gen.spec.expressions import NONSMOOTH, ExpressionError, parse_expression, to_casadi
 from dcarc_gen.spec.scenario import Scenario
+from dcarc_gen.spec.schema import source_map
 
 CHECK_SAMPLES = 2001   # samples of the duration before the interval proof
+ENVELOPE_RTOL = 1e-9   # a bound is met when exceeded by less than this of the axis's size
+ENVELOPE_ULPS = 4      # plus this many units in the last place of that size
+
+
+def envelope_tolerance(lo: float, hi: float) -> float:
+    """How far a trajectory may exceed the envelope axis [lo, hi] and still count as
+    inside: ENVELOPE_RTOL·s + ENVELOPE_ULPS·ulp(s), s = max(|lo|, |hi|) (the rounding
+    of the interval proof, not a margin of the design)."""
+    size = max(abs(lo), abs(hi))
+    return ENVELOPE_RTOL * size + ENVELOPE_ULPS * math.ulp(size)
+
+
+def scenario_error(design: Design, sc: Scenario, path: tuple, message: str) -> SpecError:
+    """A SpecError at ``scenarios[i].<path>`` with the file and line of the spec's own
+    scenario ``sc``; at ``scenarios.<name>.<path>`` for a scenario the spec does not
+    hold (built in code, or from a scenario file)."""
+    own = list(getattr(design.spec, "scenarios", None) or [])
+    index = next((i for i, s in enumerate(own) if s is sc), None)
+    if index is None:
+        index = next((i for i, s in enumerate(own) if s == sc), None)
+    if index is None:
+        return SpecError(("scenarios", sc.name) + tuple(path), message)
+    return source_map(design.spec).error(("scenarios", index) + tuple(path), message)
 
 
 def trajectory_function(design: Design, text, where: tuple = ("scenarios",)) -> ca.Function:
@@ -45,18 +75,47 @@ def trajectory_function(design: Design, text, where: tuple = ("scenarios",)) -> 
     return ca.Function("reference", [t], [ca.vertcat(*yd)], ["t"], ["yd"])
 
 
-def for_scenario(design: Design, sc: Scenario, index: int | None = None) -> Design:
+def for_scenario(design: Design, sc: Scenario) -> Design:
     """The design a scenario runs: over an envelope, a copy whose reference is the
-    scenario's trajectory; the design itself otherwise."""
+    scenario's trajectory; the design itself otherwise.
+
+    Raises
+    ------
+    SpecError
+        At the scenario's ``reference`` (its file and line for the spec's own
+        scenarios): none given, not a trajectory, not smooth, or a derivative the law
+        needs that is not finite somewhere in [0, duration].
+    """
     if design.model.envelope is None:
         return design
-    where = ("scenarios",) + ((index,) if index is not None else (sc.name,))
     if sc.reference is None:
-        raise SpecError(where + ("reference",), "the spec's reference is an envelope: every "
-                        "scenario must bring its own trajectory (reference: <expression of "
-                        "t>, inside the envelope)")
-    f = trajectory_function(design, sc.reference, where)
+        raise scenario_error(design, sc, ("reference",), "the spec's reference is an "
+                             "envelope: every scenario must bring its own trajectory "
+                             "(reference: <expression of t>, inside the envelope)")
+    try:
+        f = trajectory_function(design, sc.reference, ())
+    except SpecError as exc:
+        raise scenario_error(design, sc, exc.path, exc.message) from None
+    problem = not_finite(f, sc.duration)
+    if problem is not None:
+        raise scenario_error(design, sc, ("reference",), problem)
     return dataclasses.replace(design, functions={**design.functions, "reference": f})
+
+
+def not_finite(f: ca.Function, duration: float) -> str | None:
+    """The first derivative of the trajectory ``f`` (the law's y_d … y_d^(NYD-1)) that
+    is not finite at a sample of [0, duration], as a message; None when all are."""
+    ts = np.linspace(0.0, duration, CHECK_SAMPLES)
+    vals = np.array(f.map(ts.size)(ca.DM(ts).T), dtype=float)
+    bad = ~np.isfinite(vals)
+    if not bad.any():
+        return None
+    rows = np.nonzero(bad.any(axis=1))[0]
+    k = int(rows[0])
+    j = int(np.argmax(bad[k]))
+    return (f"the trajectory's {axis_name(k)} is not finite at t = {ts[j]:.6g} s "
+            f"({vals[k, j]}); the law needs y_d … {axis_name(vals.shape[0] - 1)} finite "
+            f"over the whole run [0, {duration:g}] s")
 
 
 def envelope_violations(design: Design, duration: float) -> list[str]:
@@ -75,21 +134,35 @@ def envelope_violations(design: Design, duration: float) -> list[str]:
     for k, (lo, hi) in enumerate(env):
         name = axis_name(k)
         row = vals[k]
+        tol = envelope_tolerance(lo, hi)
         j = int(np.argmax(np.maximum(row - hi, lo - row)))
-        if not np.isfinite(row[j]) or row[j] < lo or row[j] > hi:
-            out.append(f"the trajectory leaves the envelope: {name} = {row[j]:.4g} at t = "
-                       f"{ts[j]:.4g} s, outside [{lo:g}, {hi:g}]")
+        if not np.isfinite(row[j]) or row[j] < lo - tol or row[j] > hi + tol:
+            out.append(_leaves(name, float(row[j]), float(ts[j]), lo, hi))
             continue
         box = {"t": (0.0, float(duration))}
-        for m, side in ((proofs.maximum(yd[k], [("t", t)], box, limit=hi), f"≤ {hi:g}"),
-                        (proofs.minimum(yd[k], [("t", t)], box, limit=lo), f"≥ {lo:g}")):
+        for m, side in ((proofs.maximum(yd[k], [("t", t)], box, limit=hi + tol),
+                         f"≤ {hi:g}"),
+                        (proofs.minimum(yd[k], [("t", t)], box, limit=lo - tol),
+                         f"≥ {lo:g}")):
             if m.status == "refuted":
                 at = float(m.at.get("t", 0.0))
-                out.append(f"the trajectory leaves the envelope: {name} = "
-                           f"{float(f(at)[k]):.4g} at t = {at:.4g} s, outside [{lo:g}, {hi:g}]")
+                out.append(_leaves(name, float(f(at)[k]), at, lo, hi))
                 break
             if m.status == "undecided":
                 out.append(f"could not prove that the trajectory's {name} stays {side} "
                            f"over t in [0, {duration:g}] ({m.boxes} interval boxes)")
                 break
     return out
+
+
+def _leaves(name: str, value: float, at: float, lo: float, hi: float) -> str:
+    """A refutation: the value with the digits that show the excess, and the excess
+    (absolute and relative to the bound)."""
+    if not math.isfinite(value):
+        return (f"the trajectory leaves the envelope: {name} = {value} at t = {at:.6g} s, "
+                f"outside [{lo:g}, {hi:g}]")
+    bound = hi if value > hi else lo
+    excess = abs(value - bound)
+    rel = f", {excess / abs(bound):.3g} of the bound" if bound != 0 else ""
+    return (f"the trajectory leaves the envelope: {name} = {value:.10g} at t = {at:.6g} s, "
+            f"outside [{lo:g}, {hi:g}] by {excess:.3g}{rel}")
