@@ -84,6 +84,10 @@ def test_a_derivative_that_is_not_finite_is_refused_before_the_run(d):
     err = info.value
     assert err.path == ("scenarios", "root", "reference")
     assert "y_d^(1) is not finite at t = 0 s" in err.message
+    with pytest.raises(SpecError) as info:  # its place in the spec's list, when given
+        trajectory.for_scenario(d, Scenario(name="root", reference="sqrt(t)*0.01",
+                                            duration=0.1), 1)
+    assert info.value.path == ("scenarios", 1, "reference")
 
 
 def _spec_with(tmp_path, scenarios: list[dict]):

@@ -44,12 +44,15 @@ def envelope_tolerance(lo: float, hi: float) -> float:
     return ENVELOPE_RTOL * size + ENVELOPE_ULPS * math.ulp(size)
 
 
-def scenario_error(design: Design, sc: Scenario, path: tuple, message: str) -> SpecError:
+def scenario_error(design: Design, sc: Scenario, path: tuple, message: str,
+                   index: int | None = None) -> SpecError:
     """A SpecError at ``scenarios[i].<path>`` with the file and line of the spec's own
-    scenario ``sc``; at ``scenarios.<name>.<path>`` for a scenario the spec does not
-    hold (built in code, or from a scenario file)."""
+    scenario ``sc`` (found there, or at ``index`` when given); at
+    ``scenarios.<name>.<path>`` for a scenario the spec does not hold (built in code, or
+    from a scenario file)."""
     own = list(getattr(design.spec, "scenarios", None) or [])
-    index = next((i for i, s in enumerate(own) if s is sc), None)
+    if index is None:
+        index = next((i for i, s in enumerate(own) if s is sc), None)
     if index is None:
         index = next((i for i, s in enumerate(own) if s == sc), None)
     if index is None:
@@ -75,9 +78,10 @@ def trajectory_function(design: Design, text, where: tuple = ("scenarios",)) -> 
     return ca.Function("reference", [t], [ca.vertcat(*yd)], ["t"], ["yd"])
 
 
-def for_scenario(design: Design, sc: Scenario) -> Design:
+def for_scenario(design: Design, sc: Scenario, index: int | None = None) -> Design:
     """The design a scenario runs: over an envelope, a copy whose reference is the
-    scenario's trajectory; the design itself otherwise.
+    scenario's trajectory; the design itself otherwise. ``index``: its place in the
+    spec's ``scenarios`` (default: looked up there).
 
     Raises
     ------
@@ -91,14 +95,14 @@ def for_scenario(design: Design, sc: Scenario) -> Design:
     if sc.reference is None:
         raise scenario_error(design, sc, ("reference",), "the spec's reference is an "
                              "envelope: every scenario must bring its own trajectory "
-                             "(reference: <expression of t>, inside the envelope)")
+                             "(reference: <expression of t>, inside the envelope)", index)
     try:
         f = trajectory_function(design, sc.reference, ())
     except SpecError as exc:
-        raise scenario_error(design, sc, exc.path, exc.message) from None
+        raise scenario_error(design, sc, exc.path, exc.message, index) from None
     problem = not_finite(f, sc.duration)
     if problem is not None:
-        raise scenario_error(design, sc, ("reference",), problem)
+        raise scenario_error(design, sc, ("reference",), problem, index)
     return dataclasses.replace(design, functions={**design.functions, "reference": f})
 
 
