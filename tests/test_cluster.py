@@ -101,6 +101,7 @@ def test_simulate_cli_runs_on_the_scheduler(scheduler, tmp_path):
     assert (tmp_path / "monte_carlo.csv").read_text().count("\n") == 3
 
 
+@pytest.mark.slow  # the Monte Carlo cluster tests stay in the fast subset
 def test_tune_on_a_cluster_takes_the_same_steps(scheduler):
     spec = load_spec(FIRST)
     acc = 0.5 * design_for(str(FIRST)).e1_final_bound

@@ -168,6 +168,7 @@ def test_nested_venv_sees_the_running_interpreter(tmp_path):
     assert Path(res.stdout.strip()) == Path(casadi.__file__)
 
 
+@pytest.mark.slow  # test_cli runs the demo in the fast subset
 def test_readme_first_command_runs_the_demo_from_elsewhere(installed, tmp_path):
     """The README's first command after a plain install: `dcarc-gen demo` generates,
     compiles, simulates and reports from any folder."""
