@@ -50,7 +50,7 @@ def test_single_precision_and_the_table_are_clean_too(path):
     _addon()
     d = design_for(str(path))
     configs = [CConfig(precision="single")]
-    if d.backstepping is None:
+    if d.backstepping is None and d.model.envelope is None:  # no table for those
         configs.append(CConfig(table_end=0.01))  # 100 rows: the same code as any length
     for cfg in configs:
         _assert_clean(misra.check(render(d, path.read_bytes(), cfg)))
