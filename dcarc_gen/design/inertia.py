@@ -98,22 +98,6 @@ def lambda_V(lambda_V_x: float, k_xi: float, terms: InertiaTerms | None) -> floa
     return float(min(lambda_V_x, 2.0 * k_xi / top))
 
 
-def e1_gain(lin: linear.SlidingDesign, weight: float = 1.0) -> float:
-    """max e_1²/(2V) with V ≥ ½x_ξᵀP_ξx_ξ + ½·weight·ξ² (weight θ_0,min; 1 without inertia).
-
-    A weight ≤ 0 (a true θ_0 outside its box, which the scenario check flags) bounds
-    nothing: the gain is infinite.
-    """
-    if not weight > 0:
-        return float("inf")
-    m = lin.m
-    W = np.zeros((m + 1, m + 1))
-    W[:m, :m] = lin.P_xi
-    W[m, m] = weight
-    row = lin.C_e[0]
-    return float(row @ np.linalg.solve(W, row))
-
-
 def m_expression(lin: linear.SlidingDesign, e: ca.SX, xc: ca.SX) -> ca.SX:
     """m = −C_c(A_c x_c + B_c e_1) − lᵀ[e_2..e_n] (the part of a_r beyond y_d^(n))."""
     n = lin.n

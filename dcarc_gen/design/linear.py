@@ -154,10 +154,21 @@ class SlidingDesign:
         V = ½ x_ξᵀP_ξ x_ξ + ½ ξ² [37] and e_1 = C_e,1 x_e [31], so
         |e_1| ≤ √(2 V · e1_gain) (Cauchy–Schwarz in the W inner product).
         """
+        return self.e1_gain_with(1.0)
+
+    def e1_gain_with(self, weight: float) -> float:
+        """:attr:`e1_gain` for V = ½x_ξᵀP_ξx_ξ + ½·weight·ξ², W = blkdiag(P_ξ, weight)
+        (weight θ_0 with an unknown inertia, theory §10).
+
+        A weight ≤ 0 (a true θ_0 outside its box, which the scenario check flags) bounds
+        nothing: the gain is infinite.
+        """
+        if not weight > 0:
+            return float("inf")
         m = self.m
         W = np.zeros((m + 1, m + 1))
         W[:m, :m] = self.P_xi
-        W[m, m] = 1.0
+        W[m, m] = weight
         row = self.C_e[0]
         return float(row @ np.linalg.solve(W, row))
 

@@ -163,10 +163,8 @@ class Design:
     def e1_final_bound(self) -> float:
         """Guaranteed final |e_1| from the V bound (theory §6; with θ_0, theory §10)."""
         inertia = self.inertia
-        if inertia is None:
-            return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain)
-        return math.sqrt(2.0 * self.final_bound * unknown_inertia.e1_gain(self.lin,
-                                                                          inertia.minimum))
+        weight = 1.0 if inertia is None else inertia.minimum   # ½θ_0ξ² ≥ ½θ_0,min ξ²
+        return math.sqrt(2.0 * self.final_bound * self.lin.e1_gain_with(weight))
 
     def control(self, t: float, x: FloatArray | Sequence[float], xc: FloatArray | Sequence[float],
                 theta_hat: FloatArray | Sequence[float],

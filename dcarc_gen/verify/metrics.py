@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from dcarc_gen.design import inertia as unknown_inertia
 from dcarc_gen.design.pipeline import Design
 from dcarc_gen.spec.expressions import ExpressionError, parse_expression, to_casadi
 from dcarc_gen.verify.scenarios import ResolvedScenario, spec_violations
@@ -215,7 +214,7 @@ def lyapunov_signals(design: Design, log: RunLog, theta: np.ndarray | None = Non
     lam, eps = design.lambda_V, design.epsilon_V
     decay = np.exp(-lam * (log.t - log.t[0]))
     bound = decay * V[0] + (eps / lam) * (1.0 - decay)
-    gain = lin.e1_gain if design.inertia is None else unknown_inertia.e1_gain(lin, theta0)
+    gain = lin.e1_gain_with(theta0)   # the weight of ½θ_0ξ² in V (1 without an inertia)
     # an infinite gain (a true θ_0 ≤ 0: an invalid scenario) bounds nothing
     e1_bound = np.sqrt(2 * bound * gain) if np.isfinite(gain) else np.full_like(bound, np.inf)
     return {"e": e, "xi": xi, "V": V, "bound": bound,
