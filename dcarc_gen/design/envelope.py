@@ -18,6 +18,7 @@ from dcarc_gen.design import proofs
 from dcarc_gen.design.adaptation import Adaptation
 from dcarc_gen.design.intervals import Box
 from dcarc_gen.design.model import SymbolicModel
+from dcarc_gen.design.sampled_check import feedforward_terms
 from dcarc_gen.spec.envelope import axis_names
 
 FEEDFORWARD_RTOL = 0.05   # the α_a range is enclosed to 5 % (a warning, not a certificate)
@@ -55,15 +56,9 @@ def within_envelope_feedforward(model: SymbolicModel, adaptation: Adaptation,
     """Proved enclosure of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the envelope × Ω_θ (the
     envelope counterpart of :func:`dcarc_gen.design.sampled_check.feedforward_range`); with
     an unknown inertia α_a = θ̂_0 y_d^(n) − φ_dᵀθ̂ − f_0 over ϑ̂ ∈ Ω_ϑ (theory §10)."""
-    n = model.n
-    yd = ca.vertcat(*model.yd)
     th = ca.SX.sym("theta_hat", len(adaptation.names))
-    phi_d = ca.substitute(model.phi, model.x, yd[:n])
-    f0_d = ca.substitute(model.f0, model.x, yd[:n])
-    if adaptation.inertia:
-        a = th[0] * yd[n] - f0_d - ca.dot(phi_d, th[1:])
-    else:
-        a = yd[n] - f0_d - ca.dot(phi_d, th)
+    base, psi_d = feedforward_terms(model, adaptation)
+    a = base - ca.dot(psi_d, th)
     syms, box = envelope_box(model)
     names = [f"theta_hat.{q}" for q in adaptation.names]
     syms = syms + [("t", model.t)] + [(q, th[j]) for j, q in enumerate(names)]

@@ -327,18 +327,26 @@ def _knob_hint(r: GainReport, hint: str) -> str:
             "or run `dcarc-gen tune`")
 
 
-def feedforward_range(spec: Spec, model: SymbolicModel, adaptation: Adaptation,
-                      samples: int) -> tuple[float, float]:
-    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ
-    (with an unknown inertia α_a = −f_0 − ψ_dᵀϑ̂, ψ_d = [−y_d^(n); φ_d], theory §10)."""
+def feedforward_terms(model: SymbolicModel, adaptation: Adaptation) -> tuple[ca.SX, ca.SX]:
+    """(b, ψ_d) with α_a = b − ψ_dᵀθ̂ [33], in the reference's symbols: b = y_d^(n) −
+    f_0(x_d), ψ_d = φ_d; with an unknown inertia b = −f_0(x_d), ψ_d = [−y_d^(n); φ_d] and θ̂
+    the stacked ϑ̂ (theory §10)."""
     n = model.n
-    t0, t1 = spec.time_window()
-    ts = np.linspace(t0, t1, samples)
     yd = ca.vertcat(*model.yd)
     phi_d = ca.substitute(model.phi, model.x, yd[:n])
     base = yd[n] - ca.substitute(model.f0, model.x, yd[:n])
     if adaptation.inertia:
         phi_d, base = ca.vertcat(-yd[n], phi_d), base - yd[n]
+    return base, phi_d
+
+
+def feedforward_range(spec: Spec, model: SymbolicModel, adaptation: Adaptation,
+                      samples: int) -> tuple[float, float]:
+    """Range of α_a = y_d^(n) − φ_dᵀθ̂ − f_0(x_d) over the time window and θ̂ ∈ Ω_θ
+    (with an unknown inertia α_a = −f_0 − ψ_dᵀϑ̂, ψ_d = [−y_d^(n); φ_d], theory §10)."""
+    t0, t1 = spec.time_window()
+    ts = np.linspace(t0, t1, samples)
+    base, phi_d = feedforward_terms(model, adaptation)
     f = ca.Function("ud", [model.t], [base, phi_d])
     b, P = (np.array(v, dtype=float) for v in f.map(ts.size)(ca.DM(ts).T))
     b = b.ravel()
