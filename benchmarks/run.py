@@ -253,7 +253,7 @@ def bench_scaling(orders, bs_orders, R) -> dict:
                 d = design(load_spec_text(text))
                 files = render(d, text.encode(), CConfig())
                 times.append(time.perf_counter() - t0)
-            kernel = files[f"dcarc_chain{n}__kernel.c"].decode()
+            kernel = files[f"dcarc_chain{n}__kernel.h"].decode()
             out[key][n] = {"generate_s": stats(times),
                            "sx_instructions": int(d.functions["control"].n_instructions()),
                            "kernel_c_lines": kernel.count("\n")}

@@ -5,7 +5,8 @@ Two figures per law, both from one run of ``benchmarks/run.py``:
 - x86-64 (gcc -O2, double): ns per call of the generated ``step`` and of the hand-written
   ``hm_step`` over the same 2048 inputs along the reference (x = x_d + 0.01, the time going
   forth and back so that every step is one sample from the last: the rate check passes),
-  timed in the same process, the repetitions of the two interleaved;
+  timed in the same process, the two alternating in blocks of 2048 steps (a change of the
+  clock or of the machine's load between them then weighs on both alike);
 - emulated Cortex-M4F (arm-none-eabi-gcc -O2, single precision): instructions of the
   generated ``step`` and of the hand-written float law on the same inputs
   (``dcarc_gen.codegen.emulate``; deterministic).
@@ -77,23 +78,28 @@ int main(int argc, char **argv) {
     }
     return bad;
   }
-  for (r = 0; r < R; ++r) {
-    double t0;
+  for (r = 0; r < R; ++r) {  /* the two laws alternate in blocks of L steps */
+    double t0, tg = 0, th = 0;
+    long done;
     dcarc_NAME_init(&s, X[0], YD[0]);
-    t0 = now();
-    for (k = 1; k <= N; ++k) {
-      j = P[k & (L - 1)];
-      bad += dcarc_NAME_step(&s, TT[j], X[j], YD[j], &u) != 0;
-      acc += u;
-    }
-    printf("gen %.4f\n", 1e9 * (now() - t0) / (double)N);
     for (i = 0; i < HM_NP; ++i) hs.theta_hat[i] = TH0[i];
-    t0 = now();
-    for (k = 1; k <= N; ++k) {
-      j = P[k & (L - 1)];
-      acc += hm_step(&hs, X[j], YD[j]);
+    for (done = 0; done < N; done += L) {
+      t0 = now();
+      for (k = done + 1; k <= done + L; ++k) {
+        j = P[k & (L - 1)];
+        bad += dcarc_NAME_step(&s, TT[j], X[j], YD[j], &u) != 0;
+        acc += u;
+      }
+      tg += now() - t0;
+      t0 = now();
+      for (k = done + 1; k <= done + L; ++k) {
+        j = P[k & (L - 1)];
+        acc += hm_step(&hs, X[j], YD[j]);
+      }
+      th += now() - t0;
     }
-    printf("hand %.4f\n", 1e9 * (now() - t0) / (double)N);
+    printf("gen %.4f\n", 1e9 * tg / (double)done);
+    printf("hand %.4f\n", 1e9 * th / (double)done);
   }
   fprintf(stderr, "%g %d\n", acc, bad);
   return bad != 0;
@@ -229,8 +235,11 @@ def m4_single(d, spec_bytes: bytes, hand: Path, work: Path, n_steps: int) -> dic
                   yds=ref["yd"])
     if gen["init_rc"] != 0 or any(rc != 0 for rc in gen["rc"]):
         raise RuntimeError(f"{d.name}: the emulated generated step failed")
-    with tempfile.TemporaryDirectory() as tmp:  # the same run, split by function
-        emu = Emulator(build_elf(folder, Path(tmp)), "single", "m4f")
+    # the same run, split by function: built with the law kept out of line (it is inlined
+    # into step otherwise), which costs the call and the copies the inlined build saves
+    with tempfile.TemporaryDirectory() as tmp:
+        emu = Emulator(build_elf(folder, Path(tmp), defines=[f"DCARC_{d.name.upper()}_NOINLINE"]),
+                       "single", "m4f")
         emu.init(ref["x0"], ref["yd0"])
         split = []
         for t, x, yd in zip(ref["t"], ref["x"], ref["yd"]):

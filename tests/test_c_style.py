@@ -74,7 +74,7 @@ def test_every_emitted_c_line_is_ascii_and_short(folders):
 
 def _kernel_defs(text):
     """(signature comment, C name, body) of each function defined in a kernel file."""
-    pat = re.compile(r"/\* (\w+: \(.*?\) -> \(.*?\)) \*/\n(?:static )?void (\w+)\((.*?)\)\n"
+    pat = re.compile(r"/\* (\w+: \(.*?\) -> \(.*?\)) \*/\n(?:\w+__INLINE\n)?void (\w+)\((.*?)\)\n"
                      r"\{\n(.*?)\n\}\n", re.DOTALL)
     return [(" ".join(m.group(1).replace("\n *", " ").split()), m.group(2), m.group(3),
              m.group(4)) for m in pat.finditer(text)]
@@ -85,7 +85,8 @@ def _kernel_defs(text):
 @pytest.mark.parametrize("stem", IDS)
 def test_kernel_signature_comments_and_sections(folders, stem):
     d, files = folders[f"{stem}/double"]
-    kernel = files[f"dcarc_{stem}__kernel.c"]
+    kernel = files[f"dcarc_{stem}__kernel.h"]
+    assert f"dcarc_{stem}__kernel.c" not in files  # the law is defined in the header
     defs = {name: (comment, args, body) for comment, name, args, body in _kernel_defs(kernel)}
     nx, nc, np_, nyd = d.nx, d.n_c, d.n_p, d.nyd
     want = {"control": f"control: (t, x[{nx}], xc[{nc}], theta_hat[{np_}], "
@@ -133,7 +134,7 @@ def test_prototypes_and_kernels_spell_dcarc_real(folders, prec):
             code = code.replace(f"typedef {'double' if prec == 'double' else 'float'} "
                                 "dcarc_real;", "")
             assert not re.search(r"\b(double|float)\b", code), (stem, name)
-        decls = re.findall(r"void (dcarc_\w+__k_\w+)\(([^)]*)\);", files[f"dcarc_{stem}__kernel.h"])
+        decls = re.findall(r"void (dcarc_\w+__k_\w+)\(([^)]*)\)\n\{", files[f"dcarc_{stem}__kernel.h"])
         assert len(decls) >= 3
         assert all("dcarc_real" in args for _, args in decls)
 

@@ -507,15 +507,21 @@ def test_diag_struct_holds_what_the_law_computed(prec, tmp_path):
 
 
 def test_diag_off_by_default_costs_nothing(tmp_path):
+    """The law is inlined (no kernel symbol at -O2); kept out of line with
+    -DDCARC_LINEAR_MOTOR_NOINLINE, the diagnostic law exists only in a DCARC_DIAG build."""
     _, folder = generate_into(ROOT / "examples" / "linear_motor.yaml", tmp_path)
-    plain = build.compile_objects(folder, tmp_path / "plain")
-    with_diag = build.compile_objects(folder, tmp_path / "diag", extra=("-O2", "-DDCARC_DIAG"))
-    nm = subprocess.run(["nm", *map(str, plain)], capture_output=True, text=True,
-                        check=True).stdout
-    assert "control_diag" not in nm and "memset" not in nm
-    nm = subprocess.run(["nm", *map(str, with_diag)], capture_output=True, text=True,
-                        check=True).stdout
-    assert "dcarc_linear_motor__k_control_diag" in nm
+
+    def nm(name, *flags):
+        objs = build.compile_objects(folder, tmp_path / name, extra=("-O2", *flags))
+        return subprocess.run(["nm", *map(str, objs)], capture_output=True, text=True,
+                              check=True).stdout
+
+    assert "__k_" not in nm("inlined") and "memset" not in nm("inlined")
+    apart = "-DDCARC_LINEAR_MOTOR_NOINLINE"
+    plain = nm("plain", apart)
+    assert "dcarc_linear_motor__k_control" in plain
+    assert "control_diag" not in plain and "memset" not in plain
+    assert "dcarc_linear_motor__k_control_diag" in nm("diag", apart, "-DDCARC_DIAG")
 
 
 def test_new_paths_clean_under_sanitizers(tmp_path):

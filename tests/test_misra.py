@@ -39,9 +39,25 @@ def _assert_clean(report: misra.MisraReport) -> None:
 def test_every_example_has_no_mandatory_or_required_finding(path):
     _addon()
     d = design_for(str(path))
-    report = misra.check(render(d, path.read_bytes(), CConfig()))
-    assert f"dcarc_{d.name}__kernel.c" in report.files  # the kernel is in scope
+    files = render(d, path.read_bytes(), CConfig())
+    report = misra.check(files)
+    assert f"dcarc_{d.name}.c" in report.files
     _assert_clean(report)
+
+
+def test_the_kernel_header_is_in_scope():
+    """The law lives in dcarc_<name>__kernel.h (static inline functions): a violation put
+    there is found, so the clean result above covers the kernel."""
+    _addon()
+    d = design_for(str(MOTOR))
+    files = render(d, MOTOR.read_bytes(), CConfig())
+    kernel = f"dcarc_{d.name}__kernel.h"
+    text = files[kernel].decode()
+    guard_end = text.rindex("#endif")
+    files[kernel] = (text[:guard_end] + "static unsigned int dcarc_bad(void) "
+                     "{ return 0x80000000; }\n" + text[guard_end:]).encode()
+    found = {(f.file, f.rule) for f in misra.check(files).findings}
+    assert (kernel, "7.2") in found, found
 
 
 @pytest.mark.slow

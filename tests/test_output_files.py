@@ -461,7 +461,7 @@ def test_generate_keeps_main_c_and_build(tmp_path):
     assert (folder / "build" / "CMakeFiles" / "x.o").read_bytes() == b"object"
     _manifest_ok(folder)
     # an edited generated file: exit 2, one line naming it; --force overwrites it
-    kernel = folder / "dcarc_first_order__kernel.c"
+    kernel = folder / "dcarc_first_order__kernel.h"
     kernel.write_text("/* mine */\n")
     res = CliRunner().invoke(main, ["generate", str(SPEC), "-o", str(out)])
     assert res.exit_code == 2

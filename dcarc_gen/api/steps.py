@@ -335,8 +335,7 @@ def generate(design: Design | Spec | PathLike, out: PathLike, precision: str = "
     >>> d = dcarc_gen.design("linear_motor")
     >>> folder = dcarc_gen.generate(d, tempfile.mkdtemp())
     >>> sorted(p.name for p in folder.glob("dcarc_linear_motor*.[ch]"))
-    ['dcarc_linear_motor.c', 'dcarc_linear_motor.h', 'dcarc_linear_motor__kernel.c', \
-'dcarc_linear_motor__kernel.h']
+    ['dcarc_linear_motor.c', 'dcarc_linear_motor.h', 'dcarc_linear_motor__kernel.h']
     """
     from dcarc_gen.codegen.render import CConfig
     from dcarc_gen.codegen.render import generate as gen

@@ -8,9 +8,10 @@ an SX :class:`casadi.Function` after CasADi's common-subexpression
 elimination (:func:`prepare`) and prints one C99 function with
 
 * a signature comment with the array sizes, typed explicit pointer arguments;
-* three sections: the inputs read (``const`` aliases, ``(void)`` for inputs the
-  function does not read), the intermediate terms in a few reused work
-  variables, and the outputs written;
+* three sections: the inputs (``(void)`` for inputs the function does not read;
+  the others are read as ``x[k]`` where they are used, so that no value loaded
+  early is held across a libm call), the intermediate terms in a few reused work
+  variables, and the outputs written (output arrays must not overlap the inputs);
 * literals and math functions of the chosen precision (``1.5f``, ``sinf``),
   constants written in place;
 * ``fmax``/``fmin`` against a constant (the projection [4]) as plain comparisons,
@@ -277,13 +278,16 @@ def print_function(f: ca.Function, cname: str, prec: CPrecision, doc: str = "",
     used |= {a for a in written.values() if isinstance(a, str)}
     registers, nwork = _allocate(terms, written)
 
-    def text(a: _Operand) -> str:
-        return f"w{registers[a]}" if isinstance(a, int) else a
+    # an input element is read where it is used (x[0], not a const alias at the top): a
+    # load before a libm call would be held across it (spilled), since C compilers do not
+    # sink loads past calls; the compiler merges repeated reads (no store comes between)
+    element = {a: f"{in_names[i]}[{k}]" for (i, k), a in reads.items()}
 
-    text_inputs = [f"const {_REAL} {a} = {in_names[i]}[{k}];"
-                   for (i, k), a in sorted(reads.items()) if a in used]
-    text_inputs += [f"(void){nm};" for j, nm in enumerate(in_names)
-                    if not any(i == j and a in used for (i, _), a in reads.items())]
+    def text(a: _Operand) -> str:
+        return f"w{registers[a]}" if isinstance(a, int) else element.get(a, a)
+
+    text_inputs = [f"(void){nm};" for j, nm in enumerate(in_names)
+                   if not any(i == j and a in used for (i, _), a in reads.items())]
     text_terms = [f"w{registers[k]} = {_expression(t.op, [text(a) for a in t.args], prec, _REAL)};"
                   for k, t in enumerate(terms)]
     text_outputs = []

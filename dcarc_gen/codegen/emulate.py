@@ -87,17 +87,21 @@ def _define(header: str, macro: str) -> int:
     raise ValueError(f"{macro} not found in the generated header")
 
 
-def build_elf(folder: Path, out: Path, target: str = "m4f") -> Path:
+def build_elf(folder: Path, out: Path, target: str = "m4f",
+              defines: Sequence[str] = ()) -> Path:
     """Cross-compile a generated folder and the harness into ``out/<name>.elf``.
 
     Parameters
     ----------
     folder : Path
-        A generated controller folder (``dcarc_<name>.c`` and its kernel).
+        A generated controller folder (``dcarc_<name>.c`` and its kernel header).
     out : Path
         Build directory (created).
     target : str
         ``"m4f"`` (Cortex-M4F, hard float) or ``"m0plus"`` (Cortex-M0+, soft float).
+    defines : sequence of str
+        Extra ``-D`` flags (e.g. ``DCARC_<NAME>_NOINLINE``, to tell the law's instructions
+        from the API function's).
 
     Returns
     -------
@@ -117,7 +121,7 @@ def build_elf(folder: Path, out: Path, target: str = "m4f") -> Path:
     elf = out / f"{name}.elf"
     sources = sorted(str(p) for p in folder.glob("*.c"))
     subprocess.run(["arm-none-eabi-gcc", *TARGETS[target], "-std=c99", "-I", str(folder),
-                    "-nostartfiles", "-specs=nosys.specs", "-Wl,-e,_start",
+                    *(f"-D{v}" for v in defines), "-nostartfiles", "-specs=nosys.specs", "-Wl,-e,_start",
                     str(harness), *sources, "-lm", "-o", str(elf)],
                    check=True, capture_output=True, text=True)
     return elf

@@ -6,8 +6,8 @@ dumps. Without the licensed rule texts the addon reports rule numbers only, so t
 category of each rule (mandatory, required, advisory) comes from :data:`CATEGORY`, the
 published MISRA C:2012 guideline list (with Amendments 1 and 2).
 
-Scope: the controller's own C (``dcarc_<name>.c``, its kernel, the table, and the headers
-they include). The kernel is printed by dcarc-gen's own printer
+Scope: the controller's own C (``dcarc_<name>.c``, the table, and the headers they
+include: the kernel header, which defines the law). The kernel is printed by dcarc-gen's own printer
 (:mod:`dcarc_gen.codegen.cprinter`), not by CasADi's code generator, so it is in scope.
 The FMU's FMI wrapper is not (a simulation host's file, not firmware).
 

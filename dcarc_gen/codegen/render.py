@@ -25,7 +25,7 @@ import numpy as np
 
 from dcarc_gen import __version__
 from dcarc_gen.codegen.build import require_tool
-from dcarc_gen.codegen.checks import check_context
+from dcarc_gen.codegen.checks import check_context, u_proofs
 from dcarc_gen.codegen.cprinter import (
     INDENT,
     LINE_WIDTH,
@@ -77,7 +77,7 @@ DIAG_DOCS = {
     "v_s3": "cancellation term v_s3", "phi_alpha": "regressor of alpha",
     "phi_ud": "regressor phi_u at the desired values"}
 # Internal names carry a double underscore after the controller's name (dcarc_<name>__k_*
-# symbols, dcarc_<name>__kernel.c files, DCARC_<NAME>__* macros); the API has one.
+# symbols, dcarc_<name>__kernel.h files, DCARC_<NAME>__* macros); the API has one.
 KERNEL_PREFIX = "__k_"
 
 CORTEX_M4 = ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-Os",
@@ -346,8 +346,9 @@ def float_t_stall(T: float, mantissa: int = FLOAT32_MANTISSA) -> float:
 
 
 def internal_files(name: str) -> dict[str, str]:
-    """File names of the internal parts of controller ``name`` (kernel_c, kernel_h, table_c)."""
-    return {"kernel_c": f"dcarc_{name}__kernel.c", "kernel_h": f"dcarc_{name}__kernel.h",
+    """File names of the internal parts of controller ``name``: kernel_h (the law, static
+    inline functions) and table_c."""
+    return {"kernel_h": f"dcarc_{name}__kernel.h",
             "table_c": f"dcarc_{name}__table.c"}
 
 
@@ -450,7 +451,10 @@ def measure_footprint(files: dict[str, bytes], name: str) -> dict[str, Any]:
         undefined = subprocess.run(["arm-none-eabi-nm", "-u", *objs], cwd=tmp, check=True,
                                    capture_output=True, text=True).stdout
     step = su.get(f"dcarc_{name}_step", 0)
-    kernel = su.get(f"dcarc_{name}{KERNEL_PREFIX}control", 0)
+    # the law is inlined into step at -O2; at -Os the compiler may keep it out of line (a
+    # static function, perhaps with a .constprop/.isra suffix), called from step like a helper
+    kernel = max([v for k, v in su.items()
+                  if k.split(".")[0] == f"dcarc_{name}{KERNEL_PREFIX}control"], default=0)
     helpers = max([su.get(h, 0) for h in STEP_HELPERS])
     return {"text": int(size[0]), "data": int(size[1]), "bss": int(size[2]),
             "stack": step + max(kernel, helpers),
@@ -550,6 +554,20 @@ def state_magic(sha: str) -> int:
     return int(sha[:8], 16) or 1
 
 
+def _u_proofs(d: Design, prec: CPrecision, lim: Limits, theta_clamped: bool,
+              table: np.ndarray | None, tm: TimeModel, diag_src: KernelSource
+              ) -> dict[str, bool]:
+    """Whether step and step_k may leave out u's finiteness check (checks.u_proofs), over
+    the kernel functions as printed and the times step_k computes the reference at."""
+    laws = {k.suffix: k.function for k in kernel_sources(d, table is not None)}
+    laws["control_diag"] = diag_src.function
+    T = d.sample_time
+    lo, hi = ((0.0, (tm.period_samples - 1) * T) if tm.periodic
+              else (tm.k_first * T, tm.k_last * T))
+    pad = 1e-9 * max(1.0, abs(hi))  # t = k * T is rounded
+    return u_proofs(d, prec, lim, laws, theta_clamped, (lo - pad, hi + pad), table)
+
+
 def _time_text(d: Design, prec: CPrecision, tm: TimeModel) -> dict[str, Any]:
     """What the header says about time in this precision (ulp growth, t += T stall)."""
     T = d.sample_time
@@ -560,8 +578,8 @@ def _time_text(d: Design, prec: CPrecision, tm: TimeModel) -> dict[str, Any]:
     return {"week_ulp": f"{week_ulp:.3g}", "stall": f"{stall:.6g}",
             "stall_days": f"{stall / 86400:.3g}", "mantissa": mant - 1,
             "window": f"[{t0:g}, {t1:g}]",
-            "t_first": prec.literal(tm.k_first * T - 0.5 * T),
-            "t_last": prec.literal(tm.k_last * T + 0.5 * T)}
+            "t_mid": prec.literal(0.5 * (tm.k_first + tm.k_last) * T),
+            "t_half": prec.literal(0.5 * (tm.k_last - tm.k_first + 1) * T)}
 
 
 def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[str, bytes]:
@@ -599,7 +617,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     rows = 0 if table is None else table.shape[0]
     kernels = kernel_functions(d, prec, table is not None)
     names = internal_files(name)
-    sources = [f"dcarc_{name}.c", names["kernel_c"]]
+    sources = [f"dcarc_{name}.c"]
     if table is not None:
         sources.append(names["table_c"])
     real_bytes = np.dtype(np.float64 if prec.ctype == "double" else np.float32).itemsize
@@ -620,6 +638,9 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     safe_value, hold = safe_u_setting(d.spec.controller.safe_u)
     u_limit = d.spec.controller.u_limit
     diag_src = diag_source(d)
+    checks = check_context(d, prec, lim, kernels, dom_lo, dom_hi)
+    checks["u_proof"] = _u_proofs(d, prec, lim, not checks["theta_checked"], table, tm,
+                                  diag_src)
     diag = print_function(diag_src.function, kernel_name(d, "control_diag"), prec, diag_src.doc,
                           SCALARS | {f.name for f in diag_fields(d) if f.size == 1})
 
@@ -653,7 +674,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "diag_args": [f"dg.{f.name}" if f.size > 1 else f"&dg.{f.name}" for f in diag_fields(d)],
         "diag_py": repr([(f.name, f.size) for f in diag_fields(d)]),
         "api": _api(name, d.model.envelope is not None), **envelope_context(d, prec),
-        **check_context(d, prec, lim, kernels, dom_lo, dom_hi),
+        **checks,
         "returns": {fn: [f"DCARC_{name.upper()}_{s.name}" for s in STATUSES if fn in s.functions]
                     for fn in ("init", "step", "step_k")},
         "zero": prec.literal(0.0), "one": prec.literal(1.0), "theta0": literals(d.theta0),
@@ -663,6 +684,8 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
         "sources": sources, "sources_py": repr(sources), "kernels": kernels,
         "kernel_prefix": f"dcarc_{name}{KERNEL_PREFIX}", **names,
         "internal_macro": f"DCARC_{name.upper()}__INTERNAL",
+        "inline_macro": f"DCARC_{name.upper()}__INLINE",
+        "noinline_macro": f"DCARC_{name.upper()}_NOINLINE",
         "kernel_guard": f"DCARC_{name.upper()}__KERNEL_H",
         "table": [] if table is None else [literals(row) for row in table],
         "table_rows": rows, "table_columns": ", ".join(
@@ -689,7 +712,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
                                                                  config.table_end)))
     env = environment()
     plan = [("dcarc.h.j2", f"dcarc_{name}.h", "c"), ("dcarc.c.j2", f"dcarc_{name}.c", "c"),
-            ("kernel.h.j2", names["kernel_h"], "c"), ("kernel.c.j2", names["kernel_c"], "c"),
+            ("kernel.h.j2", names["kernel_h"], "c"),
             ("Makefile.j2", "Makefile", "hash"), ("CMakeLists.txt.j2", "CMakeLists.txt", "hash"),
             ("README.md.j2", "README.md", "md"), ("wrapper.py.j2", f"{name}.py", "hash")]
     if table is not None:

@@ -369,10 +369,58 @@ class IntervalProgram:
             f = ca.Function("iv", [ca.vertcat(*syms) if syms else ca.SX(0, 1)], [expr])
         except RuntimeError as exc:
             raise Unsupported(f"free symbol ({str(exc).splitlines()[0][:80]})") from None
-        names = [n for n, _ in symbols]
         self._function = f
+        self._compile(f, [n for n, _ in symbols], 0)
+
+    @classmethod
+    def of_function(cls, f: ca.Function, output: str) -> IntervalProgram:
+        """The program of output ``output`` of the SX function ``f``, over ``f``'s own
+        instruction list (the operations of ``f`` that output needs, as ``f`` orders them:
+        what a printer of that list computes). Its symbols are named ``<input>_<k>``.
+
+        Parameters
+        ----------
+        f : casadi.Function
+            An SX function.
+        output : str
+            The name of one of its outputs.
+        """
+        self = cls.__new__(cls)
+        names = [f"{f.name_in(i)}_{k}" for i in range(f.n_in()) for k in range(int(f.nnz_in(i)))]
+        v = ca.SX.sym("v", len(names))
+        parts, at = [], 0
+        for i in range(f.n_in()):
+            n = int(f.nnz_in(i))
+            parts.append(ca.reshape(v[at:at + n], f.sparsity_in(i)) if n else ca.SX(f.sparsity_in(i)))
+            at += n
+        j = f.name_out().index(output)
+        self._function = ca.Function("iv", [v], [ca.densify(f.call(parts)[j])])  # value_at
+        self._compile(f, names, j)
+        return self
+
+    def _compile(self, f: ca.Function, names: list[str], output: int) -> None:
+        """The interval program of output ``output`` of ``f``: the instructions it needs."""
+        offset = [0]
+        for i in range(f.n_in()):
+            offset.append(offset[-1] + int(f.nnz_in(i)))
+        keep = [False] * f.n_instructions()   # a backward slice: what the output needs
+        needed: set[int] = set()
+        for k in range(f.n_instructions() - 1, -1, -1):
+            op = f.instruction_id(k)
+            if op == ca.OP_OUTPUT:
+                if f.instruction_output(k)[0] == output:
+                    keep[k] = True
+                    needed.add(f.instruction_input(k)[0])
+                continue
+            o = f.instruction_output(k)[0]
+            if o in needed:
+                keep[k] = True
+                needed.discard(o)
+                if op not in (ca.OP_INPUT, ca.OP_CONST):
+                    ins = f.instruction_input(k)
+                    needed.update(ins[:2] if op in _BINARY else ins[:1])
         self._n_work = f.sz_w()
-        self.n_out = int(f.nnz_out(0))
+        self.n_out = int(f.nnz_out(output))
         """Number of (scalar) outputs."""
         prog: list[_Instr] = []
         deps: dict[int, int] = {}          # work slot -> bit mask of the symbols it uses
@@ -380,13 +428,16 @@ class IntervalProgram:
         jumps = 0                          # symbols that feed a sign (a jump)
         used = 0
         for k in range(f.n_instructions()):
+            if not keep[k]:
+                continue
             op = f.instruction_id(k)
             ins = list(f.instruction_input(k))
             out = list(f.instruction_output(k))
             if op == ca.OP_INPUT:
-                prog.append((op, out[0], ins[1], -1, 0.0, False))
-                deps[out[0]] = 1 << ins[1]
-                used |= 1 << ins[1]
+                flat = offset[ins[0]] + ins[1]
+                prog.append((op, out[0], flat, -1, 0.0, False))
+                deps[out[0]] = 1 << flat
+                used |= 1 << flat
                 cmp_of.pop(out[0], None)
                 continue
             if op == ca.OP_OUTPUT:
@@ -445,9 +496,32 @@ class IntervalProgram:
         out = self._function(x) if x else self._function(ca.DM(0, 1))
         return [float(v) for v in np.array(out, dtype=float).ravel()]
 
+    def finite_everywhere(self, box: Mapping[str, tuple[float, float]]) -> bool:
+        """Whether every intermediate value and output has a finite enclosure over the box.
+
+        Each enclosure holds the value a program of the same operations computes in double
+        precision (every endpoint is rounded outward by at least the rounding of the
+        operation, libm values by :data:`LIBM_ULPS`), so True proves that such a program,
+        run on inputs in the box, computes no infinity and no NaN anywhere."""
+        try:
+            return self._run(box, finite_only=True) is not None
+        except (ZeroDivisionError, ValueError, OverflowError) as exc:
+            if isinstance(exc, Unsupported):
+                raise
+            return False
+
     def evaluate_all(self, box: Mapping[str, tuple[float, float]]) -> list[Interval | None]:
         """Interval value of every output over the box; None where an output may be
         undefined (log or sqrt of a negative part, ...)."""
+        out = self._run(box, finite_only=False)
+        assert out is not None
+        return out
+
+    def _run(self, box: Mapping[str, tuple[float, float]], finite_only: bool
+             ) -> list[Interval | None] | None:
+        """The outputs over the box; with ``finite_only``, None as soon as one value's
+        enclosure is undefined or not finite."""
+        isfinite = math.isfinite
         vals = [(float(box[n][0]), float(box[n][1])) if n in box else None
                 for n in self._names]
         w: list[Interval | None] = [None] * self._n_work
@@ -465,16 +539,17 @@ class IntervalProgram:
                 results[out] = w[ia]
             elif ib >= 0:
                 a, b = w[ia], w[ib]
-                if a is None or b is None:
-                    w[out] = None
-                    continue
-                r = binary[op](a, b)
+                r = None if a is None or b is None else binary[op](a, b)
                 if pair and r is not None:   # (p <= q) + (q <= p) is 1 or 2 for real p, q
                     r = (max(1.0, r[0]), min(2.0, r[1]))
                 w[out] = r
             else:
                 a = w[ia]
                 w[out] = None if a is None else unary[op](a)
+            if finite_only and op != _OUTPUT:
+                r = w[out]
+                if r is None or not (isfinite(r[0]) and isfinite(r[1])):
+                    return None
         return results
 
 

@@ -13,12 +13,16 @@ def robust_term(h: ca.SX, s: ca.SX, eps: float, form: str) -> tuple[ca.SX, ca.SX
     """(value, slope) of the robust term for the bound h, the error s and accuracy ε.
 
     quadratic: −h² s/(4ε), slope h²/(4ε); tanh: −h tanh(κ h s/ε), slope κh²/ε.
-    Both satisfy s·term ≤ 0 and s(term + |·|≤h) ≤ ε.
+    Both satisfy s·term ≤ 0 and s(term + |·|≤h) ≤ ε. The constants 1/(4ε) and κ/ε are
+    computed here, once: the law multiplies by them (a division on every sample costs 14
+    cycles on a Cortex-M4's FPU, one for a multiplication, and the same contrast on x86).
     """
     if form == "quadratic":
-        return -h ** 2 * s / (4 * eps), h ** 2 / (4 * eps)
+        inv = 1.0 / (4.0 * eps)
+        return -h ** 2 * s * inv, h ** 2 * inv
     if form == "tanh":
-        return -h * ca.tanh(KAPPA * h * s / eps), KAPPA * h ** 2 / eps
+        gain = KAPPA / eps
+        return -h * ca.tanh(gain * h * s), gain * h ** 2
     raise ValueError(f"unknown robust term form {form!r}")
 
 

@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_first_order C)
 
 option(DCARC_FIRST_ORDER_SHARED "Build the shared library as well" ON)
-set(DCARC_FIRST_ORDER_SOURCES dcarc_first_order.c dcarc_first_order__kernel.c)
+set(DCARC_FIRST_ORDER_SOURCES dcarc_first_order.c)
 
 set(DCARC_FIRST_ORDER_KINDS static)
 if(DCARC_FIRST_ORDER_SHARED)

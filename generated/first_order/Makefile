@@ -6,7 +6,7 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_first_order.c dcarc_first_order__kernel.c
+SRCS = dcarc_first_order.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean

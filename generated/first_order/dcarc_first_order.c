@@ -119,10 +119,12 @@ int dcarc_first_order_init(dcarc_first_order_state *s, const dcarc_real x0[],
 }
 
 /* The status of inputs that failed a range check of step or step_k: ERR_INPUT when one of
- * them is not finite (t and yd unless NULL), else ERR_IMPLAUSIBLE (the failure path only) */
-static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const dcarc_real yd[])
+ * them is not finite (t when with_t, yd unless NULL), else ERR_IMPLAUSIBLE (the failure path
+ * only; t by value, so that step's t need not live in memory) */
+static int dcarc_input_status(int with_t, dcarc_real t, const dcarc_real x[],
+                              const dcarc_real yd[])
 {
-    if ((t != NULL) && !isfinite(*t)) {
+    if ((with_t != 0) && !isfinite(t)) {
         return DCARC_FIRST_ORDER_ERR_INPUT;
     }
     if (!dcarc_finite(x, DCARC_FIRST_ORDER_NX)) {
@@ -136,7 +138,9 @@ static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const d
 
 /* On every error, *u holds the safe command and *s is unchanged (the documented contract);
  * the checks are ordered by status: ERR_NULL, ERR_UNINIT, ERR_RANGE, ERR_INPUT before
- * ERR_IMPLAUSIBLE, ERR_NUMERIC. */
+ * ERR_IMPLAUSIBLE, ERR_NUMERIC. After the first three (pointers, state, sample index) the
+ * law is evaluated into locals, then the inputs and its result are checked: an error
+ * discards the locals. */
 int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc_real x[],
                            const dcarc_real yd[], dcarc_real *u)
 {
@@ -158,31 +162,9 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
         *u = DCARC_FIRST_ORDER_SAFE_U;
         return DCARC_FIRST_ORDER_ERR_UNINIT;
     }
-    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
-     * the operating domain a value is plausible too); the failure is classified on its
-     * own path */
-    flags = 0u;
-    if (!((0.0 <= x[0]) && (x[0] <= 2.0))) {
-        if (!(((-20.0) <= x[0]) && (x[0] <= 22.0))) {
-            *u = DCARC_FIRST_ORDER_SAFE_U;
-            return dcarc_input_status(&t, x, yd);
-        }
-        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
-    }
-    if (!((fabs(yd[0]) <= 18.0) &&
-          (fabs(yd[1]) <= 24.900000000000006))) {
-        *u = DCARC_FIRST_ORDER_SAFE_U;
-        return dcarc_input_status(&t, x, yd);
-    }
-    /* the time window the guarantee covers, half a sample wider on each side (outside
-     * it, or not finite) */
-    if (!((-5e-05 <= t) && (t <= 10.00005))) {
-        if (!isfinite(t)) {
-            *u = DCARC_FIRST_ORDER_SAFE_U;
-            return DCARC_FIRST_ORDER_ERR_INPUT;
-        }
-        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
-    }
+    /* the law first, on the inputs as given (an inlined kernel: every input is read where
+     * the law uses it, and no checked value waits across a libm call); its results are kept
+     * only when every check below passes */
 #ifdef DCARC_DIAG
     dcarc_first_order__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
                                       dg.tau, &dg.xi, &dg.alpha_a, &dg.alpha_s1, &dg.alpha_s2,
@@ -191,20 +173,42 @@ int dcarc_first_order_step(dcarc_first_order_state *s, dcarc_real t, const dcarc
 #else
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-    /* the new values into *s and *u when all are finite
-     * (theta_hat_next is: the projection clamps it) */
-    if (!isfinite(u_new)) {
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((0.0 <= x[0]) && (x[0] <= 2.0))) {
+        if (!(((-20.0) <= x[0]) && (x[0] <= 22.0))) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+            return dcarc_input_status(1, t, x, yd);
+        }
+        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
+    }
+    if (!((fabs(yd[0]) <= 18.0) &&
+          (fabs(yd[1]) <= 24.900000000000006))) {
         *u = DCARC_FIRST_ORDER_SAFE_U;
-        return DCARC_FIRST_ORDER_ERR_NUMERIC;
+        return dcarc_input_status(1, t, x, yd);
+    }
+    /* the time window the guarantee covers, half a sample wider on each side: one
+     * comparison, |t - its middle| <= its half width (false outside it, or not finite) */
+    if (!(fabs(t - 5.0) <= 5.00005)) {
+        if (!isfinite(t)) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+            return DCARC_FIRST_ORDER_ERR_INPUT;
+        }
+        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_TIME;
+    }
+    /* the new values into *s and *u; finite without a check: theta_hat_next by the projection's
+     * clamp, u by interval arithmetic over the law, for every input that passes the checks
+     * above. x first: a store into *s could overlap x for all the compiler knows, which would
+     * make it read x again */
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        s->x_last[i] = x[i];
     }
     for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
         s->theta_hat[i] = th_new[i];
     }
-    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        s->x_last[i] = x[i];
-    }
     s->t_last = t;
-    s->k_last = 0u;
     s->last_api = 1u;
     s->u_last = u_new;
     s->flags = flags;
@@ -245,19 +249,11 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
         *u = DCARC_FIRST_ORDER_SAFE_U;
         return DCARC_FIRST_ORDER_ERR_RANGE;
     }
-    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
-     * the operating domain a value is plausible too); the failure is classified on its
-     * own path */
-    flags = 0u;
-    if (!((0.0 <= x[0]) && (x[0] <= 2.0))) {
-        if (!(((-20.0) <= x[0]) && (x[0] <= 22.0))) {
-            *u = DCARC_FIRST_ORDER_SAFE_U;
-            return dcarc_input_status(NULL, x, NULL);
-        }
-        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
-    }
     t = (dcarc_real)k * DCARC_FIRST_ORDER_SAMPLE_TIME;
     dcarc_first_order__k_reference(&t, yd);
+    /* the law first, on the inputs as given (an inlined kernel: every input is read where
+     * the law uses it, and no checked value waits across a libm call); its results are kept
+     * only when every check below passes */
 #ifdef DCARC_DIAG
     dcarc_first_order__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new,
                                       dg.tau, &dg.xi, &dg.alpha_a, &dg.alpha_s1, &dg.alpha_s2,
@@ -266,17 +262,26 @@ int dcarc_first_order_step_k(dcarc_first_order_state *s, uint64_t k, const dcarc
 #else
     dcarc_first_order__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-    /* the new values into *s and *u when all are finite
-     * (theta_hat_next is: the projection clamps it) */
-    if (!isfinite(u_new)) {
-        *u = DCARC_FIRST_ORDER_SAFE_U;
-        return DCARC_FIRST_ORDER_ERR_NUMERIC;
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((0.0 <= x[0]) && (x[0] <= 2.0))) {
+        if (!(((-20.0) <= x[0]) && (x[0] <= 22.0))) {
+            *u = DCARC_FIRST_ORDER_SAFE_U;
+            return dcarc_input_status(0, t, x, NULL);
+        }
+        flags |= DCARC_FIRST_ORDER_FLAG_OUT_OF_DOMAIN;
+    }
+    /* the new values into *s and *u; finite without a check: theta_hat_next by the projection's
+     * clamp, u by interval arithmetic over the law, for every input that passes the checks
+     * above. x first: a store into *s could overlap x for all the compiler knows, which would
+     * make it read x again */
+    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
+        s->x_last[i] = x[i];
     }
     for (i = 0; i < DCARC_FIRST_ORDER_NP; ++i) {
         s->theta_hat[i] = th_new[i];
-    }
-    for (i = 0; i < DCARC_FIRST_ORDER_NX; ++i) {
-        s->x_last[i] = x[i];
     }
     s->t_last = t;
     s->k_last = k;

@@ -43,7 +43,7 @@ COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['a', 'c', 'd']
 SPEC_SHA256 = "48fe2912d379d3268750ef61d8c5617ac198ae6d86456e365bbdb351bf19c80b"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_first_order.c', 'dcarc_first_order__kernel.c']
+SOURCES = ['dcarc_first_order.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}

@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_linear_motor C)
 
 option(DCARC_LINEAR_MOTOR_SHARED "Build the shared library as well" ON)
-set(DCARC_LINEAR_MOTOR_SOURCES dcarc_linear_motor.c dcarc_linear_motor__kernel.c)
+set(DCARC_LINEAR_MOTOR_SOURCES dcarc_linear_motor.c)
 
 set(DCARC_LINEAR_MOTOR_KINDS static)
 if(DCARC_LINEAR_MOTOR_SHARED)

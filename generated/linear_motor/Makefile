@@ -6,7 +6,7 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_linear_motor.c dcarc_linear_motor__kernel.c
+SRCS = dcarc_linear_motor.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean

@@ -43,7 +43,7 @@ COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['b', 'fc', 'd']
 SPEC_SHA256 = "50a4d039eda8dd8ed74c6f69fff78ad2fab1d718d003552502ab84b7592aa7f8"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_linear_motor.c', 'dcarc_linear_motor__kernel.c']
+SOURCES = ['dcarc_linear_motor.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}

@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_linear_motor_envelope C)
 
 option(DCARC_LINEAR_MOTOR_ENVELOPE_SHARED "Build the shared library as well" ON)
-set(DCARC_LINEAR_MOTOR_ENVELOPE_SOURCES dcarc_linear_motor_envelope.c dcarc_linear_motor_envelope__kernel.c)
+set(DCARC_LINEAR_MOTOR_ENVELOPE_SOURCES dcarc_linear_motor_envelope.c)
 
 set(DCARC_LINEAR_MOTOR_ENVELOPE_KINDS static)
 if(DCARC_LINEAR_MOTOR_ENVELOPE_SHARED)

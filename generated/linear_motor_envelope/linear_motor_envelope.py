@@ -43,7 +43,7 @@ COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['b', 'fc', 'd']
 SPEC_SHA256 = "af164681d5c7edb583b9163a7721ae54cef08c355e3687c0bb5e18d63c12c56a"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_linear_motor_envelope.c', 'dcarc_linear_motor_envelope__kernel.c']
+SOURCES = ['dcarc_linear_motor_envelope.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4, "OUT_OF_ENVELOPE": 8}

@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_linear_motor_force C)
 
 option(DCARC_LINEAR_MOTOR_FORCE_SHARED "Build the shared library as well" ON)
-set(DCARC_LINEAR_MOTOR_FORCE_SOURCES dcarc_linear_motor_force.c dcarc_linear_motor_force__kernel.c)
+set(DCARC_LINEAR_MOTOR_FORCE_SOURCES dcarc_linear_motor_force.c)
 
 set(DCARC_LINEAR_MOTOR_FORCE_KINDS static)
 if(DCARC_LINEAR_MOTOR_FORCE_SHARED)

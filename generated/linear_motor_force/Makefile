@@ -6,7 +6,7 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_linear_motor_force.c dcarc_linear_motor_force__kernel.c
+SRCS = dcarc_linear_motor_force.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean

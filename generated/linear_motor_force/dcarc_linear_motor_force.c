@@ -145,10 +145,12 @@ int dcarc_linear_motor_force_init(dcarc_linear_motor_force_state *s, const dcarc
 }
 
 /* The status of inputs that failed a range check of step or step_k: ERR_INPUT when one of
- * them is not finite (t and yd unless NULL), else ERR_IMPLAUSIBLE (the failure path only) */
-static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const dcarc_real yd[])
+ * them is not finite (t when with_t, yd unless NULL), else ERR_IMPLAUSIBLE (the failure path
+ * only; t by value, so that step's t need not live in memory) */
+static int dcarc_input_status(int with_t, dcarc_real t, const dcarc_real x[],
+                              const dcarc_real yd[])
 {
-    if ((t != NULL) && !isfinite(*t)) {
+    if ((with_t != 0) && !isfinite(t)) {
         return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
     }
     if (!dcarc_finite(x, DCARC_LINEAR_MOTOR_FORCE_NX)) {
@@ -162,7 +164,9 @@ static int dcarc_input_status(const dcarc_real *t, const dcarc_real x[], const d
 
 /* On every error, *u holds the safe command and *s is unchanged (the documented contract);
  * the checks are ordered by status: ERR_NULL, ERR_UNINIT, ERR_RANGE, ERR_INPUT before
- * ERR_IMPLAUSIBLE, ERR_NUMERIC. */
+ * ERR_IMPLAUSIBLE, ERR_NUMERIC. After the first three (pointers, state, sample index) the
+ * law is evaluated into locals, then the inputs and its result are checked: an error
+ * discards the locals. */
 int dcarc_linear_motor_force_step(dcarc_linear_motor_force_state *s, dcarc_real t,
                                   const dcarc_real x[], const dcarc_real yd[], dcarc_real *u)
 {
@@ -184,47 +188,9 @@ int dcarc_linear_motor_force_step(dcarc_linear_motor_force_state *s, dcarc_real 
         *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
         return DCARC_LINEAR_MOTOR_FORCE_ERR_UNINIT;
     }
-    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
-     * the operating domain a value is plausible too); the failure is classified on its
-     * own path */
-    flags = 0u;
-    if (!((fabs(x[0]) <= 0.2) &&
-          (fabs(x[1]) <= 1.0) &&
-          (fabs(x[2]) <= 40.0))) {
-        if (!((fabs(x[0]) <= 4.2) &&
-              (fabs(x[1]) <= 21.0) &&
-              (fabs(x[2]) <= 840.0))) {
-            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-            return dcarc_input_status(&t, x, yd);
-        }
-        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_DOMAIN;
-    }
-    if (!((fabs(yd[0]) <= 2.0000000000000004) &&
-          (fabs(yd[1]) <= 4.152613979234501) &&
-          (fabs(yd[2]) <= 14.187168925745283) &&
-          (fabs(yd[3]) <= 79.61788696663427))) {
-        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-        return dcarc_input_status(&t, x, yd);
-    }
-    /* the time window the guarantee covers, half a sample wider on each side (outside
-     * it, or not finite) */
-    if (!((-5e-05 <= t) && (t <= 10.00005))) {
-        if (!isfinite(t)) {
-            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-            return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
-        }
-        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_TIME;
-    }
-    /* rate plausibility: within one sample's allowance, else the full check over the
-     * samples elapsed (at least one) */
-    if ((s->last_api == 1u) &&
-        !((fabs(x[0] - s->x_last[0]) <= 0.001) &&
-                  (fabs(x[1] - s->x_last[1]) <= 0.04366402758007582)) &&
-        !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
-                             DCARC_LINEAR_MOTOR_FORCE_SAMPLE_TIME)) {
-        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
-    }
+    /* the law first, on the inputs as given (an inlined kernel: every input is read where
+     * the law uses it, and no checked value waits across a libm call); its results are kept
+     * only when every check below passes */
 #ifdef DCARC_DIAG
     dcarc_linear_motor_force__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
                                              xc_new, dg.tau, &dg.xi, &dg.x_xi, &dg.z_u, &dg.alpha,
@@ -236,20 +202,59 @@ int dcarc_linear_motor_force_step(dcarc_linear_motor_force_state *s, dcarc_real 
 #else
     dcarc_linear_motor_force__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-    /* the new values into *s and *u when all are finite
-     * (theta_hat_next is: the projection clamps it) */
-    if (!isfinite(u_new)) {
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((fabs(x[0]) <= 0.2) &&
+          (fabs(x[1]) <= 1.0) &&
+          (fabs(x[2]) <= 40.0))) {
+        if (!((fabs(x[0]) <= 4.2) &&
+              (fabs(x[1]) <= 21.0) &&
+              (fabs(x[2]) <= 840.0))) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+            return dcarc_input_status(1, t, x, yd);
+        }
+        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_DOMAIN;
+    }
+    if (!((fabs(yd[0]) <= 2.0000000000000004) &&
+          (fabs(yd[1]) <= 4.152613979234501) &&
+          (fabs(yd[2]) <= 14.187168925745283) &&
+          (fabs(yd[3]) <= 79.61788696663427))) {
         *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
+        return dcarc_input_status(1, t, x, yd);
+    }
+    /* the time window the guarantee covers, half a sample wider on each side: one
+     * comparison, |t - its middle| <= its half width (false outside it, or not finite) */
+    if (!(fabs(t - 5.0) <= 5.00005)) {
+        if (!isfinite(t)) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+            return DCARC_LINEAR_MOTOR_FORCE_ERR_INPUT;
+        }
+        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_TIME;
+    }
+    /* rate plausibility: within one sample's allowance of the last accepted x (the happy
+     * path: one comparison per rate-checked state), else, when the last accepted call was
+     * of this kind, the full check over the samples elapsed (at least one) */
+    if (!((fabs(x[0] - s->x_last[0]) <= 0.001) &&
+          (fabs(x[1] - s->x_last[1]) <= 0.04366402758007582)) &&
+        (s->last_api == 1u) &&
+        !dcarc_rate_ok(s, x, fabs(t - s->t_last) /
+                             DCARC_LINEAR_MOTOR_FORCE_SAMPLE_TIME)) {
+        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
+    }
+    /* the new values into *s and *u; finite without a check: theta_hat_next by the projection's
+     * clamp, u by interval arithmetic over the law, for every input that passes the checks
+     * above. x first: a store into *s could overlap x for all the compiler knows, which would
+     * make it read x again */
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
+        s->x_last[i] = x[i];
     }
     for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
         s->theta_hat[i] = th_new[i];
     }
-    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
-        s->x_last[i] = x[i];
-    }
     s->t_last = t;
-    s->k_last = 0u;
     s->last_api = 1u;
     s->u_last = u_new;
     s->flags = flags;
@@ -290,33 +295,11 @@ int dcarc_linear_motor_force_step_k(dcarc_linear_motor_force_state *s, uint64_t 
         *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
         return DCARC_LINEAR_MOTOR_FORCE_ERR_RANGE;
     }
-    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
-     * the operating domain a value is plausible too); the failure is classified on its
-     * own path */
-    flags = 0u;
-    if (!((fabs(x[0]) <= 0.2) &&
-          (fabs(x[1]) <= 1.0) &&
-          (fabs(x[2]) <= 40.0))) {
-        if (!((fabs(x[0]) <= 4.2) &&
-              (fabs(x[1]) <= 21.0) &&
-              (fabs(x[2]) <= 840.0))) {
-            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-            return dcarc_input_status(NULL, x, NULL);
-        }
-        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_DOMAIN;
-    }
-    /* rate plausibility: within one sample's allowance, else the full check over the
-     * samples elapsed (at least one) */
-    if ((s->last_api == 2u) &&
-        !((fabs(x[0] - s->x_last[0]) <= 0.001) &&
-                  (fabs(x[1] - s->x_last[1]) <= 0.04366402758007582)) &&
-        !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
-                                                       : (s->k_last - k)))) {
-        *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
-    }
     t = (dcarc_real)k * DCARC_LINEAR_MOTOR_FORCE_SAMPLE_TIME;
     dcarc_linear_motor_force__k_reference(&t, yd);
+    /* the law first, on the inputs as given (an inlined kernel: every input is read where
+     * the law uses it, and no checked value waits across a libm call); its results are kept
+     * only when every check below passes */
 #ifdef DCARC_DIAG
     dcarc_linear_motor_force__k_control_diag(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new,
                                              xc_new, dg.tau, &dg.xi, &dg.x_xi, &dg.z_u, &dg.alpha,
@@ -328,17 +311,41 @@ int dcarc_linear_motor_force_step_k(dcarc_linear_motor_force_state *s, uint64_t 
 #else
     dcarc_linear_motor_force__k_control(&t, x, s->xc, s->theta_hat, yd, &u_new, th_new, xc_new);
 #endif
-    /* the new values into *s and *u when all are finite
-     * (theta_hat_next is: the projection clamps it) */
-    if (!isfinite(u_new)) {
+    /* one range comparison per input, false for NaN, +-Inf and out of range alike (inside
+     * the operating domain a value is plausible too); the failure is classified on its
+     * own path */
+    flags = 0u;
+    if (!((fabs(x[0]) <= 0.2) &&
+          (fabs(x[1]) <= 1.0) &&
+          (fabs(x[2]) <= 40.0))) {
+        if (!((fabs(x[0]) <= 4.2) &&
+              (fabs(x[1]) <= 21.0) &&
+              (fabs(x[2]) <= 840.0))) {
+            *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
+            return dcarc_input_status(0, t, x, NULL);
+        }
+        flags |= DCARC_LINEAR_MOTOR_FORCE_FLAG_OUT_OF_DOMAIN;
+    }
+    /* rate plausibility: within one sample's allowance of the last accepted x (the happy
+     * path: one comparison per rate-checked state), else, when the last accepted call was
+     * of this kind, the full check over the samples elapsed (at least one) */
+    if (!((fabs(x[0] - s->x_last[0]) <= 0.001) &&
+          (fabs(x[1] - s->x_last[1]) <= 0.04366402758007582)) &&
+        (s->last_api == 2u) &&
+        !dcarc_rate_ok(s, x, (dcarc_real)((k >= s->k_last) ? (k - s->k_last)
+                                                       : (s->k_last - k)))) {
         *u = DCARC_LINEAR_MOTOR_FORCE_SAFE_U;
-        return DCARC_LINEAR_MOTOR_FORCE_ERR_NUMERIC;
+        return DCARC_LINEAR_MOTOR_FORCE_ERR_IMPLAUSIBLE;
+    }
+    /* the new values into *s and *u; finite without a check: theta_hat_next by the projection's
+     * clamp, u by interval arithmetic over the law, for every input that passes the checks
+     * above. x first: a store into *s could overlap x for all the compiler knows, which would
+     * make it read x again */
+    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
+        s->x_last[i] = x[i];
     }
     for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NP; ++i) {
         s->theta_hat[i] = th_new[i];
-    }
-    for (i = 0; i < DCARC_LINEAR_MOTOR_FORCE_NX; ++i) {
-        s->x_last[i] = x[i];
     }
     s->t_last = t;
     s->k_last = k;

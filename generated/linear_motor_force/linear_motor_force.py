@@ -43,7 +43,7 @@ COMMAND = "v"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['b', 'fc', 'd', 'r']
 SPEC_SHA256 = "10a61a30e81c113746c6b5e1e2893b7ae275d9cdf815b09f1e58f8d97a0a769b"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_linear_motor_force.c', 'dcarc_linear_motor_force__kernel.c']
+SOURCES = ['dcarc_linear_motor_force.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}

@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_linear_motor_mass C)
 
 option(DCARC_LINEAR_MOTOR_MASS_SHARED "Build the shared library as well" ON)
-set(DCARC_LINEAR_MOTOR_MASS_SOURCES dcarc_linear_motor_mass.c dcarc_linear_motor_mass__kernel.c)
+set(DCARC_LINEAR_MOTOR_MASS_SOURCES dcarc_linear_motor_mass.c)
 
 set(DCARC_LINEAR_MOTOR_MASS_KINDS static)
 if(DCARC_LINEAR_MOTOR_MASS_SHARED)

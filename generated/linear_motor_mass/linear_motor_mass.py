@@ -43,7 +43,7 @@ COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['M', 'B', 'Asc', 'Ars', 'Arc', 'd']
 SPEC_SHA256 = "c6365a38e7053fb8255fd4bc41f4033d04c135a14b0f9d095ada2d064a7e2a83"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_linear_motor_mass.c', 'dcarc_linear_motor_mass__kernel.c']
+SOURCES = ['dcarc_linear_motor_mass.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}

@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_pendulum_actuator C)
 
 option(DCARC_PENDULUM_ACTUATOR_SHARED "Build the shared library as well" ON)
-set(DCARC_PENDULUM_ACTUATOR_SOURCES dcarc_pendulum_actuator.c dcarc_pendulum_actuator__kernel.c)
+set(DCARC_PENDULUM_ACTUATOR_SOURCES dcarc_pendulum_actuator.c)
 
 set(DCARC_PENDULUM_ACTUATOR_KINDS static)
 if(DCARC_PENDULUM_ACTUATOR_SHARED)

@@ -6,7 +6,7 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_pendulum_actuator.c dcarc_pendulum_actuator__kernel.c
+SRCS = dcarc_pendulum_actuator.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean

@@ -43,7 +43,7 @@ COMMAND = "v"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['a', 'b', 'c', 'e']
 SPEC_SHA256 = "f7c5c17915860109733bcdbced93dd5e0c31b20b0b50000b067667ff43074891"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_pendulum_actuator.c', 'dcarc_pendulum_actuator__kernel.c']
+SOURCES = ['dcarc_pendulum_actuator.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}

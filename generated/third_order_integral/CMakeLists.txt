@@ -7,7 +7,7 @@ cmake_minimum_required(VERSION 3.13)
 project(dcarc_third_order_integral C)
 
 option(DCARC_THIRD_ORDER_INTEGRAL_SHARED "Build the shared library as well" ON)
-set(DCARC_THIRD_ORDER_INTEGRAL_SOURCES dcarc_third_order_integral.c dcarc_third_order_integral__kernel.c)
+set(DCARC_THIRD_ORDER_INTEGRAL_SOURCES dcarc_third_order_integral.c)
 
 set(DCARC_THIRD_ORDER_INTEGRAL_KINDS static)
 if(DCARC_THIRD_ORDER_INTEGRAL_SHARED)

@@ -6,7 +6,7 @@ CC ?= cc
 AR ?= ar
 CFLAGS ?= -O2
 WARN = -std=c99 -Wall -Wextra -pedantic
-SRCS = dcarc_third_order_integral.c dcarc_third_order_integral__kernel.c
+SRCS = dcarc_third_order_integral.c
 OBJS = $(SRCS:.c=.o)
 
 .PHONY: all clean

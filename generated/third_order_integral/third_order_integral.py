@@ -43,7 +43,7 @@ COMMAND = "u"  # the name of u, the output (the input of the plant)
 PARAMETERS = ['a', 'b', 'g']
 SPEC_SHA256 = "609525d48754f896b4300a1dac5c0064dff8df1506af11f1a689f5093eba24c5"
 TABLE_ROWS = 0
-SOURCES = ['dcarc_third_order_integral.c', 'dcarc_third_order_integral__kernel.c']
+SOURCES = ['dcarc_third_order_integral.c']
 STATUS = {0: "OK", 1: "ERR_NULL", 2: "ERR_INPUT", 3: "ERR_NUMERIC", 4: "ERR_RANGE",
           5: "ERR_IMPLAUSIBLE", 6: "ERR_UNINIT"}
 FLAGS = {"OUT_OF_DOMAIN": 1, "OUT_OF_TIME": 2, "SATURATED": 4}
