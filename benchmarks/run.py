@@ -720,7 +720,8 @@ def side_by_side_md(sbs: dict) -> list:
     if not sbs:
         return []
     L = ["", "### Generated step vs hand-written law (same maths, no checks)", "",
-         "x86-64: ns per call (gcc -O2, double), the two interleaved in one process, "
+         "x86-64: ns per call (gcc -O2, double), the two alternating in blocks of 2048 "
+         "steps in one process, "
          "median (min–max) over the repetitions; the ratio is the median of the per-"
          "repetition ratios. Cortex-M4F: instructions per `step` (emulated, gcc -O2, single "
          "precision), median over the steps along the reference (deterministic).", "",
@@ -741,36 +742,36 @@ def side_by_side_md(sbs: dict) -> list:
     parts = [(k, v["m4_single"]["by_function"]) for k, v in sbs.items()
              if "by_function" in v.get("m4_single", {})]
     if parts:
-        L += ["", "Where the generated step's M4F instructions go (median step):", "",
+        L += ["", "Where the generated step's M4F instructions go (median step), counted on a "
+              "build that keeps the law out of line (`-DDCARC_<NAME>_NOINLINE`) so that its "
+              "instructions can be told apart; the shipped build inlines it, which saves the "
+              "call, its eight pointer arguments and the copies of its results:", "",
               "| law | API function (checks, state) | kernel (the law) | libm | hand law "
               "(law + libm) |", "|---|---|---|---|---|"]
         for k, bf in parts:
             L.append(f"| {k} | {bf['api']:g} | {bf['kernel']:g} | {bf['libm']:g} | "
                      f"{bf['hand_law']:g} + {bf['hand_libm']:g} |")
-        L += ["", "The kernel does the law's maths in no more instructions than the "
-              "hand-written law (libm alike); the difference is the API function: NULL "
-              "pointers, the state's magic, one range comparison per input (x against the "
-              "domain, yd against its plausibility limits, t against the time window), the "
-              "rate check, u finite, and the state update of the contract (θ̂, the last x, "
-              "t, k, the flags, the step count), about the same number of instructions "
-              "whatever the law."]
-        for k, v in sbs.items():
-            m4 = v.get("m4_single")
-            if m4 and m4["ratio"] > v["target_m4"]:
-                allowed = v["target_m4"] * m4["hand"]["median"]
-                L.append(f"For {k} the ×{v['target_m4']} target would leave "
-                         f"{allowed - m4['hand']['median']:.0f} instructions for all of that; "
-                         f"the step takes {m4['generated']['median'] - allowed:.0f} more "
-                         f"({m4['ratio']:.2f}×): not reachable without dropping a documented "
-                         "check or field of the state. A law with more maths (the "
-                         "trigonometric one) meets it.")
-        extra = [(k, v["x86"]["generated_instructions"] - v["x86"]["hand_instructions"])
-                 for k, v in sbs.items() if "generated_instructions" in v["x86"]]
-        if extra:
-            L.append("On x86-64 the API function costs "
-                     + ", ".join(f"{n:.0f} instructions ({k})" for k, n in extra)
-                     + " per step (callgrind), so neither law reaches ×1.15 there either; the "
-                     "timed ratios carry the noise of a shared machine.")
+        L += ["", "The kernel does the law's maths in fewer instructions than the "
+              "hand-written law (libm alike); the rest is the API function: NULL pointers, "
+              "the state's magic, one range comparison per input (x against the domain, yd "
+              "against its plausibility limits, t against the time window), the rate check, "
+              "u finite (left out in double precision where interval arithmetic proves it), "
+              "and the state update of the contract (θ̂, the last x, t, the flags, the step "
+              "count), about the same number of instructions whatever the law."]
+    for k, v in sbs.items():
+        m4, x = v.get("m4_single"), v["x86"]
+        if m4 and m4["ratio"] > v["target_m4"]:
+            L.append(f"{k}: the M4F ratio {m4['ratio']:.2f} misses ×{v['target_m4']}.")
+        if x["ratio"]["median"] > v["target_x86"]:
+            L.append(f"{k}: the x86-64 ratio {x['ratio']['median']:.2f} misses "
+                     f"×{v['target_x86']} (timed on a machine shared with other work: see the "
+                     "load average above; callgrind's instruction ratio is deterministic).")
+    if all(v["x86"]["ratio"]["median"] <= v["target_x86"] and
+           v.get("m4_single", {}).get("ratio", 0) <= v["target_m4"] for v in sbs.values()):
+        L.append("Both laws meet both targets. The timed x86-64 ratio is below the "
+                 "instruction ratio: the checks and the state update run beside the law's "
+                 "chain of dependent operations (tanh, then the products), not after "
+                 "it.")
     return L
 
 
@@ -920,9 +921,10 @@ What each figure means:
   NaN/Inf, plausibility, rate, time window, output finiteness) and none of its
   bookkeeping (flags, last sample, step count), checked to give the generated u
   first. x86-64: ns per call over the same 2048 inputs along the reference, the
-  two interleaved in one process (the ratio is the median of the per-repetition
-  ratios); Cortex-M4F: instructions per `step` in the emulator, single precision,
-  split by where they run (the API function with its checks, the kernel, libm).
+  two alternating in blocks of 2048 steps in one process (the ratio is the median of
+  the per-repetition ratios); Cortex-M4F: instructions per `step` in the emulator,
+  single precision, and, on a build with the law kept out of line, split by where they
+  run (the API function with its checks, the kernel, libm).
   Targets: ×1.15 on x86-64, ×1.3 on the M4F.
 - **Python driver**: µs per call of the generated ctypes driver (`step`,
   `step_k`: preallocated argument buffers, no argtypes conversion) and ns per
@@ -953,8 +955,8 @@ What each figure means:
   (double, -O2). No hardware DWT counts: this machine has no Cortex-M board.
 - **Footprint**: text/data/bss of each generated controller for Cortex-M4
   (`-Os`, hard float), double and single precision, the stack of `step`
-  (its frame plus the kernel's and the largest helper's, from
-  `-fstack-usage`), and any soft-double helpers the object needs.
+  (its frame, the law inlined into it, plus the largest frame of what it calls,
+  from `-fstack-usage`), and any soft-double helpers the object needs.
 
 ## Latest results
 
