@@ -85,6 +85,17 @@ def test_generate_into_a_file_is_refused_as_the_cli_refuses_it(first_order, tmp_
     assert res.exit_code == 2 and f"{f}: it is not a folder (-o/--out)" in res.output
 
 
+@pytest.mark.parametrize("clock", [0, -1.0, float("nan"), float("inf")])
+def test_generate_clock_is_checked_without_footprint_too(first_order, clock, tmp_path):
+    """The command line refuses such a --clock; the API refuses it whether or not
+    footprint would use it, and writes nothing."""
+    msg = _raises(ValueError, "clock",
+                  lambda: dcarc_gen.generate(first_order, tmp_path, clock=clock))
+    assert "finite number > 0" in msg
+    assert not list(tmp_path.iterdir())
+    _raises(TypeError, "clock", lambda: dcarc_gen.generate(first_order, tmp_path, clock="1e8"))
+
+
 def test_design_rejects_other_types():
     for bad in (123, None, 1.5, [1]):
         msg = _raises(TypeError, "spec", lambda bad=bad: dcarc_gen.design(bad))

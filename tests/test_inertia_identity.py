@@ -199,3 +199,16 @@ def test_spec_defaults_and_schema():
     assert "inertia" in schema["$defs"]["Plant"]["properties"]
     assert set(schema["$defs"]["Inertia"]["properties"]) == {"name", "min", "max", "initial",
                                                              "nominal"}
+
+
+def test_n1_report_has_no_infinite_x_xi_term():
+    """n = 1 without a compensator has no x_ξ: the report gives λ_V = 2k_ξ/M_max alone
+    (it printed "(λ_min(Q_ξ) − k_0)/λ_max(P_ξ) = inf")."""
+    from dcarc_gen.design.report import design_text
+
+    d = design_of(inertia_spec(1, "none", "dcarc", "quadratic"))
+    text = design_text(d) + "\n".join(d.certificate)
+    assert "= inf" not in text and "{inf," not in text
+    k_xi, inertia = d.spec.controller.k_xi, d.spec.plant.inertia
+    assert f"λ_V = 2k_ξ/{inertia.name}_max = {2 * k_xi / inertia.max:.6g}" in text
+    assert d.lambda_V == pytest.approx(2 * k_xi / inertia.max)

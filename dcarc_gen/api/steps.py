@@ -345,6 +345,7 @@ def generate(design: Design | Spec | PathLike, out: PathLike, precision: str = "
     if not isinstance(out, (str, os.PathLike)):
         raise ArgumentTypeError("out", f"expected a folder path, got {type(out).__name__}")
     writable_folder(out, "out")
+    clock = positive(clock, "clock")  # checked whether or not footprint uses it
     design = as_design(design)
     config = CConfig(precision=precision, table_end=table, footprint=footprint, clock=clock,
                      fmu=fmu, misra=misra)

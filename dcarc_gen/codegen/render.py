@@ -426,15 +426,20 @@ def float32_notes(d: Design) -> list[str]:
     return notes
 
 
+def _write_c(files: dict[str, bytes], folder: Path) -> Path:
+    """The C sources and headers of rendered ``files`` written into ``folder``."""
+    for k, v in files.items():
+        if k.endswith((".c", ".h")):
+            (folder / k).write_bytes(v)
+    return folder
+
+
 def measure_footprint(files: dict[str, bytes], name: str) -> dict[str, Any]:
     """text/data/bss (arm-none-eabi-size) and the stack of step (-fstack-usage), Cortex-M4."""
     for tool in ARM_TOOLS:
         require_tool(tool, ARM_HINT, "--footprint")
     with tempfile.TemporaryDirectory() as tmp_name:
-        tmp = Path(tmp_name)
-        for k, v in files.items():
-            if k.endswith((".c", ".h")):
-                (tmp / k).write_bytes(v)
+        tmp = _write_c(files, Path(tmp_name))
         objs = []
         for src in sorted(tmp.glob("*.c")):
             obj = tmp / (src.stem + ".o")
@@ -488,9 +493,7 @@ def measure_emulated(files: dict[str, bytes], name: str, precision: str, clock: 
     with tempfile.TemporaryDirectory() as tmp_name:
         folder = Path(tmp_name) / name
         folder.mkdir()
-        for k, v in files.items():
-            if k.endswith((".c", ".h")):
-                (folder / k).write_bytes(v)
+        _write_c(files, folder)
         x0, yd0, xs = emulate.reference_inputs(folder, precision, EMULATED_STEPS)
         r = emulate.profile(folder, precision, x0, yd0, xs)
     rate = emulate.largest_rate(r["cycles"]["max_high"], clock)

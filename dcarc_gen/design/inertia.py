@@ -16,6 +16,8 @@ on ξ is divided by the true θ_0 (light load critical).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -183,7 +185,10 @@ def certificate_line(terms: InertiaTerms, lam: float, lambda_V_x: float, k_xi: f
             f"{terms.extra_delta_x:.6g} to δ_x and {terms.extra_delta_xi:.6g} to δ_ξ [32]")
     return (f"unknown inertia {terms.name} ∈ [{terms.minimum:g}, {terms.maximum:g}] "
             f"(theory §10): " + ("held fixed in theta_hat[0] (DRC, Γ = 0)" if terms.law == "drc"
-                                 else "estimated as theta_hat[0]") + f"; {what}; V = ½x_ξᵀP_ξx_ξ + "
-            f"½{terms.name}ξ², λ_V = min{{{lambda_V_x:.6g}, 2k_ξ/{terms.name}_max = "
-            f"{2 * k_xi / terms.maximum:.6g}}} = {lam:.6g}; the sampled loop's gain on ξ is "
-            f"divided by {terms.name}_min = {terms.minimum:g}.")
+                                 else "estimated as theta_hat[0]") + f"; {what}; "
+            + (f"V = ½x_ξᵀP_ξx_ξ + ½{terms.name}ξ², λ_V = min{{{lambda_V_x:.6g}, 2k_ξ/"
+               f"{terms.name}_max = {2 * k_xi / terms.maximum:.6g}}} = {lam:.6g}"
+               if math.isfinite(lambda_V_x) else
+               f"V = ½{terms.name}ξ² (n = 1, no x_ξ), λ_V = 2k_ξ/{terms.name}_max = {lam:.6g}")
+            + f"; the sampled loop's gain on ξ is divided by {terms.name}_min = "
+            f"{terms.minimum:g}.")

@@ -311,9 +311,15 @@ def design_text(d: Design) -> str:
         w(f"  λ_V = {d.lambda_V:.6g}   final bound on V: ε/λ_V = {d.final_bound:.6g}")
         if inertia is not None:
             q = inertia.name
-            w(f"  with V = ½x_ξᵀP_ξx_ξ + ½{q}ξ²: λ_V = min{{(λ_min(Q_ξ) − k_0)/λ_max(P_ξ) = "
-              f"{lin.lambda_V_x:.6g}, 2k_ξ/{q}_max = {2 * c.k_xi / inertia.maximum:.6g}}}; "
-              f"|e_1| from V with ½{q}ξ² ≥ ½{q}_min ξ²")
+            if np.isfinite(lin.lambda_V_x):
+                w(f"  with V = ½x_ξᵀP_ξx_ξ + ½{q}ξ²: λ_V = min{{(λ_min(Q_ξ) − k_0)/"
+                  f"λ_max(P_ξ) = {lin.lambda_V_x:.6g}, 2k_ξ/{q}_max = "
+                  f"{2 * c.k_xi / inertia.maximum:.6g}}}; |e_1| from V with ½{q}ξ² ≥ "
+                  f"½{q}_min ξ²")
+            else:  # n = 1 without compensator: no x_ξ
+                w(f"  with V = ½{q}ξ² (no x_ξ): λ_V = 2k_ξ/{q}_max = "
+                  f"{2 * c.k_xi / inertia.maximum:.6g}; |e_1| from V with ½{q}ξ² ≥ "
+                  f"½{q}_min ξ²")
             if d.law != "arc" and lin.m:
                 w(f"  mismatch ({q} − {q}_n)·m, m = K_x x_ξ + K_ξ ξ: ‖K_x‖ = "
                   f"{np.linalg.norm(inertia.K_x):.6g}, |K_ξ| = {abs(inertia.K_xi):.6g}; "
