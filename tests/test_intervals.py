@@ -63,6 +63,21 @@ def test_min_derivative_is_bounded():
     assert 1.0 <= bound_abs(IntervalProgram(g, SYMS), BOX) <= 1.0 + 1e-12
 
 
+def test_a_pair_of_comparisons_is_told_by_the_values_compared_not_the_slots():
+    """(x <= y) + (y <= x - 10) is 0 at x = 1, y = 0, so 1/(it) is unbounded over the box.
+    CasADi writes x - 10 into x's work slot between the two comparisons: a pair told by
+    slot numbers took it for (x <= y) + (y <= x), always in [1, 2], and bounded 1/(it) by
+    1 (unsound)."""
+    for e in (1 / ((X <= Y) + (Y <= (X - 10))), 1 / ((X <= Y) + (Y <= X * 1.0 - 10))):
+        f = ca.Function("f", [ca.vertcat(X, Y)], [e])
+        slots = [list(f.instruction_output(k))[0] for k in range(f.n_instructions())]
+        assert len(slots) > len(set(slots))  # a slot is written twice
+        assert bound_abs(IntervalProgram(e, SYMS), {"x": (0.0, 2.0), "y": (-1.0, 1.0),
+                                                    "t": (0.0, 1.0)}) == np.inf
+    f_ok = 1 / ((X <= Y) + (Y <= X))                  # the real pair is still recognised
+    assert bound_abs(IntervalProgram(f_ok, SYMS), BOX) <= 1.0 + 1e-12
+
+
 def test_sign_is_a_jump_in_its_argument_only():
     prog = IntervalProgram(ca.sign(X * T) + Y, SYMS)
     assert prog.jumps == {"x", "t"}

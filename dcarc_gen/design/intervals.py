@@ -424,7 +424,16 @@ class IntervalProgram:
         """Number of (scalar) outputs."""
         prog: list[_Instr] = []
         deps: dict[int, int] = {}          # work slot -> bit mask of the symbols it uses
-        cmp_of: dict[int, tuple[int, int, int]] = {}
+        # slot -> (op, p, q) of the comparison (p <= q) it holds, p and q naming the values
+        # compared as (slot, version): a slot's version counts the writes to it, so that a
+        # pair is recognised by the values it compares, whatever the slots hold later
+        cmp_of: dict[int, tuple[int, tuple[int, int], tuple[int, int]]] = {}
+        version: dict[int, int] = {}
+
+        def written(slot: int) -> None:
+            cmp_of.pop(slot, None)
+            version[slot] = version.get(slot, 0) + 1
+
         jumps = 0                          # symbols that feed a sign (a jump)
         used = 0
         for k in range(f.n_instructions()):
@@ -438,7 +447,7 @@ class IntervalProgram:
                 prog.append((op, out[0], flat, -1, 0.0, False))
                 deps[out[0]] = 1 << flat
                 used |= 1 << flat
-                cmp_of.pop(out[0], None)
+                written(out[0])
                 continue
             if op == ca.OP_OUTPUT:
                 prog.append((op, out[1], ins[0], -1, 0.0, False))
@@ -446,7 +455,7 @@ class IntervalProgram:
             if op == ca.OP_CONST:
                 prog.append((op, out[0], -1, -1, float(f.instruction_constant(k)), False))
                 deps[out[0]] = 0
-                cmp_of.pop(out[0], None)
+                written(out[0])
                 continue
             if op not in _UNARY and op not in _BINARY:
                 raise Unsupported(f"operation '{_OP_NAMES.get(op, op)}'")
@@ -461,10 +470,10 @@ class IntervalProgram:
                 pair = cmp_of[a][0] == cmp_of[b][0] == ca.OP_LE and (p1, q1) == (q2, p2)
             prog.append((op, out[0], a, b, 0.0, pair))
             deps[out[0]] = mask
+            read = (a, version.get(a, 0)), (b, version.get(b, 0))  # before the write below
+            written(out[0])
             if op == ca.OP_LE:
-                cmp_of[out[0]] = (op, a, b)
-            else:
-                cmp_of.pop(out[0], None)
+                cmp_of[out[0]] = (op, *read)
         self._prog = prog
         self._names = names
         self.depends = tuple(sorted(n for i, n in enumerate(names) if used >> i & 1))
