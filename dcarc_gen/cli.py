@@ -275,6 +275,9 @@ def simulate(spec, scenarios_file, runs, duration, jobs, backend, out_dir, seed,
     """
     if scheduler is not None and runs is None:
         raise click.UsageError("--scheduler runs a Monte Carlo campaign: give --runs N")
+    if scheduler is not None and jobs is not None:
+        raise click.UsageError("--jobs sets the local pool's processes; with --scheduler the "
+                               "cluster's workers run the campaign")
     if runs is not None and backend != "c":
         raise click.UsageError("--runs (Monte Carlo) runs the compiled C controller; "
                                "--backend python is for scenario runs")

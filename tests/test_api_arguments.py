@@ -96,6 +96,17 @@ def test_generate_clock_is_checked_without_footprint_too(first_order, clock, tmp
     _raises(TypeError, "clock", lambda: dcarc_gen.generate(first_order, tmp_path, clock="1e8"))
 
 
+def test_jobs_and_a_scheduler_are_refused_together(first_order):
+    """--jobs was silently ignored beside --scheduler (the cluster's workers run the
+    campaign): both the API and the command line refuse the pair, before any work."""
+    msg = _raises(ValueError, "jobs", lambda: dcarc_gen.simulate(
+        first_order, runs=2, jobs=2, scheduler="tcp://127.0.0.1:1"))
+    assert "cluster" in msg
+    res = CliRunner().invoke(main, ["simulate", "first_order", "--runs", "2", "--jobs", "2",
+                                    "--scheduler", "tcp://127.0.0.1:1"])
+    assert res.exit_code == 2 and "--jobs sets the local pool" in res.output
+
+
 def test_design_rejects_other_types():
     for bad in (123, None, 1.5, [1]):
         msg = _raises(TypeError, "spec", lambda bad=bad: dcarc_gen.design(bad))

@@ -440,6 +440,10 @@ def simulate(design: Design | Spec | PathLike, scenarios: Any = None, backend: s
     out_dir = Path(out) if out is not None else None
     if scheduler is not None and runs is None:
         raise ArgumentError("scheduler", "runs a Monte Carlo campaign: give runs=N")
+    if scheduler is not None and jobs is not None:
+        raise ArgumentError("jobs", "sets the local pool's processes; with scheduler= the "
+                            "cluster's workers run the campaign (start them with as many "
+                            "threads or processes as wanted)")
     if runs is not None:
         runs = count(runs, "runs", 1, MAX_RUNS)
         duration = positive(duration, "duration")
