@@ -134,7 +134,8 @@ def test_prototypes_and_kernels_spell_dcarc_real(folders, prec):
             code = code.replace(f"typedef {'double' if prec == 'double' else 'float'} "
                                 "dcarc_real;", "")
             assert not re.search(r"\b(double|float)\b", code), (stem, name)
-        decls = re.findall(r"void (dcarc_\w+__k_\w+)\(([^)]*)\)\n\{", files[f"dcarc_{stem}__kernel.h"])
+        decls = re.findall(r"void (dcarc_\w+__k_\w+)\(([^)]*)\)\n\{",
+                           files[f"dcarc_{stem}__kernel.h"])
         assert len(decls) >= 3
         assert all("dcarc_real" in args for _, args in decls)
 

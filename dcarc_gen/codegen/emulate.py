@@ -121,7 +121,8 @@ def build_elf(folder: Path, out: Path, target: str = "m4f",
     elf = out / f"{name}.elf"
     sources = sorted(str(p) for p in folder.glob("*.c"))
     subprocess.run(["arm-none-eabi-gcc", *TARGETS[target], "-std=c99", "-I", str(folder),
-                    *(f"-D{v}" for v in defines), "-nostartfiles", "-specs=nosys.specs", "-Wl,-e,_start",
+                    *(f"-D{v}" for v in defines), "-nostartfiles", "-specs=nosys.specs",
+                    "-Wl,-e,_start",
                     str(harness), *sources, "-lm", "-o", str(elf)],
                    check=True, capture_output=True, text=True)
     return elf

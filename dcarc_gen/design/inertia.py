@@ -17,7 +17,6 @@ on ξ is divided by the true θ_0 (light load critical).
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 

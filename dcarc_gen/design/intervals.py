@@ -391,7 +391,8 @@ class IntervalProgram:
         parts, at = [], 0
         for i in range(f.n_in()):
             n = int(f.nnz_in(i))
-            parts.append(ca.reshape(v[at:at + n], f.sparsity_in(i)) if n else ca.SX(f.sparsity_in(i)))
+            sp = f.sparsity_in(i)
+            parts.append(ca.reshape(v[at:at + n], sp) if n else ca.SX(sp))
             at += n
         j = f.name_out().index(output)
         self._function = ca.Function("iv", [v], [ca.densify(f.call(parts)[j])])  # value_at
