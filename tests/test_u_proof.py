@@ -95,6 +95,9 @@ def test_the_check_is_left_out_exactly_where_proved(spec, precision, proved, tmp
     d, folder = generate_into(spec, tmp_path, precision)
     text = (folder / f"dcarc_{d.name}.c").read_text()
     assert ("isfinite(u_new)" not in text) == proved
+    readme = " ".join((folder / "README.md").read_text().split())
+    assert ("After the law, u needs no finiteness check" in readme) == proved
+    assert ("After the law, u is checked for finiteness" in readme) == (not proved)
     if proved:
         assert text.count("u by interval arithmetic over the law") == 2
 

@@ -571,6 +571,32 @@ def _u_proofs(d: Design, prec: CPrecision, lim: Limits, theta_clamped: bool,
     return u_proofs(d, prec, lim, laws, theta_clamped, (lo - pad, hi + pad), table)
 
 
+def _output_checks_text(d: Design, prec: CPrecision, checks: dict[str, Any],
+                        table: bool) -> str:
+    """The README's paragraph on what is checked after the law (u, θ̂, x_c), wrapped."""
+    proof = checks["u_proof"]
+    where = ("x and y_d within their plausibility limits, θ̂ in its box"
+             + ("; step_k: the table's rows" if table else
+                "" if d.model.envelope is not None else
+                "; step_k: the reference over the time window"))
+    if proof["step"] and proof["step_k"]:
+        u = ("u needs no finiteness check: interval arithmetic over the printed law proves "
+             f"it finite for every input the checks accept ({where})")
+    elif proof["step"]:
+        u = ("u needs no finiteness check in `step` (interval arithmetic over the printed law "
+             "proves it finite for every input the checks accept); `step_k` checks it (its "
+             "y_d is not proved inside the plausibility limits)")
+    elif prec.name == "single":
+        u = ("u is checked for finiteness (`ERR_NUMERIC`): the proof that leaves the check "
+             "out holds doubles' rounding, not floats'")
+    else:
+        u = ("u is checked for finiteness (`ERR_NUMERIC`): interval arithmetic over the law "
+             "does not prove it finite for the inputs the checks accept")
+    theta = "θ̂ is clamped by the projection" if not checks["theta_checked"] else "θ̂ is checked"
+    text = f"After the law, {u}; {theta}" + ("; x_c is checked." if d.n_c else ".")
+    return "\n".join(textwrap.wrap(text, 92, break_on_hyphens=False))
+
+
 def _time_text(d: Design, prec: CPrecision, tm: TimeModel) -> dict[str, Any]:
     """What the header says about time in this precision (ulp growth, t += T stall)."""
     T = d.sample_time
@@ -644,6 +670,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     checks = check_context(d, prec, lim, kernels, dom_lo, dom_hi)
     checks["u_proof"] = _u_proofs(d, prec, lim, not checks["theta_checked"], table, tm,
                                   diag_src)
+    checks["output_checks_text"] = _output_checks_text(d, prec, checks, table is not None)
     diag = print_function(diag_src.function, kernel_name(d, "control_diag"), prec, diag_src.doc,
                           SCALARS | {f.name for f in diag_fields(d) if f.size == 1})
 
