@@ -473,13 +473,15 @@ def bench_float_printer(work) -> dict:
 
 
 EMULATED_TARGETS = (("m4f", "single"), ("m4f", "double"), ("m0plus", "single"))
+EMULATED_CLOCK = {"m4f": 168e6, "m0plus": 48e6}  # a typical part of each core
 
 
 def bench_emulated(work, n_steps, examples=None) -> dict:
     """Issue 15: instructions per step_k (min/median/max) on an emulated Cortex-M4F (single
     and double precision) and Cortex-M0+ (single, soft float), along the reference
-    (dcarc_gen.codegen.emulate), the estimated Cortex-M4 cycles (M4F only: the cycle table
-    is the M4's) and the largest sample rate at 168 MHz with a 50 % CPU budget."""
+    (dcarc_gen.codegen.emulate), the estimated cycles (each core's own per-class table) and
+    the largest sample rate with a 50 % CPU budget at a typical clock of each core
+    (:data:`EMULATED_CLOCK`)."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return ARM_MISSING
     from dcarc_gen.codegen.emulate import largest_rate, profile, reference_inputs
@@ -497,10 +499,10 @@ def bench_emulated(work, n_steps, examples=None) -> dict:
             if r["init_rc"] != 0 or bad:
                 raise RuntimeError(f"{p.stem} {target} {precision}: emulated init rc "
                                    f"{r['init_rc']}, {bad} failed steps")
-            row = {k: r[k] for k in ("steps", "init_instructions", "instructions", "mix")}
-            if target == "m4f":
-                row["cycles"] = r["cycles"]
-                row["rate_168mhz_hz"] = largest_rate(r["cycles"]["max_high"])
+            row = {k: r[k] for k in ("steps", "init_instructions", "instructions", "mix",
+                                     "cycles")}
+            row["clock_hz"] = EMULATED_CLOCK[target]
+            row["rate_hz"] = largest_rate(r["cycles"]["max_high"], EMULATED_CLOCK[target])
             out[f"{p.stem}/{target}/{precision}"] = row
     return out
 
@@ -692,24 +694,26 @@ def markdown(res: dict) -> str:
     em = res.get("emulated", {})
     L += ["", "### Instructions per step on emulated Cortex-M (unicorn, -O2)", "",
           "M4F: hard single-precision FPU (double runs in software); M0+: soft float. Cycles "
-          "are estimated for the M4 only (per-class table of the Technical Reference Manual, "
-          "zero-wait memory); the rate is the largest sample rate at 168 MHz with a 50 % CPU "
-          "budget from the slowest step's high estimate.", ""]
+          "are estimated from each core's per-class table of its Technical Reference Manual "
+          "(zero-wait memory; the M0+'s low figure with the single-cycle multiplier, its high "
+          "one with the 32-cycle one); the rate is the largest sample rate with a 50 % CPU "
+          "budget from the slowest step's high estimate, at 168 MHz (M4F) or 48 MHz (M0+).",
+          ""]
     if "skipped" in em:
         L.append(em["skipped"])
     elif em:
         x86 = res.get("x86_step_k", {})
         L += ["| controller | steps | instructions min / median / max | est. cycles median "
-              "(low–high) | rate at 168 MHz, 50 % | x86-64 step_k [ns], double |",
+              "(low–high) | largest rate, 50 % of the clock | x86-64 step_k [ns], double |",
               "|---|---|---|---|---|---|"]
         for k, v in em.items():
             xs_ = x86.get(k.split("/")[0])
             x86_txt = f"{xs_['median']:.3g} ({xs_['min']:.3g}–{xs_['max']:.3g})" if xs_ else "n/a"
             i, c = v["instructions"], v.get("cycles")
             cyc = (f"{c['median']:g} ({c['median_step_low']}–{c['median_step_high']})"
-                   if c else "n/a (no M0+ table)")
-            rate = (f"{v['rate_168mhz_hz'] / 1e3:.4g} kHz" if "rate_168mhz_hz" in v
-                    else "n/a")
+                   if c else "n/a")
+            rate = (f"{v['rate_hz'] / 1e3:.4g} kHz at {v['clock_hz'] / 1e6:g} MHz"
+                    if "rate_hz" in v else "n/a")
             L.append(f"| {k} | {v['steps']} | {i['min']} / {i['median']:g} / {i['max']} | "
                      f"{cyc} | {rate} | {x86_txt} |")
     return "\n".join(L) + "\n"
@@ -949,10 +953,11 @@ What each figure means:
 - **Emulated Cortex-M**: instructions per `step_k` of every example on a Cortex-M4F
   (single and double precision) and a Cortex-M0+ (soft float), built with
   arm-none-eabi-gcc -O2 and run in the unicorn CPU emulator along the reference
-  (`dcarc_gen.codegen.emulate`), with estimated M4 cycles from the Technical
-  Reference Manual's per-class timings and the largest sample rate at 168 MHz with
-  half the CPU, and beside them ns per `step_k` of the same controller on x86-64
-  (double, -O2). No hardware DWT counts: this machine has no Cortex-M board.
+  (`dcarc_gen.codegen.emulate`), with estimated cycles from each core's Technical
+  Reference Manual per-class timings and the largest sample rate with half the CPU
+  at 168 MHz (M4F) or 48 MHz (M0+), and beside them ns per `step_k` of the same
+  controller on x86-64 (double, -O2). No hardware DWT counts: this machine has no
+  Cortex-M board.
 - **Footprint**: text/data/bss of each generated controller for Cortex-M4
   (`-Os`, hard float), double and single precision, the stack of `step`
   (its frame, the law inlined into it, plus the largest frame of what it calls,
