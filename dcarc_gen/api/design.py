@@ -7,6 +7,7 @@ generated folder holds a copy with its SHA-256).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -137,7 +138,12 @@ def _sorted_poles(d: CoreDesign) -> np.ndarray:
                     dtype=complex)
 
 
-_FROM_CORE = {
+def _lin_array(k: str) -> Callable[[Any], np.ndarray]:
+    """The matrix ``k`` of a design's linear part, as an array."""
+    return lambda d: _array(getattr(d.lin, k))
+
+
+_FROM_CORE: dict[str, Callable[[Any], Any]] = {
     "name": lambda d: d.name, "law": lambda d: d.law, "n": lambda d: d.n,
     "n_c": lambda d: d.n_c, "n_p": lambda d: d.n_p, "nx": lambda d: d.nx,
     "nyd": lambda d: d.nyd,
@@ -146,7 +152,7 @@ _FROM_CORE = {
     "sample_time": lambda d: float(d.sample_time),
     "theta_min": lambda d: _array(d.theta_min), "theta_max": lambda d: _array(d.theta_max),
     "theta0": lambda d: _array(d.theta0), "gamma": lambda d: _array(d.adaptation.gamma),
-    **{k: (lambda d, k=k: _array(getattr(d.lin, k))) for k in
+    **{k: _lin_array(k) for k in
        ("L_xi", "A_c", "B_c", "C_c", "A_xi", "B_xi", "C_xi", "C_e", "Q_xi", "P_xi")},
     "poles": _sorted_poles,
     "k0": lambda d: float(d.lin.k0), "k_xi": lambda d: float(d.spec.controller.k_xi),

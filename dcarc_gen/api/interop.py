@@ -131,7 +131,9 @@ def scenario_of(design: Design, scenario: Any) -> Any:
     from dcarc_gen.spec.scenario import Scenario
 
     if scenario is None:
-        return Scenario(name="nominal", theta="initial")
+        # ignore[call-arg]: Scenario's defaults are Field(default, ..) positionally, which
+        # mypy does not read as defaults without the pydantic plugin
+        return Scenario(name="nominal", theta="initial")  # type: ignore[call-arg]
     if isinstance(scenario, Scenario):
         return scenario
     from dcarc_gen.api.steps import load_scenarios

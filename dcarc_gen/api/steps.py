@@ -13,7 +13,7 @@ import operator
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from dcarc_gen.api.design import Design
 from dcarc_gen.api.results import Comparison, Run, Simulation, Tuning
@@ -235,10 +235,11 @@ def load_scenarios(source: PathLike | Sequence[Scenario | Mapping[str, Any]],
     if not all(isinstance(s, Scenario) for s in given):
         return validate([s.model_dump() if isinstance(s, Scenario) else dict(s)
                          for s in given], context=context)
-    problem = scenario_problem(given, context)
+    scenarios = cast("list[Scenario]", given)  # all Scenario (checked above)
+    problem = scenario_problem(scenarios, context)
     if problem is not None:
         raise SpecError(("scenarios",) + tuple(problem[0]), problem[1])
-    return given
+    return scenarios
 
 
 def design(spec: Spec | PathLike) -> Design:
@@ -468,7 +469,7 @@ def noise_setting(spec: Spec, noise: Mapping[str, float]) -> dict[str, float]:
     if not isinstance(noise, Mapping):
         raise ArgumentTypeError("noise", "expected a mapping of measured state to σ such as "
                                 f"{{'x2': 0.004}}, got {type(noise).__name__}")
-    states = list(spec.plant.states)
+    states = list(cast("list[str]", spec.plant.states))  # a validated spec lists them
     if spec.has_input_dynamics:
         states.append(spec.plant.input)
     out = {}
@@ -536,9 +537,12 @@ def compare(spec: Spec | Design | PathLike, gammas: Sequence[float] = (0.1, 1.0,
     duration = positive(duration, "duration")
     spec = as_spec(spec)
     checked = (noise_setting(spec, noise) or None) if noise is not None else None
-    width = spec.domain[spec.plant.states[0]]
-    base = Scenario(name="compare", theta="random", delta="random", duration=duration,
-                    initial_error=0.02 * (width[1] - width[0]), seed=3)
+    width = spec.domain[cast("list[str]", spec.plant.states)[0]]
+    # ignore[call-arg]: Scenario's defaults are Field(default, ..) positionally, which
+    # mypy does not read as defaults without the pydantic plugin
+    base = Scenario(  # type: ignore[call-arg]
+        name="compare", theta="random", delta="random", duration=duration,
+        initial_error=0.02 * (width[1] - width[0]), seed=3)
     outcome = run_compare(spec, base, scales, checked,
                           Path(out) if out is not None else None, runs)
     return Comparison(outcome.rows, summary_rows(outcome.rows), outcome.text,

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import cast
 
 import casadi as ca
 import numpy as np
@@ -38,7 +39,7 @@ class Candidate:
     """A point of the search, its margins and the numbers the report shows."""
 
     x: np.ndarray
-    margins: dict
+    margins: dict[str, float]
     e1: float
     gain: float          # max loop gain (ξ, and z_u with input dynamics; ÷ θ_0,min)
     lambda_V: float
@@ -50,7 +51,7 @@ class Candidate:
 
     @property
     def binding(self) -> str:
-        return min(self.margins, key=self.margins.get)
+        return min(self.margins, key=self.margins.__getitem__)
 
 
 @dataclass
@@ -78,7 +79,8 @@ def reference_room(spec: Spec, fx: FixedPart, samples: int = 2001) -> tuple[np.n
     n = spec.n
     names = list(fx.model.state_names)
     if fx.model.envelope is not None or spec.reference_envelope is not None:
-        env = spec.reference_envelope
+        # fx.model.envelope is set from spec.reference_envelope: both or neither
+        env = cast("list[tuple[float, float]]", spec.reference_envelope)
         lo_d = np.array([env[i][0] for i in range(n)], float)
         hi_d = np.array([env[i][1] for i in range(n)], float)
         x10 = 0.5 * (lo_d[0] + hi_d[0])
@@ -94,7 +96,7 @@ def reference_room(spec: Spec, fx: FixedPart, samples: int = 2001) -> tuple[np.n
 
 def initial_error_of(spec: Spec, room1: float, x10: float, requested: float | None) -> float:
     """The worst-case e_1(0) (:func:`dcarc_gen.tune.verify.worst_initial_error`)."""
-    lo, hi = (float(v) for v in spec.domain[spec.plant.states[0]])
+    lo, hi = (float(v) for v in spec.domain[cast("list[str]", spec.plant.states)[0]])
     e0 = requested if requested is not None else max(
         [0.02 * (hi - lo)] + [sc.initial_error for sc in spec.scenarios or []])
     return float(min(e0, max(0.5 * min(hi - x10, x10 - lo), 0.0)))

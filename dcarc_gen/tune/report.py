@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import math
+from typing import cast
 
 from dcarc_gen.spec.schema import Spec
 from dcarc_gen.tune.search import TuneResult
@@ -20,7 +21,7 @@ def tuned_yaml(original_text: str, result: TuneResult) -> str:
     ctrl = doc["controller"]
     searched = set(result.searched)
     if c.poles is not None and "omega" in searched:
-        ctrl["poles"] = [round(float(p), 6) for p in c.poles]
+        ctrl["poles"] = [round(float(cast(float, p)), 6) for p in c.poles]  # tuned: numbers
         if "l" in ctrl:
             del ctrl["l"]
         comp = ctrl.get("compensator")
@@ -96,7 +97,7 @@ def report_text(result: TuneResult, accuracy, rate, u_max) -> str:
                  f"{_per_min(result.spec)} {b.gain:.4g}")
     lines += _sim_lines("winner" if result.feasible else "best", result.sim, b.e1, u_max)
     if result.runner_up is not None:
-        lines.append(f"  runner-up: {_knobs_line(result.runner_up_spec)}; guaranteed "
+        lines.append(f"  runner-up: {_knobs_line(cast(Spec, result.runner_up_spec))}; guaranteed "
                      f"|e_1| ≤ {result.runner_up.e1:.4g}")
         lines += _sim_lines("runner-up", result.runner_up_sim, result.runner_up.e1, u_max)
     for values, why in result.rejected:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from typing import cast
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -274,7 +275,7 @@ def _finish(ctx, out: TuneResult, cands, accuracy, rate, u_max, verify, initial_
                 out.sample_time_reason = (
                     f"the step needs ≈ {out.cpu.cycles:.0f} cycles on the {cpu}: at "
                     f"{clock / 1e6:g} MHz with a 50 % budget the sample time must be at "
-                    f"least {1.0 / out.cpu.fastest_rate:.3g} s")
+                    f"least {1.0 / cast(float, out.cpu.fastest_rate):.3g} s")
                 return
         sim = closed_loop.check(d, u_max, initial_error) if verify else None
         if sim is not None and not sim.passed:
@@ -315,7 +316,7 @@ def _why_not(ctx, out: TuneResult, ev, cache, seed, maxiter, popsize, progress, 
         out.best_accuracy = min(c.e1 for c in ok2)
     else:
         rest = {k: v for k, v in c2.margins.items() if k != "accuracy"} or c2.margins
-        worst = min(rest, key=rest.get)
+        worst = min(rest, key=rest.__getitem__)
         out.best_accuracy_reason = (
             f"no searched design meets the other constraints at T = {T:g} s (closest: "
             f"'{worst}' at margin {rest[worst]:+.3f})")

@@ -73,8 +73,11 @@ def scenarios(d: Design, initial_error: float | None = None) -> list[Scenario]:
     e0 = worst_initial_error(d, initial_error)
     duration = min(CORNER_RUN, max(sc.duration for sc in base))
     ref = given[0].reference if given else None       # an envelope's trajectory
-    extra = [Scenario(name=f"tune-corner-{i}", theta=th, delta="random", duration=duration,
-                      initial_error=e0, seed=100 + i, reference=ref)
+    # ignore[call-arg]: Scenario's defaults are Field(default, ..) positionally, which
+    # mypy does not read as defaults without the pydantic plugin
+    extra = [Scenario(  # type: ignore[call-arg]
+                 name=f"tune-corner-{i}", theta=th, delta="random", duration=duration,
+                 initial_error=e0, seed=100 + i, reference=ref)
              for i, th in enumerate(corners(d))]
     return base + extra
 

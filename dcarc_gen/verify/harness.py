@@ -16,6 +16,7 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 import casadi as ca
 import numpy as np
@@ -41,10 +42,14 @@ def default_scenarios(d: Design) -> list[Scenario]:
     no_trajectory(d, "simulate")
     width = np.diff(d.spec.domain[d.model.state_names[0]])[0]
     e0 = 0.02 * float(width)
-    return [Scenario(name="nominal", theta="random", delta="random", duration=2.0,
-                     initial_error=e0, seed=1),
-            Scenario(name="no-delta", theta="random", delta=0.0, duration=10.0,
-                     initial_error=e0, seed=2)]
+    # ignore[call-arg]: Scenario's defaults are Field(default, ..) positionally, which
+    # mypy does not read as defaults without the pydantic plugin
+    return [Scenario(  # type: ignore[call-arg]
+                name="nominal", theta="random", delta="random", duration=2.0,
+                initial_error=e0, seed=1),
+            Scenario(  # type: ignore[call-arg]
+                name="no-delta", theta="random", delta=0.0, duration=10.0,
+                initial_error=e0, seed=2)]
 
 
 def no_trajectory(d: Design, what: str) -> None:
@@ -257,9 +262,12 @@ def monte_carlo(d: Design, runs: int, duration: float = 2.0, jobs: int | None = 
     lib = simulate.build_simulator(d, (None, None) if d.backstepping is not None else None)
     width = float(np.diff(d.spec.domain[d.model.state_names[0]])[0])
     rng = np.random.default_rng([seed, 104729])
-    tasks = [(Scenario(name="mc", theta="random", delta="random", duration=duration,
-                       initial_error=float(rng.uniform(0.0, 0.02 * width)),
-                       seed=seed).model_dump_json(), i) for i in range(runs)]
+    # ignore[call-arg]: Scenario's defaults are Field(default, ..) positionally, which
+    # mypy does not read as defaults without the pydantic plugin
+    tasks = [(Scenario(  # type: ignore[call-arg]
+                  name="mc", theta="random", delta="random", duration=duration,
+                  initial_error=float(rng.uniform(0.0, 0.02 * width)),
+                  seed=seed).model_dump_json(), i) for i in range(runs)]
     jobs = jobs or os.cpu_count() or 1
     results: list = [None] * runs
     bar = _progress(runs, progress)
@@ -528,7 +536,7 @@ def compare(spec: Spec, base: Scenario, gamma_scales=(0.1, 1.0, 10.0),
                                      "envelope: compare needs a trajectory, and its runs "
                                      "bring none (simulate the spec's scenarios instead)")
     if noise is None:
-        last = spec.plant.states[-1]
+        last = cast("list[str]", spec.plant.states)[-1]  # a validated spec lists them
         lo, hi = spec.domain[last]
         noise = {last: 2e-3 * (hi - lo)}
     gamma_scales = tuple(dict.fromkeys(float(g) for g in gamma_scales))  # each once

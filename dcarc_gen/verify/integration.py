@@ -80,7 +80,7 @@ def _lipschitz(design: Any) -> float | None:
     k = scenarios.N_DELTA_MODES
     for i in range(pd.numel()):
         kind = (i % (3 * k)) // k  # amplitude, frequency, phase of a family
-        box[f"pd{i}"] = ((-1.0, 1.0), tuple(scenarios.DELTA_OMEGA), (0.0, 2 * math.pi))[kind]
+        box[f"pd{i}"] = ((-1.0, 1.0), scenarios.DELTA_OMEGA, (0.0, 2 * math.pi))[kind]
     worst = 0.0
     for i in range(jac.size1()):
         row = 0.0

@@ -308,7 +308,7 @@ def evaluate(design: Design, rs: ResolvedScenario, log: RunLog) -> RunResult:
         violations.append(f"the state left the operating domain at t = {t[k]:.4g} s (the "
                           "bounds δ_φ and the gains hold only inside it)")
     noisy = rs.noisy
-    checks = {
+    checks: dict[str, tuple[bool | None, str]] = {
         "theta_hat_in_box": (in_box, "θ̂ stays in [θ_min, θ_max] (P1)"),
         "no_error_codes": (m["error_codes"] == 0, f"{m['error_codes']} steps returned an "
                            "error code"),

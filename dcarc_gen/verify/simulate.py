@@ -28,7 +28,7 @@ import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import casadi as ca
 import numpy as np
@@ -121,33 +121,36 @@ def plant_function(design: Design, delta_expr: Any, delta_u_expr: Any = None) ->
     """
     m = design.model
     t = m.t
-    bs = m.u is not None
-    xs = ca.vertcat(m.x, m.u) if bs else m.x
+    u = m.u
+    bs = u is not None
+    xs = ca.vertcat(m.x, u) if u is not None else m.x
     w = ca.SX.sym("w")
     inertia = design.inertia is not None
     theta = ca.SX.sym("theta", design.n_p)
     th = theta[1:] if inertia else theta
     pd = ca.SX.sym("pd", N_PD)
     syms = {"t": t, **{s: m.x[i] for i, s in enumerate(m.state_names)}}
-    if bs:
-        syms[design.spec.plant.input] = m.u
+    if u is not None:
+        syms[design.spec.plant.input] = u
     Delta = _user_delta(delta_expr, syms, "delta") + m.delta * _family(pd[:FAMILY_SIZE], t)
-    f = m.f0 + ca.dot(m.phi, th) + Delta + (m.u if bs else w)
+    f = m.f0 + ca.dot(m.phi, th) + Delta + (u if u is not None else w)
     if inertia:
         f = f / theta[0]
     xdot = ca.vertcat(m.x[1:], f) if m.n > 1 else f
     D_out, d_out = Delta, m.delta
     if bs:
+        # the model sets φ_u, f_u0 and δ_u together with u (input dynamics)
+        delta_u = cast(ca.SX, m.delta_u)
         Du = (_user_delta(delta_u_expr, syms, "delta_u")
-              + m.delta_u * _family(pd[FAMILY_SIZE:], t))
-        fu = m.fu0 + ca.dot(m.phi_u, theta) + Du + w
+              + delta_u * _family(pd[FAMILY_SIZE:], t))
+        fu = cast(ca.SX, m.fu0) + ca.dot(cast(ca.SX, m.phi_u), theta) + Du + w
         xdot = ca.vertcat(xdot, fu)
         # report whichever uncertainty is closer to its bound
         r1 = ca.fabs(Delta) / ca.fmax(m.delta, RATIO_FLOOR)
-        r2 = ca.fabs(Du) / ca.fmax(m.delta_u, RATIO_FLOOR)
+        r2 = ca.fabs(Du) / ca.fmax(delta_u, RATIO_FLOOR)
         pick = r2 > r1
         D_out = ca.if_else(pick, Du, Delta)
-        d_out = ca.if_else(pick, m.delta_u, m.delta)
+        d_out = ca.if_else(pick, delta_u, m.delta)
     return ca.Function("plant", [t, xs, w, theta, pd], [xdot, D_out, d_out],
                        ["t", "x", "u", "theta", "pd"], ["xdot", "Delta", "delta"])
 
