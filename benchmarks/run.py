@@ -473,7 +473,7 @@ def bench_float_printer(work) -> dict:
 
 
 EMULATED_TARGETS = (("m4f", "single"), ("m4f", "double"), ("m0plus", "single"))
-EMULATED_CLOCK = {"m4f": 168e6, "m0plus": 48e6}  # a typical part of each core
+M0PLUS_CLOCK = 48e6  # a typical Cortex-M0+ part (the M4F's: emulate.DEFAULT_CLOCK, 168 MHz)
 
 
 def bench_emulated(work, n_steps, examples=None) -> dict:
@@ -481,11 +481,12 @@ def bench_emulated(work, n_steps, examples=None) -> dict:
     and double precision) and Cortex-M0+ (single, soft float), along the reference
     (dcarc_gen.codegen.emulate), the estimated cycles (each core's own per-class table) and
     the largest sample rate with a 50 % CPU budget at a typical clock of each core
-    (:data:`EMULATED_CLOCK`)."""
+    (emulate.DEFAULT_CLOCK for the M4F, :data:`M0PLUS_CLOCK`)."""
     if shutil.which("arm-none-eabi-gcc") is None:
         return ARM_MISSING
-    from dcarc_gen.codegen.emulate import largest_rate, profile, reference_inputs
+    from dcarc_gen.codegen.emulate import DEFAULT_CLOCK, largest_rate, profile, reference_inputs
 
+    clocks = {"m4f": DEFAULT_CLOCK, "m0plus": M0PLUS_CLOCK}
     out = {}
     for p, d in designed_examples():
         if examples is not None and p.stem not in examples:
@@ -501,8 +502,8 @@ def bench_emulated(work, n_steps, examples=None) -> dict:
                                    f"{r['init_rc']}, {bad} failed steps")
             row = {k: r[k] for k in ("steps", "init_instructions", "instructions", "mix",
                                      "cycles")}
-            row["clock_hz"] = EMULATED_CLOCK[target]
-            row["rate_hz"] = largest_rate(r["cycles"]["max_high"], EMULATED_CLOCK[target])
+            row["clock_hz"] = clocks[target]
+            row["rate_hz"] = largest_rate(r["cycles"]["max_high"], row["clock_hz"])
             out[f"{p.stem}/{target}/{precision}"] = row
     return out
 

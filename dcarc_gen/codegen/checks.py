@@ -97,13 +97,10 @@ def check_context(d: Any, prec: CPrecision, lim: Any, kernels: list[CFunction],
     }
 
 
-def _program(f: ca.Function, output: str) -> tuple[IntervalProgram, list[str]]:
+def _program(f: ca.Function, output: str) -> IntervalProgram:
     """The interval program of ``output`` over the instruction list of ``prepare(f)`` (the
-    operations the printed C computes, in its order), and its symbols' names
-    (``<input>_<k>``)."""
-    g = prepare(f)
-    names = [f"{g.name_in(i)}_{k}" for i in range(g.n_in()) for k in range(int(g.nnz_in(i)))]
-    return IntervalProgram.of_function(g, output), names
+    operations the printed C computes, in its order); its symbols are ``<input>_<k>``."""
+    return IntervalProgram.of_function(prepare(f), output)
 
 
 def law_finite(f: ca.Function, boxes: dict[str, list[tuple[float, float]]]) -> bool:
@@ -124,11 +121,11 @@ def law_finite(f: ca.Function, boxes: dict[str, list[tuple[float, float]]]) -> b
         for any input in the box); False when that is not proved.
     """
     try:
-        prog, names = _program(f, "u")
+        prog = _program(f, "u")
     except Unsupported:
         return False
     box = {}
-    for n in names:
+    for n in prog.names:
         inp, k = n.rsplit("_", 1)
         box[n] = boxes[inp][int(k)] if inp in boxes else FINITE
     try:
@@ -147,7 +144,7 @@ def reference_within(f: ca.Function, t_box: tuple[float, float], yd_abs: np.ndar
     lim = np.asarray(yd_abs, dtype=float)
     edges = np.linspace(t_box[0], t_box[1], REFERENCE_PIECES + 1)
     try:
-        prog, _ = _program(f, "yd")
+        prog = _program(f, "yd")
         for lo, hi in zip(edges[:-1], edges[1:]):
             box = {"t_0": (float(lo), float(hi))}
             if not prog.finite_everywhere(box):

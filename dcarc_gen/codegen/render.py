@@ -357,10 +357,14 @@ def kernel_name(d: Design, suffix: str) -> str:
     return f"dcarc_{d.name}{KERNEL_PREFIX}{suffix}"
 
 
-def kernel_functions(d: Design, prec: CPrecision, with_table: bool) -> list[CFunction]:
-    """The kernel's C functions (control law first, then x_c(0), reference[, table law])."""
+def kernel_functions(d: Design, prec: CPrecision, with_table: bool,
+                     sources: list[KernelSource] | None = None) -> list[CFunction]:
+    """The kernel's C functions (control law first, then x_c(0), reference[, table law]),
+    printed from ``sources`` when given (else from :func:`kernel_sources`)."""
+    if sources is None:
+        sources = kernel_sources(d, with_table)
     return [print_function(k.function, kernel_name(d, k.suffix), prec, k.doc, SCALARS)
-            for k in kernel_sources(d, with_table)]
+            for k in sources]
 
 
 def param_list(d: Design) -> str:
@@ -558,11 +562,12 @@ def state_magic(sha: str) -> int:
 
 
 def _u_proofs(d: Design, prec: CPrecision, lim: Limits, theta_clamped: bool,
-              table: np.ndarray | None, tm: TimeModel, diag_src: KernelSource
-              ) -> dict[str, bool]:
+              table: np.ndarray | None, tm: TimeModel, sources: list[KernelSource],
+              diag_src: KernelSource) -> dict[str, bool]:
     """Whether step and step_k may leave out u's finiteness check (checks.u_proofs), over
-    the kernel functions as printed and the times step_k computes the reference at."""
-    laws = {k.suffix: k.function for k in kernel_sources(d, table is not None)}
+    the kernel functions as printed (``sources``, ``diag_src``) and the times step_k
+    computes the reference at."""
+    laws = {k.suffix: k.function for k in sources}
     laws["control_diag"] = diag_src.function
     T = d.sample_time
     lo, hi = ((0.0, (tm.period_samples - 1) * T) if tm.periodic
@@ -644,7 +649,8 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
                            "reference to tabulate (the caller brings y_d to step or step_k)")
     table = table_values(d, config.table_end) if config.table_end is not None else None
     rows = 0 if table is None else table.shape[0]
-    kernels = kernel_functions(d, prec, table is not None)
+    sources_k = kernel_sources(d, table is not None)
+    kernels = kernel_functions(d, prec, table is not None, sources_k)
     names = internal_files(name)
     sources = [f"dcarc_{name}.c"]
     if table is not None:
@@ -669,7 +675,7 @@ def render(d: Design, spec_bytes: bytes, config: CConfig = CConfig()) -> dict[st
     diag_src = diag_source(d)
     checks = check_context(d, prec, lim, kernels, dom_lo, dom_hi)
     checks["u_proof"] = _u_proofs(d, prec, lim, not checks["theta_checked"], table, tm,
-                                  diag_src)
+                                  sources_k, diag_src)
     checks["output_checks_text"] = _output_checks_text(d, prec, checks, table is not None)
     diag = print_function(diag_src.function, kernel_name(d, "control_diag"), prec, diag_src.doc,
                           SCALARS | {f.name for f in diag_fields(d) if f.size == 1})

@@ -477,6 +477,8 @@ class IntervalProgram:
                 cmp_of[out[0]] = (op, *read)
         self._prog = prog
         self._names = names
+        self.names = tuple(names)
+        """Names of its symbols, in the order of the function's inputs."""
         self.depends = tuple(sorted(n for i, n in enumerate(names) if used >> i & 1))
         """Names of the symbols the expression reads (sorted)."""
         self.jumps = frozenset(n for i, n in enumerate(names) if jumps >> i & 1)
